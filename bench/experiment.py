@@ -1,6 +1,7 @@
 """The paper's section-6 experiment on GRID s1's held-out set; writes data/grid_s1/experiment.md.
 
     python bench/experiment.py [--workers 2] [--max-evaluations 80] [--limit N] [--build-seconds S]
+                               [--visemes FILE]
 
 (a) per-frame dynamic fits (the paper's circles), (b) the fitted visemes switched at the phone
 onsets through the dynamics (crosses), (c) the key-frame baseline without dynamics.  RMSE
@@ -38,6 +39,7 @@ def main(argv=None) -> int:
     ap.add_argument("--limit", type=int, default=None, help="only the first N held-out utterances")
     ap.add_argument("--build-seconds", type=float, default=None)
     ap.add_argument("--out", default=str(OUT))
+    ap.add_argument("--visemes", default=None, help="viseme table for (b) and (c) (default: the packaged table)")
     args = ap.parse_args(argv)
 
     split = split_ids(grid_ids(args.grid))
@@ -51,7 +53,7 @@ def main(argv=None) -> int:
         done[0] = k
         print(f"  {k}/{n} utterances, {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
 
-    results = heldout_experiment(args.grid, None, split=split, options=options, workers=args.workers,
+    results = heldout_experiment(args.grid, args.visemes, split=split, options=options, workers=args.workers,
                                  progress=progress)
     wall = time.perf_counter() - t0
     s = summarise(results)
@@ -62,7 +64,8 @@ def main(argv=None) -> int:
              f"Generated {datetime.date.today().isoformat()} by `python bench/experiment.py --workers {args.workers} "
              f"--max-evaluations {args.max_evaluations}"
              + (f" --limit {args.limit}" if args.limit else "")
-             + (f" --build-seconds {args.build_seconds:.0f}" if args.build_seconds else "") + "`.", "",
+             + (f" --build-seconds {args.build_seconds:.0f}" if args.build_seconds else "")
+             + (f" --visemes {args.visemes}" if args.visemes else "") + "`.", "",
              f"Held-out utterances: {s['utterances']} ({split.rule}; `data/grid_s1/split.yaml`), "
              f"{s['frames']} valid frames.  Targets: measured points minus the face's fixed asymmetry "
              "(`synth.fit.rest_offset_mm`), the same for (a), (b), (c).  RMSE = sqrt of the mean squared "
@@ -80,7 +83,7 @@ def main(argv=None) -> int:
               f"restarts={options.restarts}, warm start from the previous frame, {args.workers} processes; "
               f"{s['fit_frames_per_s']:.2f} frames/s per process; experiment wall time {wall:.0f} s.", ""]
     if args.build_seconds:
-        lines += [f"Viseme build (`say-fit --build-visemes /work/shared/data/grid_s1 --out visemes/`): "
+        lines += [f"Viseme build (`say-fit --build-visemes ../shared/data/grid_s1 --out visemes/grid_s1_fitted.yaml`): "
                   f"{args.build_seconds:.0f} s wall.", ""]
     lines += ["Figures: `say-plot --out docs/` writes docs/fig3_horizontal.png, docs/fig4_vertical.png, "
               "docs/fig5_phase.png (first held-out utterance) and docs/table3_postures.png.", ""]

@@ -65,9 +65,13 @@ def phoneme_group(phoneme: str) -> str:
 class Params:
     """Coarticulation parameters (seconds unless named otherwise)."""
 
-    #: inertia: articulatory leads of the lip muscles and of the jaw
+    #: inertia: articulatory leads of the lip muscles and of the jaw.  The jaw's is the best of
+    #: 0 / 40 / 80 ms on 50 GRID fitting utterances (python bench/fidelity.py --fit-params,
+    #: score: mean r of outer aperture and lower-lip height).  The same search picks 0 ms for
+    #: the lips, which loses the anticipatory rounding of "too" vs "tee"
+    #: (tests/test_fidelity.py), so the lips keep 40 ms.
     lips_lead_s: float = 0.04
-    jaw_lead_s: float = 0.02
+    jaw_lead_s: float = 0.04
     #: critical bilabials: extra lead, and added pressing (mentalis, orbicularis oris)
     bilabial_extra_lead_s: float = 0.05
     bilabial_press: float = 0.35

@@ -18,6 +18,9 @@ import numpy as np
 from .errors import InputError
 
 JAW = "jaw_mm"
+#: The speech control of the orbicularis oris' marginal part (pars marginalis), which presses
+#: the lip margins together; per side it is ``orbicularis_marginalis_left`` / ``_right``.
+MARGINALIS = "orbicularis_marginalis"
 
 #: Joint limit: the summed activation of one side's muscles (its radial muscles and its two
 #: orbicularis oris sections) may not exceed this.  Found by sampling random per-side vectors

@@ -6,8 +6,9 @@ ways: a fitted input vector every frame (their circles) and one key vector per p
 
 * splits GRID s1 deterministically into a fitting and a held-out set (:func:`split_ids`);
 * builds the viseme table from the fitting set (:func:`build_visemes`): for every phone
-  token the frame of extreme posture inside it (:func:`target_frame`) is fitted statically
-  (:func:`synth.fit.fit_static`) and each control's median over the tokens is the viseme;
+  token the frame of extreme posture inside it (:func:`target_frame`); per phoneme the
+  median of those postures (as motion from each utterance's rest) is fitted statically
+  (:func:`synth.fit.fit_static`) on the speaker's median rest shape;
 * runs the experiment on the held-out set (:func:`heldout_experiment`): RMSE of
   (a) per-frame dynamic fits, (b) the fitted visemes switched at the phone onsets and
   simulated, (c) a key-frame baseline without dynamics (each phone's equilibrium posture at
@@ -34,10 +35,11 @@ import yaml
 from .errors import DataFileError, InputError, OutputError
 from .equilibrium import equilibrium
 from .fileio import atomic_output
-from .fit import SearchOptions, fit_dynamic, fit_static, network_for_track, rest_offset_mm
+from .fit import (DEFAULT_REGULARISATION_MM, SearchOptions, fit_dynamic, fit_static, network_for_track,
+                  rest_offset_mm)
 from .dynamics import simulate
 from .geometry import POINT_NAMES
-from .timeline import SILENCE, Timeline
+from .timeline import SILENCE, VOWELS, Timeline
 from .timing import read_timing
 from .tracks import LipTrack, inner_aperture_mm, read_track
 from .visemes import PHONEME_CLASS, PHONEMES, phone_vectors, schedule_from_timeline
@@ -57,14 +59,13 @@ DEFAULT_SPLIT_PATH = Path(__file__).resolve().parents[1] / "data" / "grid_s1" / 
 HOLDOUT_EVERY = 6
 SPLIT_RULE = "ids sorted; index i (0-based) held out when i % 6 == 0, fitted otherwise"
 
-BILABIALS = ("P", "B", "M")
+#: GRID s1's tracker noise, 0.5 px (the data's README) at about 38 px per 50 mm of mouth width:
+#: inner apertures this small are contact.
+CONTACT_NOISE_MM = 0.5 * 50.0 / 38.0
 
-#: Phone tokens fitted per phoneme at most.  GRID's 51-word vocabulary repeats the same
-#: words, so common phonemes have over 500 tokens in the fitting set; the per-control median
-#: of 60 of them moved by under 2 % of each control's range against 120 (checked on AH, IY,
-#: T, S of the first build), at half the wall time.  Tokens are taken in sorted utterance
-#: order, so the cap keeps the build deterministic.
-DEFAULT_MAX_TOKENS = 60
+#: Phone tokens used per phoneme at most (None: all).  Only target frames are read per
+#: token (one fit per phoneme), so every token of the fitting set is cheap to use.
+DEFAULT_MAX_TOKENS = None
 
 #: Phonemes GRID s1 never says, and where their vector comes from (their viseme class's
 #: member that GRID has; HH resolves to the next vowel in the control schedule).
@@ -75,6 +76,16 @@ BORROWED = {"SH": "CH", "ZH": "CH", "NG": "K", "ER": "R", "UH": "UW", "OY": "OW"
 #: without restart (0.26 s per frame, warm-started from the previous frame) was measured on
 #: bbaf2n's first 30 frames at 0.752 mm mean residual against 0.733 mm with 150.
 HELDOUT_SEARCH = SearchOptions(max_evaluations=80, restarts=0)
+
+#: One fit per phoneme, from rest, at tight tolerances: the default ones stop bilabials
+#: 0.1-0.2 mm short of contact, where the last tenths of a mm change the objective by under
+#: its tolerance (about 4 s a phoneme).
+VISEME_SEARCH = SearchOptions(xatol=1e-3, fatol_mm=1e-4, max_evaluations=6000, restarts=3)
+
+#: The ridge of the viseme fits (mm per unit range squared), as for per-frame fits.  1.0 mm
+#: (less co-contraction) left the fitted bilabials 1.1-1.75 mm open with the model's stiff
+#: upper lip, against 0.9-1.2 mm at 0.3.
+VISEME_REGULARISATION_MM = DEFAULT_REGULARISATION_MM
 
 
 # --------------------------------------------------------------------------------------------
@@ -149,9 +160,11 @@ def target_frame(points_mm: np.ndarray, rest_mm: np.ndarray, times_s: np.ndarray
                  start_s: float, end_s: float, phoneme: str) -> int | None:
     """The frame of extreme posture inside a phone ``[start_s, end_s)``.
 
-    For the bilabials P, B, M the frame of least inner aperture (the closure); for every
-    other phoneme the frame whose seven points are furthest (summed distance) from the
-    utterance's rest.  A phone shorter than a frame interval that contains no frame time
+    For a consonant the frame of least inner aperture (its constriction: the closure of
+    P, B, M, the lip-teeth contact of F, V); for a vowel the frame whose seven points are
+    furthest (summed distance) from the utterance's rest.  Furthest-from-rest for
+    consonants picks, in GRID's fast speech, the frame where the next vowel has already
+    opened the mouth (T's median inner aperture was 8.8 mm).  A phone shorter than a frame interval that contains no frame time
     takes the valid frame nearest its midpoint, if within half a frame interval.
 
     Parameters
@@ -178,7 +191,7 @@ def target_frame(points_mm: np.ndarray, rest_mm: np.ndarray, times_s: np.ndarray
         step = float(np.median(np.diff(times))) if times.size > 1 else math.inf
         return k if abs(times[k] - mid) <= 0.5 * step + 1e-9 else None
     P = np.asarray(points_mm, float)[inside]
-    if phoneme in BILABIALS:
+    if phoneme not in VOWELS:
         return int(inside[np.argmin(inner_aperture_mm(P))])
     dist = np.linalg.norm(P - np.asarray(rest_mm, float)[None], axis=2).sum(axis=1)
     return int(inside[np.argmax(dist)])
@@ -195,29 +208,41 @@ def _load(grid_dir: Path, phones_dir: Path, uid: str) -> tuple[LipTrack, Timelin
 # --------------------------------------------------------------------------------------------
 # Viseme build
 # --------------------------------------------------------------------------------------------
-def _tokens_of(args) -> list[tuple[str, np.ndarray, float]]:
-    """Static fits of the chosen tokens of one utterance: [(phoneme, u, residual_mm)]."""
+def _tokens_of(args) -> tuple[np.ndarray, list[tuple[str, np.ndarray]]]:
+    """One utterance's rest points (7, 2) and its chosen tokens' motion from rest:
+    ``[(phoneme, target points - rest points (7, 2))]``."""
     grid_dir, phones_dir, uid, wanted = args
     track, timeline = _load(Path(grid_dir), Path(phones_dir), uid)
-    net = network_for_track(track.rest_mm)
-    targets = track.points_mm - rest_offset_mm(net, track.rest_mm)
-    frames, names = [], []
+    rows = []
     for i, ph in enumerate(timeline.phones):
         if i not in wanted:
             continue
         k = target_frame(track.points_mm, track.rest_mm, track.times_s, track.valid,
                          start_s=ph.start_s, end_s=ph.end_s, phoneme=ph.phoneme)
         if k is not None:
-            frames.append(k)
-            names.append(ph.phoneme)
-    if not frames:
-        return []
-    res = fit_static(net, targets[frames])
-    return [(n, res.controls[j].copy(), float(res.residual_mm[j])) for j, n in enumerate(names)]
+            rows.append((ph.phoneme, track.points_mm[k] - track.rest_mm))
+    return track.rest_mm, rows
 
 
-def _choose_tokens(phones_dir: Path, ids: Sequence[str], max_tokens: int) -> dict[str, set[int]]:
-    """Per utterance, the phone indices to fit: up to ``max_tokens`` per phoneme (not sil).
+def _median_target(rest_points: np.ndarray, motions: np.ndarray) -> np.ndarray:
+    """A phoneme's target points (7, 2): rest plus the per-point median motion of its tokens
+    (shape (n, 7, 2)), with the inner lips put in contact when its tokens' median inner
+    aperture is within :data:`CONTACT_NOISE_MM` of the rest aperture.
+
+    The per-point medians of closed tokens are not closed (each lip's median comes from
+    different tokens: P's is 0.2 mm open where the median token is 0.09 mm); lips that the
+    tracker cannot tell from touching are touching.
+    """
+    target = rest_points + np.median(motions, axis=0)
+    aperture_change = np.median(motions[:, 4, 1] - motions[:, 5, 1])
+    if aperture_change <= CONTACT_NOISE_MM:
+        mid = 0.5 * (target[4, 1] + target[5, 1])
+        target[4, 1] = target[5, 1] = mid
+    return target
+
+
+def _choose_tokens(phones_dir: Path, ids: Sequence[str], max_tokens: int | None) -> dict[str, set[int]]:
+    """Per utterance, the phone indices to use: up to ``max_tokens`` per phoneme (not sil).
 
     A phoneme's tokens, listed in sorted-id order, are subsampled evenly (deterministic), so
     they come from the whole fitting set: GRID's first word is fixed by the id's first letter,
@@ -231,7 +256,8 @@ def _choose_tokens(phones_dir: Path, ids: Sequence[str], max_tokens: int) -> dic
                 where.setdefault(ph.phoneme, []).append((uid, i))
     chosen: dict[str, set[int]] = {}
     for ph, toks in where.items():
-        pick = np.unique(np.linspace(0, len(toks) - 1, min(max_tokens, len(toks))).round().astype(int))
+        n = len(toks) if max_tokens is None else min(max_tokens, len(toks))
+        pick = np.unique(np.linspace(0, len(toks) - 1, n).round().astype(int))
         for k in pick:
             uid, i = toks[k]
             chosen.setdefault(uid, set()).add(i)
@@ -240,16 +266,17 @@ def _choose_tokens(phones_dir: Path, ids: Sequence[str], max_tokens: int) -> dic
 
 def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, split: Split | None = None,
                   phones_dir: str | os.PathLike | None = None, workers: int | None = 2,
-                  max_tokens: int = DEFAULT_MAX_TOKENS, command: str = "say-fit --build-visemes",
+                  max_tokens: int | None = DEFAULT_MAX_TOKENS, command: str = "say-fit --build-visemes",
                   progress: Progress | None = None) -> dict:
     """Fit the viseme table to GRID s1's fitting set and write it as YAML.
 
     Per phone token (phones from the ``.lab`` alignments, sil skipped) the target frame
-    (:func:`target_frame`) of the measured points minus the face's rest offset
-    (:func:`synth.fit.rest_offset_mm`) is fitted statically on the model built for that
-    utterance's rest shape (:func:`synth.fit.network_for_track`); each utterance's tokens are
-    fitted in time order, each warm-started from the previous.  The viseme is the per-control
-    median over the tokens; ``residual_mm`` the median token residual.  Phonemes GRID s1
+    (:func:`target_frame`) gives the token's motion from its utterance's rest.  Per phoneme
+    the per-point median of those motions, added to the fitting set's median rest points
+    (:func:`_median_target`: inner lips in contact when the tokens' are within the tracker's
+    noise), is fitted once, statically and from rest, on the model built for that rest shape
+    (:func:`synth.fit.network_for_track`); ``residual_mm`` is that fit's mean point distance
+    and ``token_spread_mm`` the tokens' median distance from the median.  Phonemes GRID s1
     lacks borrow their viseme class's vector (:data:`BORROWED`); sil is the rest (zero)
     vector, which is exactly the rest frames' posture since the model's rest shape is fitted
     to them.
@@ -266,12 +293,12 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         ``<id>.lab`` alignments (default: the repository's ``data/grid_s1/phones``).
     workers : int or None
         Processes (1 = in this process).
-    max_tokens : int
-        Tokens fitted per phoneme at most (:data:`DEFAULT_MAX_TOKENS`).
+    max_tokens : int or None
+        Tokens used per phoneme at most (:data:`DEFAULT_MAX_TOKENS`: all).
     command : str
         Recorded as ``generated_by``.
     progress : callable, optional
-        ``progress(utterances_done, n_utterances)``.
+        ``progress(done, total)``: utterances read, then one step for the fits.
 
     Returns
     -------
@@ -285,32 +312,50 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         out = out / "visemes.yaml"
     if split is None:
         split = split_ids(grid_ids(grid_dir))
-    if not (isinstance(max_tokens, int) and max_tokens >= 1):
-        raise InputError(f"max_tokens = {max_tokens!r}; expected an integer >= 1")
+    if not (max_tokens is None or (isinstance(max_tokens, int) and max_tokens >= 1)):
+        raise InputError(f"max_tokens = {max_tokens!r}; expected an integer >= 1 or None (every token)")
     chosen = _choose_tokens(phones_dir, split.fitting, max_tokens)
     jobs = [(str(grid_dir), str(phones_dir), uid, chosen[uid]) for uid in split.fitting if chosen.get(uid)]
-    tokens: dict[str, list[tuple[np.ndarray, float]]] = {}
-    names = None
+    tokens: dict[str, list[np.ndarray]] = {}
+    rests = []
     done = 0
 
-    def collect(rows):
+    def collect(result):
         nonlocal done
-        for ph, u, r in rows:
-            tokens.setdefault(ph, []).append((u, r))
+        rest, rows = result
+        rests.append(rest)
+        for ph, motion in rows:
+            tokens.setdefault(ph, []).append(motion)
         done += 1
         if progress is not None:
-            progress(done, len(jobs))
+            progress(done, len(jobs) + 1)
 
     if workers is not None and workers > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            for rows in pool.map(_tokens_of, jobs):
-                collect(rows)
+            for result in pool.map(_tokens_of, jobs):
+                collect(result)
     else:
         for job in jobs:
             collect(_tokens_of(job))
-    from .geometry import build_network
-    controls = build_network().controls
+    if not rests:
+        raise DataFileError(f"no fitting utterance of {str(grid_dir)!r} has an alignment in {str(phones_dir)!r}")
+    # One model for the speaker: rest shape from the median rest points of the fitting set.
+    # Each phoneme's target is that rest plus the per-point median of its tokens' motion from
+    # their own utterance's rest, fitted once.  (The median of per-token fitted vectors, the
+    # first build, is not a posture: with ~7 coordinates against 11 controls the tokens reach
+    # the same points with different vectors, and mixing them gave bilabials 0.45 mm open
+    # where every token was closed.)
+    net = network_for_track(np.median(np.array(rests), axis=0))
+    controls = net.controls
     names = tuple(controls.names)
+    rest_points = net.landmarks(net.rest_positions_mm)
+    fitted_phonemes = [ph for ph in PHONEMES if ph != SILENCE and ph in tokens]
+    targets = np.array([_median_target(rest_points, np.array(tokens[ph])) for ph in fitted_phonemes])
+    # each phoneme from rest (no warm start from the previous phoneme of the list)
+    fits = [fit_static(net, t[None], options=VISEME_SEARCH, regularisation=VISEME_REGULARISATION_MM)
+            for t in targets]
+    if progress is not None:
+        progress(len(jobs) + 1, len(jobs) + 1)
 
     def entry(vec: np.ndarray, **extra) -> dict:
         u = {n: round(float(v), 4) for n, v in zip(names, vec) if abs(float(v)) >= 5e-5}
@@ -319,13 +364,12 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     visemes: dict[str, dict] = {SILENCE: entry(controls.rest(), source="rest (zero vector: the model's rest shape "
                                                                       "is fitted to each utterance's rest frames)",
                                                **{"class": "sil"})}
-    for ph in PHONEMES:
-        if ph == SILENCE or ph not in tokens:
-            continue
-        U = np.array([t[0] for t in tokens[ph]])
-        R = np.array([t[1] for t in tokens[ph]])
-        visemes[ph] = entry(np.median(U, axis=0), source="fitted: GRID s1 fitting set",
-                            tokens=int(len(U)), residual_mm=round(float(np.median(R)), 4),
+    for j, ph in enumerate(fitted_phonemes):
+        motions = np.array(tokens[ph])
+        spread = np.linalg.norm(motions - np.median(motions, axis=0), axis=2).mean(axis=1)
+        visemes[ph] = entry(fits[j].controls[0], source="fitted: GRID s1 fitting set",
+                            tokens=int(len(motions)), residual_mm=round(float(fits[j].residual_mm[0]), 4),
+                            token_spread_mm=round(float(np.median(spread)), 4),
                             **{"class": PHONEME_CLASS.get(ph, "none")})
     for ph, donor in BORROWED.items():
         if ph in visemes:
@@ -350,10 +394,13 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     doc = {"format": "musclemouth-visemes", "version": 2, "generated_by": command,
            "generated_on": _dt.date.today().isoformat(),
            "split": {"rule": split.rule, "n_fitting": len(split.fitting), "n_heldout": len(split.heldout)},
-           "fit": {"target_frame": "bilabials P B M: min inner aperture; others: max summed distance of the "
-                                   "seven points from the utterance's rest",
-                   "targets": "measured points minus synth.fit.rest_offset_mm (face asymmetry removed)",
-                   "aggregate": "per-control median over tokens", "max_tokens_per_phoneme": max_tokens},
+           "fit": {"target_frame": "consonants: min inner aperture (the constriction); vowels: max summed "
+                                   "distance of the seven points from the utterance's rest",
+                   "aggregate": "per-point median over tokens of the motion from each utterance's rest, "
+                                "added to the fitting set's median rest and fitted once (synth.fit.fit_static)",
+                   "residual_mm": "mean point distance of the fitted posture from that median target",
+                   "token_spread_mm": "median over tokens of their mean point distance from the median target",
+                   "max_tokens_per_phoneme": max_tokens},
            "visemes": {p: visemes[p] for p in PHONEMES}}
     header = ("# Viseme table fitted to GRID s1 lip tracks (issue 3); regenerate with the command in\n"
               "# generated_by, never edit by hand.  Read through synth.visemes.load_visemes.\n")

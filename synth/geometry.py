@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .controls import JAW, ControlSpace
+from .controls import JAW, MARGINALIS, ControlSpace
 from .data import MODEL_PACKAGE, Checker, load_yaml, resource_path
 from .errors import DataFileError, InputError
 
@@ -122,6 +122,8 @@ class ModelSpec:
     muscles: tuple[MuscleSpec, ...]
     oo_inner_max_contraction: float
     oo_outer_max_contraction: float
+    oo_marginal_tension_per_mm: float
+    oo_marginal_slack_mm: float
     coupling: dict = field(default_factory=dict)
 
 
@@ -179,7 +181,8 @@ def load_muscle_model(path=None) -> ModelSpec:
         ))
     if not muscles:
         raise doc.error(("muscles",), "expected at least one muscle")
-    c.mapping(("orbicularis_oris",), allowed=("inner_max_contraction", "outer_max_contraction"))
+    c.mapping(("orbicularis_oris",), allowed=("inner_max_contraction", "outer_max_contraction",
+                                                    "marginal_tension_per_mm", "marginal_slack_mm"))
     coupling_keys = ("cheek_offset_mm", "corner_pad_mm", "upper_boundary_mm", "chin_lateral_rise_mm",
                      "chin_jaw_share", "lower_boundary_below_chin_mm")
     c.mapping(("coupling",), allowed=coupling_keys)
@@ -211,6 +214,8 @@ def load_muscle_model(path=None) -> ModelSpec:
         muscles=tuple(muscles),
         oo_inner_max_contraction=c.number(("orbicularis_oris", "inner_max_contraction"), lo=0, hi=0.9),
         oo_outer_max_contraction=c.number(("orbicularis_oris", "outer_max_contraction"), lo=0, hi=0.9),
+        oo_marginal_tension_per_mm=c.number(("orbicularis_oris", "marginal_tension_per_mm"), lo=0, hi=1e8),
+        oo_marginal_slack_mm=c.number(("orbicularis_oris", "marginal_slack_mm"), lo=1, hi=1e4),
         coupling=coupling,
     )
 
@@ -390,12 +395,13 @@ def build_network(spec: ModelSpec | None = None, *, rest_shape: RestShape | None
     muscle_names = tuple(m.name for m in spec.muscles)
     full_muscles = [f"{m}_{side}" for m in muscle_names for side in ("left", "right")]
     full_muscles += [f"orbicularis_oris_{sec}" for sec in OO_SECTIONS]
+    full_muscles += [f"{MARGINALIS}_{side}" for side in ("left", "right")]
     full_names = tuple(full_muscles) + (JAW,)
-    names = muscle_names + ("orbicularis_oris", JAW)
+    names = muscle_names + ("orbicularis_oris", MARGINALIS, JAW)
     expand = np.zeros((len(full_names), len(names)))
-    for i, m in enumerate(muscle_names):
-        expand[full_names.index(f"{m}_left"), i] = 1.0
-        expand[full_names.index(f"{m}_right"), i] = 1.0
+    for i, m in enumerate(muscle_names + (MARGINALIS,)):
+        expand[full_names.index(f"{m}_left"), names.index(m)] = 1.0
+        expand[full_names.index(f"{m}_right"), names.index(m)] = 1.0
     for sec in OO_SECTIONS:
         expand[full_names.index(f"orbicularis_oris_{sec}"), names.index("orbicularis_oris")] = 1.0
     expand[-1, -1] = 1.0
@@ -439,6 +445,24 @@ def build_network(spec: ModelSpec | None = None, *, rest_shape: RestShape | None
         for j in range(1, n - 1):
             for p, q in ((inner[j], outer[j + 1]), (outer[j], inner[j + 1])):
                 spring(p, q, spec.brace_rigidity / np.linalg.norm(rest[p] - rest[q]), kind="brace")
+
+    # pars marginalis: a contractile element between each upper and lower inner-lip pair that
+    # draws the lips together with a tension u * T nearly independent of their gap (a long
+    # spring, slack `slack` past contact, so the tension changes by gap / slack: the plateau of
+    # a muscle's force-length curve).  Once the lips touch, the contact constraint holds them.
+    # A tension that grew with the gap (a short spring) would pull the upper lip down hardest
+    # while the jaw is still open, and on a step into a closure (EH -> TH, AA -> P) the upper
+    # lip dipped 1.3 mm past its closed position before the lower lip arrived.  The band rows
+    # cannot close the lips: the inner rows are straight at rest, so shortening them only
+    # narrows the mouth.  The midline pair is shared by both sides.
+    slack = spec.oo_marginal_slack_mm
+    for j in interior:
+        upper_node, lower_node = rows["upper_inner"][j], rows["lower_inner"][j]
+        k_pair = spec.oo_marginal_tension_per_mm * trib[upper_node] / slack
+        sides = ("left", "right") if abs(s[j]) < 1e-12 else (("left",) if s[j] < 0 else ("right",))
+        for side in sides:
+            spring(upper_node, lower_node, k_pair / len(sides), kind="muscle", linear=True,
+                   oa=(0.0, slack), activated_by=f"{MARGINALIS}_{side}")
 
     # anchors: zero-length springs to the skull, or (lower band) partly to the jaw
     lower_ids = set(rows["lower_inner"][1:-1]) | set(rows["lower_outer"][1:-1])

@@ -80,7 +80,8 @@ def load_visemes(controls: ControlSpace, path: str | Path | None = None) -> Vise
     for ph, entry in entries.items():
         if ph not in PHONEMES:
             raise doc.error(("visemes", ph), f"unknown phoneme {ph!r}; expected ARPAbet without stress or 'sil'")
-        c.mapping(("visemes", ph), allowed=("source", "u", "tokens", "residual_mm", "class"))
+        c.mapping(("visemes", ph), allowed=("source", "u", "tokens", "residual_mm", "token_spread_mm",
+                                                         "class"))
         values = c.mapping(("visemes", ph, "u"), default={})
         u = controls.rest()
         for name in values:

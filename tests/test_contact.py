@@ -84,3 +84,37 @@ def test_dynamic_closure_never_crosses(scene, start, end):
     for t in np.linspace(0, 0.3, 121):
         sim.advance_to(t)
         assert _crossing_mm(net, sim.X) >= -1e-9
+
+
+# ---- pars marginalis: closing the lips against an open jaw ----------------------------------
+@pytest.mark.parametrize("jaw_mm", [2.0, 4.0])
+def test_marginalis_closes_the_lips_against_an_open_jaw(net, jaw_mm):
+    """GRID s1 closes P B M with the jaw 3-4 mm open: relaxed, the lips part with the jaw;
+    with the marginal orbicularis contracted they meet and are held at contact, never crossed."""
+    cs = net.controls
+    open_X = equilibrium(net, cs.vector(jaw_mm=jaw_mm))
+    shut_X = equilibrium(net, cs.vector(jaw_mm=jaw_mm, orbicularis_marginalis=0.8))
+    aperture = lambda X: float(np.diff(net.landmarks(X)[[5, 4], 1])[0])  # noqa: E731
+    assert aperture(open_X) > 0.5 * jaw_mm
+    assert -1e-9 <= aperture(shut_X) <= 0.05
+    assert _crossing_mm(net, shut_X) >= -1e-6
+    # closing harder keeps the contact (no crossing) and moves the upper lip further down
+    harder = equilibrium(net, cs.vector(jaw_mm=jaw_mm, orbicularis_marginalis=1.0))
+    assert _crossing_mm(net, harder) >= -1e-6
+    assert net.landmarks(harder)[4, 1] <= net.landmarks(shut_X)[4, 1] + 1e-9
+
+
+def test_marginalis_narrows_a_wide_opening_monotonically(net):
+    cs = net.controls
+    apertures = [float(np.diff(net.landmarks(equilibrium(net, cs.vector(jaw_mm=12.0, orbicularis_marginalis=u)))
+                               [[5, 4], 1])[0]) for u in (0.0, 0.25, 0.5, 0.75, 1.0)]
+    assert all(b < a for a, b in zip(apertures, apertures[1:]))
+    assert apertures[-1] > 0.0
+
+
+def test_marginalis_alone_leaves_the_rest_pose_at_rest_but_pressed(net):
+    """At rest the lips already touch: the marginalis only presses them, nothing moves apart."""
+    X = equilibrium(net, net.controls.vector(orbicularis_marginalis=0.5))
+    assert _crossing_mm(net, X) >= -1e-6
+    L = net.landmarks(X)
+    assert abs(L[4, 1] - L[5, 1]) <= 1e-6

@@ -65,7 +65,7 @@ def _toy_track(F=10):
     return rest, pts, times
 
 
-@pytest.mark.parametrize("phoneme, expected", [("AA", 6), ("P", 3), ("S", 6)])
+@pytest.mark.parametrize("phoneme, expected", [("AA", 6), ("P", 3), ("S", 3)])
 def test_target_frame_extreme_or_closure(phoneme, expected):
     rest, pts, times = _toy_track()
     pts[3, LO, 1] = pts[3, UP, 1] - 0.0     # frame 3: lips touching (least aperture)
@@ -174,3 +174,18 @@ def test_say_fit_needs_exactly_one_mode(capsys):
     with pytest.raises(SystemExit) as exc:
         cli.fit_main(["--out", "x"])
     assert exc.value.code == 2
+
+
+def test_median_target_puts_lips_in_contact_only_within_tracker_noise():
+    from synth.experiment import CONTACT_NOISE_MM, _median_target
+    rest = np.zeros((7, 2))
+    rng = np.random.default_rng(5)
+    closed = rng.normal(0.0, 0.05, size=(9, 7, 2))
+    closed[:, 4, 1] += 0.1          # upper lip a little above the lower: tracker noise
+    target = _median_target(rest, closed)
+    assert target[4, 1] == target[5, 1]
+    np.testing.assert_allclose(target[[0, 1, 2, 3, 6]], np.median(closed, axis=0)[[0, 1, 2, 3, 6]])
+    apart = closed.copy()
+    apart[:, 4, 1] += 2 * CONTACT_NOISE_MM
+    target = _median_target(rest, apart)
+    assert target[4, 1] - target[5, 1] > CONTACT_NOISE_MM

@@ -174,7 +174,7 @@ def test_no_valid_frames_gives_all_nan(net):
     (lambda n: fit_static(n, np.zeros((2, 7, 2)), valid=[True]), "(1,)"),
     (lambda n: fit_static(n, np.zeros((1, 7, 2)), regularisation=-1.0), "-1.0"),
     (lambda n: fit_static(n, np.zeros((1, 7, 2)), towards="next"), "'next'"),
-    (lambda n: fit_static(n, np.zeros((1, 7, 2)), x0=np.full(10, 2.0)), "2.0"),
+    (lambda n: fit_static(n, np.zeros((1, 7, 2)), x0=np.full(n.controls.size, 2.0)), "2.0"),
     (lambda n: fit_static(n, np.zeros((1, 7, 2)), options={"xatol": 1}), "dict"),
     (lambda n: fit_dynamic(n, np.zeros((1, 7, 2)), fps=0.0), "fps = 0.0"),
     (lambda n: fit_dynamic(n, np.zeros((1, 7, 2)), fps=25.0, integrator="rk4"), "'rk4'"),

@@ -1,594 +1,529 @@
 # Viseme table fitted to GRID s1 lip tracks (issue 3); regenerate with the command in
-# generated_by (which writes visemes/visemes.yaml; the file was then renamed to
-# visemes/grid_s1_fitted.yaml, see README: not the default yet), never edit by hand.  Read through synth.visemes.load_visemes.
+# generated_by, never edit by hand.  Read through synth.visemes.load_visemes.
 format: musclemouth-visemes
 version: 2
-generated_by: say-fit --build-visemes /work/shared/data/grid_s1 --out visemes/ --workers 2
+generated_by: say-fit --build-visemes ../shared/data/grid_s1 --out visemes/grid_s1_fitted.yaml --workers 2 --quiet
 generated_on: '2026-12-14'
 split:
   rule: ids sorted; index i (0-based) held out when i % 6 == 0, fitted otherwise
   n_fitting: 200
   n_heldout: 40
 fit:
-  target_frame: 'bilabials P B M: min inner aperture; others: max summed distance of the seven points from the utterance''s
-    rest'
-  targets: measured points minus synth.fit.rest_offset_mm (face asymmetry removed)
-  aggregate: per-control median over tokens
-  max_tokens_per_phoneme: 60
+  target_frame: 'consonants: min inner aperture (the constriction); vowels: max summed distance of the seven points from the
+    utterance''s rest'
+  aggregate: per-point median over tokens of the motion from each utterance's rest, added to the fitting set's median rest
+    and fitted once (synth.fit.fit_static)
+  residual_mm: mean point distance of the fitted posture from that median target
+  token_spread_mm: median over tokens of their mean point distance from the median target
+  max_tokens_per_phoneme: null
 visemes:
   AA:
     source: 'fitted: GRID s1 fitting set'
     tokens: 9
-    residual_mm: 0.9051
+    residual_mm: 0.8459
+    token_spread_mm: 0.8615
     class: aa
     u:
-      levator_labii_superioris: 0.0021
-      zygomaticus_major: 0.0091
-      levator_anguli_oris: 0.0242
-      risorius: 0.068
-      buccinator: 0.0047
-      depressor_anguli_oris: 0.1358
-      depressor_labii_inferioris: 0.9998
-      orbicularis_oris: 0.089
-      jaw_mm: 7.3611
+      levator_labii_superioris: 0.0848
+      zygomaticus_major: 0.0037
+      risorius: 0.1279
+      depressor_anguli_oris: 0.0802
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.1275
+      jaw_mm: 7.3204
   AE:
     source: 'fitted: GRID s1 fitting set'
     tokens: 53
-    residual_mm: 0.8344
+    residual_mm: 0.482
+    token_spread_mm: 1.2321
     class: aa
     u:
-      levator_labii_superioris: 0.4354
-      zygomaticus_major: 0.0132
-      levator_anguli_oris: 0.01
-      risorius: 0.1091
-      buccinator: 0.012
-      depressor_anguli_oris: 0.1255
-      depressor_labii_inferioris: 0.9701
-      orbicularis_oris: 0.0658
-      jaw_mm: 6.0564
+      levator_labii_superioris: 0.4767
+      zygomaticus_major: 0.0133
+      risorius: 0.1748
+      depressor_anguli_oris: 0.0991
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0714
+      jaw_mm: 5.7087
   AH:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.8546
+    tokens: 90
+    residual_mm: 0.4705
+    token_spread_mm: 1.6651
     class: aa
     u:
-      levator_labii_superioris: 0.4947
-      zygomaticus_major: 0.064
-      levator_anguli_oris: 0.0474
-      risorius: 0.0209
-      buccinator: 0.0182
-      depressor_anguli_oris: 0.0237
-      depressor_labii_inferioris: 0.6313
-      orbicularis_oris: 0.1624
-      jaw_mm: 4.3588
+      levator_labii_superioris: 0.5818
+      zygomaticus_major: 0.0518
+      levator_anguli_oris: 0.0334
+      risorius: 0.0249
+      depressor_anguli_oris: 0.0001
+      depressor_labii_inferioris: 0.3915
+      orbicularis_oris: 0.0103
+      jaw_mm: 4.0059
   AO:
     source: 'fitted: GRID s1 fitting set'
     tokens: 22
-    residual_mm: 1.3893
+    residual_mm: 1.2027
+    token_spread_mm: 1.1655
     class: oh
     u:
-      levator_labii_superioris: 0.0001
-      zygomaticus_major: 0.0241
-      levator_anguli_oris: 0.064
-      risorius: 0.0032
-      buccinator: 0.0154
-      depressor_anguli_oris: 0.1466
-      depressor_labii_inferioris: 0.4036
-      orbicularis_oris: 0.3543
-      jaw_mm: 5.47
+      depressor_anguli_oris: 0.038
+      depressor_labii_inferioris: 0.6803
+      orbicularis_oris: 0.2526
+      orbicularis_marginalis: 0.1483
+      jaw_mm: 5.2043
   AW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 57
-    residual_mm: 0.9151
+    residual_mm: 0.57
+    token_spread_mm: 1.3119
     class: aa
     u:
-      levator_labii_superioris: 0.5733
-      zygomaticus_major: 0.1946
-      levator_anguli_oris: 0.0334
-      risorius: 0.1074
-      buccinator: 0.0017
-      depressor_anguli_oris: 0.0007
-      depressor_labii_inferioris: 0.7794
-      orbicularis_oris: 0.0131
-      jaw_mm: 7.1645
+      levator_labii_superioris: 0.8013
+      zygomaticus_major: 0.221
+      risorius: 0.136
+      depressor_labii_inferioris: 0.8209
+      orbicularis_oris: 0.0104
+      jaw_mm: 7.1552
   AY:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.9256
+    tokens: 152
+    residual_mm: 0.5522
+    token_spread_mm: 1.4722
     class: aa
     u:
-      levator_labii_superioris: 0.1146
-      zygomaticus_major: 0.0321
-      levator_anguli_oris: 0.0161
-      risorius: 0.1241
-      buccinator: 0.0198
-      depressor_anguli_oris: 0.1331
-      depressor_labii_inferioris: 0.9962
-      orbicularis_oris: 0.0788
-      jaw_mm: 8.3322
+      levator_labii_superioris: 0.1309
+      zygomaticus_major: 0.0436
+      risorius: 0.1699
+      depressor_anguli_oris: 0.079
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.085
+      jaw_mm: 8.3205
   B:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 1.2042
+    tokens: 151
+    residual_mm: 0.6262
+    token_spread_mm: 1.083
     class: PP
     u:
-      zygomaticus_major: 0.0945
-      levator_anguli_oris: 0.1101
-      risorius: 0.0165
-      buccinator: 0.0282
-      depressor_anguli_oris: 0.0306
-      depressor_labii_inferioris: 0.155
-      mentalis: 0.0001
-      orbicularis_oris: 0.3234
-      jaw_mm: 3.5071
+      zygomaticus_major: 0.0019
+      levator_anguli_oris: 0.1857
+      depressor_labii_inferioris: 0.9929
+      orbicularis_oris: 0.061
+      orbicularis_marginalis: 0.6977
+      jaw_mm: 3.7522
   CH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 6
-    residual_mm: 1.1355
+    residual_mm: 0.8627
+    token_spread_mm: 1.0994
     class: CH
     u:
-      levator_labii_superioris: 0.5608
-      zygomaticus_major: 0.1489
-      levator_anguli_oris: 0.0423
-      risorius: 0.0398
-      buccinator: 0.0006
-      depressor_anguli_oris: 0.0076
-      depressor_labii_inferioris: 0.6472
-      orbicularis_oris: 0.1752
-      jaw_mm: 2.2849
+      levator_labii_superioris: 0.8436
+      zygomaticus_major: 0.1306
+      levator_anguli_oris: 0.0611
+      risorius: 0.0454
+      depressor_labii_inferioris: 0.0969
+      orbicularis_oris: 0.2552
+      jaw_mm: 2.2256
   D:
     source: 'fitted: GRID s1 fitting set'
     tokens: 58
-    residual_mm: 0.8283
+    residual_mm: 0.3658
+    token_spread_mm: 1.4422
     class: DD
     u:
-      levator_labii_superioris: 0.5957
-      zygomaticus_major: 0.0178
-      levator_anguli_oris: 0.005
-      risorius: 0.1271
-      buccinator: 0.0073
-      depressor_anguli_oris: 0.1025
-      depressor_labii_inferioris: 0.8797
-      orbicularis_oris: 0.0624
-      jaw_mm: 5.312
+      levator_labii_superioris: 0.4523
+      zygomaticus_major: 0.0289
+      risorius: 0.1459
+      depressor_anguli_oris: 0.0651
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0812
+      jaw_mm: 4.3754
   DH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 46
-    residual_mm: 0.8511
+    residual_mm: 0.3998
+    token_spread_mm: 1.0832
     class: TH
     u:
-      levator_labii_superioris: 0.2263
-      zygomaticus_major: 0.0384
-      levator_anguli_oris: 0.0693
-      risorius: 0.0371
-      buccinator: 0.0449
-      depressor_anguli_oris: 0.1324
-      depressor_labii_inferioris: 0.0002
-      mentalis: 0.0002
-      orbicularis_oris: 0.3607
-      jaw_mm: 3.307
+      levator_labii_superioris: 0.6059
+      risorius: 0.0576
+      depressor_anguli_oris: 0.0127
+      depressor_labii_inferioris: 0.2972
+      orbicularis_oris: 0.2579
+      orbicularis_marginalis: 0.5108
+      jaw_mm: 3.2214
   EH:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.8621
+    tokens: 218
+    residual_mm: 0.5589
+    token_spread_mm: 1.5406
     class: E
     u:
-      levator_labii_superioris: 0.5308
-      zygomaticus_major: 0.0337
-      levator_anguli_oris: 0.0103
-      risorius: 0.1661
-      buccinator: 0.0043
-      depressor_anguli_oris: 0.0711
-      depressor_labii_inferioris: 0.9807
-      orbicularis_oris: 0.0238
-      jaw_mm: 7.0569
+      levator_labii_superioris: 0.57
+      zygomaticus_major: 0.0325
+      risorius: 0.2221
+      buccinator: 0.0004
+      depressor_anguli_oris: 0.036
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0694
+      jaw_mm: 6.9258
   ER:
     source: class RR from R
     class: RR
     u:
-      levator_labii_superioris: 0.0001
-      zygomaticus_major: 0.0088
-      levator_anguli_oris: 0.0356
-      risorius: 0.0445
-      buccinator: 0.034
-      depressor_anguli_oris: 0.1687
-      depressor_labii_inferioris: 0.2788
-      mentalis: 0.0001
-      orbicularis_oris: 0.2914
-      jaw_mm: 4.5953
+      levator_labii_superioris: 0.0401
+      risorius: 0.0825
+      depressor_anguli_oris: 0.0575
+      depressor_labii_inferioris: 0.6333
+      orbicularis_oris: 0.2811
+      orbicularis_marginalis: 0.5203
+      jaw_mm: 3.8606
   EY:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 1.1425
+    tokens: 153
+    residual_mm: 0.8648
+    token_spread_mm: 1.274
     class: E
     u:
-      levator_labii_superioris: 0.669
-      zygomaticus_major: 0.1292
-      levator_anguli_oris: 0.0011
-      risorius: 0.2428
-      buccinator: 0.0008
-      depressor_anguli_oris: 0.0005
-      depressor_labii_inferioris: 0.8459
-      orbicularis_oris: 0.0004
-      jaw_mm: 8.3954
+      levator_labii_superioris: 0.6793
+      zygomaticus_major: 0.1986
+      risorius: 0.2049
+      depressor_labii_inferioris: 0.9172
+      jaw_mm: 8.2859
   F:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
-    residual_mm: 0.8661
+    residual_mm: 0.4907
+    token_spread_mm: 1.2531
     class: FF
     u:
-      levator_labii_superioris: 0.6549
-      zygomaticus_major: 0.2334
-      levator_anguli_oris: 0.1951
-      risorius: 0.0154
-      buccinator: 0.0163
-      depressor_anguli_oris: 0.002
-      depressor_labii_inferioris: 0.0001
-      mentalis: 0.1146
-      orbicularis_oris: 0.2503
-      jaw_mm: 3.3125
+      levator_labii_superioris: 0.684
+      zygomaticus_major: 0.1522
+      levator_anguli_oris: 0.2065
+      orbicularis_oris: 0.058
+      orbicularis_marginalis: 0.2632
+      jaw_mm: 2.5445
   G:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.8541
+    tokens: 101
+    residual_mm: 0.4232
+    token_spread_mm: 1.5179
     class: kk
     u:
-      levator_labii_superioris: 0.3944
-      zygomaticus_major: 0.0395
-      levator_anguli_oris: 0.0265
-      risorius: 0.0634
-      buccinator: 0.0119
-      depressor_anguli_oris: 0.0518
-      depressor_labii_inferioris: 0.816
-      orbicularis_oris: 0.0715
-      jaw_mm: 4.8082
+      levator_labii_superioris: 0.3384
+      depressor_anguli_oris: 0.0711
+      depressor_labii_inferioris: 0.0732
+      jaw_mm: 3.4725
   HH:
     source: next vowel (resolved in the control schedule)
     u:
-      levator_labii_superioris: 0.4947
-      zygomaticus_major: 0.064
-      levator_anguli_oris: 0.0474
-      risorius: 0.0209
-      buccinator: 0.0182
-      depressor_anguli_oris: 0.0237
-      depressor_labii_inferioris: 0.6313
-      orbicularis_oris: 0.1624
-      jaw_mm: 4.3588
+      levator_labii_superioris: 0.5818
+      zygomaticus_major: 0.0518
+      levator_anguli_oris: 0.0334
+      risorius: 0.0249
+      depressor_anguli_oris: 0.0001
+      depressor_labii_inferioris: 0.3915
+      orbicularis_oris: 0.0103
+      jaw_mm: 4.0059
   IH:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.8772
+    tokens: 188
+    residual_mm: 0.3562
+    token_spread_mm: 1.482
     class: ih
     u:
-      levator_labii_superioris: 0.3354
-      zygomaticus_major: 0.0096
-      levator_anguli_oris: 0.0069
-      risorius: 0.1035
-      buccinator: 0.0055
-      depressor_anguli_oris: 0.1695
-      depressor_labii_inferioris: 0.7102
-      orbicularis_oris: 0.0473
-      jaw_mm: 5.2175
+      levator_labii_superioris: 0.5893
+      risorius: 0.1947
+      depressor_anguli_oris: 0.0736
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0712
+      jaw_mm: 5.0323
   IY:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.9954
+    tokens: 192
+    residual_mm: 0.5561
+    token_spread_mm: 1.2846
     class: ih
     u:
-      levator_labii_superioris: 0.7147
-      zygomaticus_major: 0.0557
-      levator_anguli_oris: 0.0034
-      risorius: 0.1793
-      buccinator: 0.0042
-      depressor_anguli_oris: 0.0582
-      depressor_labii_inferioris: 0.8598
-      orbicularis_oris: 0.0201
-      jaw_mm: 5.387
+      levator_labii_superioris: 0.7499
+      risorius: 0.2346
+      depressor_anguli_oris: 0.0095
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0029
+      jaw_mm: 5.476
   JH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
-    residual_mm: 1.0608
+    residual_mm: 0.7779
+    token_spread_mm: 1.1509
     class: CH
     u:
-      levator_labii_superioris: 0.6154
-      zygomaticus_major: 0.0001
-      levator_anguli_oris: 0.0005
-      risorius: 0.0911
-      buccinator: 0.0013
-      depressor_anguli_oris: 0.1708
-      depressor_labii_inferioris: 0.9697
-      orbicularis_oris: 0.057
-      jaw_mm: 6.3428
+      levator_labii_superioris: 0.6611
+      risorius: 0.1136
+      depressor_anguli_oris: 0.0539
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0857
+      jaw_mm: 5.1993
   K:
     source: 'fitted: GRID s1 fitting set'
     tokens: 44
-    residual_mm: 0.9761
+    residual_mm: 0.5418
+    token_spread_mm: 1.2193
     class: kk
     u:
-      levator_labii_superioris: 0.7483
-      zygomaticus_major: 0.0696
-      levator_anguli_oris: 0.0047
-      risorius: 0.0963
-      buccinator: 0.0017
-      depressor_anguli_oris: 0.0194
-      depressor_labii_inferioris: 0.8173
-      orbicularis_oris: 0.0278
-      jaw_mm: 4.8844
+      levator_labii_superioris: 0.7962
+      zygomaticus_major: 0.0593
+      risorius: 0.1284
+      depressor_labii_inferioris: 0.9962
+      orbicularis_oris: 0.0099
+      jaw_mm: 4.5369
   L:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.8729
+    tokens: 203
+    residual_mm: 0.3449
+    token_spread_mm: 1.6319
     class: nn
     u:
-      levator_labii_superioris: 0.2042
-      zygomaticus_major: 0.0312
-      levator_anguli_oris: 0.0381
-      risorius: 0.0487
-      buccinator: 0.0132
-      depressor_anguli_oris: 0.025
-      depressor_labii_inferioris: 0.9796
-      orbicularis_oris: 0.0558
-      jaw_mm: 5.7278
+      zygomaticus_major: 0.0906
+      levator_anguli_oris: 0.0085
+      risorius: 0.1672
+      depressor_anguli_oris: 0.0262
+      depressor_labii_inferioris: 0.7032
+      orbicularis_oris: 0.2597
+      orbicularis_marginalis: 0.0713
+      jaw_mm: 3.9435
   M:
     source: 'fitted: GRID s1 fitting set'
     tokens: 7
-    residual_mm: 1.1621
+    residual_mm: 0.5666
+    token_spread_mm: 0.908
     class: PP
     u:
-      zygomaticus_major: 0.1443
-      levator_anguli_oris: 0.0947
-      risorius: 0.0273
-      buccinator: 0.1426
-      depressor_anguli_oris: 0.0624
-      depressor_labii_inferioris: 0.0001
-      mentalis: 0.0787
-      orbicularis_oris: 0.3664
-      jaw_mm: 4.0008
+      zygomaticus_major: 0.0048
+      levator_anguli_oris: 0.0299
+      depressor_labii_inferioris: 0.8382
+      orbicularis_oris: 0.106
+      orbicularis_marginalis: 0.9149
+      jaw_mm: 4.2764
   N:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.9845
+    tokens: 394
+    residual_mm: 0.3659
+    token_spread_mm: 1.7909
     class: nn
     u:
-      levator_labii_superioris: 0.2641
-      zygomaticus_major: 0.0688
-      levator_anguli_oris: 0.0293
-      risorius: 0.059
-      buccinator: 0.0139
-      depressor_anguli_oris: 0.0451
-      depressor_labii_inferioris: 0.6905
-      orbicularis_oris: 0.1026
-      jaw_mm: 4.5867
+      levator_labii_superioris: 0.3139
+      risorius: 0.0495
+      depressor_anguli_oris: 0.0456
+      depressor_labii_inferioris: 0.2534
+      orbicularis_marginalis: 0.1017
+      jaw_mm: 3.8516
   NG:
     source: class kk from K
     class: kk
     u:
-      levator_labii_superioris: 0.7483
-      zygomaticus_major: 0.0696
-      levator_anguli_oris: 0.0047
-      risorius: 0.0963
-      buccinator: 0.0017
-      depressor_anguli_oris: 0.0194
-      depressor_labii_inferioris: 0.8173
-      orbicularis_oris: 0.0278
-      jaw_mm: 4.8844
+      levator_labii_superioris: 0.7962
+      zygomaticus_major: 0.0593
+      risorius: 0.1284
+      depressor_labii_inferioris: 0.9962
+      orbicularis_oris: 0.0099
+      jaw_mm: 4.5369
   OW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 24
-    residual_mm: 0.7668
+    residual_mm: 0.404
+    token_spread_mm: 1.1563
     class: oh
     u:
-      levator_labii_superioris: 0.0694
-      zygomaticus_major: 0.0042
-      levator_anguli_oris: 0.008
-      risorius: 0.0187
-      buccinator: 0.0168
-      depressor_anguli_oris: 0.1688
-      depressor_labii_inferioris: 0.3973
-      orbicularis_oris: 0.152
-      jaw_mm: 5.1848
+      levator_labii_superioris: 0.1663
+      depressor_anguli_oris: 0.2954
+      depressor_labii_inferioris: 0.0002
+      orbicularis_oris: 0.0447
+      orbicularis_marginalis: 0.0357
+      jaw_mm: 5.1702
   OY:
     source: class oh from OW
     class: oh
     u:
-      levator_labii_superioris: 0.0694
-      zygomaticus_major: 0.0042
-      levator_anguli_oris: 0.008
-      risorius: 0.0187
-      buccinator: 0.0168
-      depressor_anguli_oris: 0.1688
-      depressor_labii_inferioris: 0.3973
-      orbicularis_oris: 0.152
-      jaw_mm: 5.1848
+      levator_labii_superioris: 0.1663
+      depressor_anguli_oris: 0.2954
+      depressor_labii_inferioris: 0.0002
+      orbicularis_oris: 0.0447
+      orbicularis_marginalis: 0.0357
+      jaw_mm: 5.1702
   P:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 1.1033
+    tokens: 106
+    residual_mm: 0.5106
+    token_spread_mm: 1.0762
     class: PP
     u:
-      zygomaticus_major: 0.0453
-      levator_anguli_oris: 0.0673
-      risorius: 0.0208
-      buccinator: 0.0408
-      depressor_anguli_oris: 0.0642
-      depressor_labii_inferioris: 0.1227
-      mentalis: 0.0001
-      orbicularis_oris: 0.2717
-      jaw_mm: 2.8562
+      zygomaticus_major: 0.0616
+      levator_anguli_oris: 0.0004
+      risorius: 0.0157
+      buccinator: 0.0003
+      depressor_anguli_oris: 0.0001
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.1253
+      orbicularis_marginalis: 0.6713
+      jaw_mm: 3.2561
   R:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.8982
+    tokens: 168
+    residual_mm: 0.551
+    token_spread_mm: 1.3551
     class: RR
     u:
-      levator_labii_superioris: 0.0001
-      zygomaticus_major: 0.0088
-      levator_anguli_oris: 0.0356
-      risorius: 0.0445
-      buccinator: 0.034
-      depressor_anguli_oris: 0.1687
-      depressor_labii_inferioris: 0.2788
-      mentalis: 0.0001
-      orbicularis_oris: 0.2914
-      jaw_mm: 4.5953
+      levator_labii_superioris: 0.0401
+      risorius: 0.0825
+      depressor_anguli_oris: 0.0575
+      depressor_labii_inferioris: 0.6333
+      orbicularis_oris: 0.2811
+      orbicularis_marginalis: 0.5203
+      jaw_mm: 3.8606
   S:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.9663
+    tokens: 240
+    residual_mm: 0.4437
+    token_spread_mm: 1.5115
     class: SS
     u:
-      levator_labii_superioris: 0.7568
-      zygomaticus_major: 0.0429
-      levator_anguli_oris: 0.0021
-      risorius: 0.0904
-      buccinator: 0.0012
-      depressor_anguli_oris: 0.0317
-      depressor_labii_inferioris: 0.7597
-      orbicularis_oris: 0.0232
-      jaw_mm: 4.4314
+      levator_labii_superioris: 0.6378
+      zygomaticus_major: 0.0436
+      levator_anguli_oris: 0.0077
+      risorius: 0.0626
+      depressor_anguli_oris: 0.0024
+      depressor_labii_inferioris: 0.371
+      orbicularis_oris: 0.0363
+      jaw_mm: 2.8698
   SH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.5608
-      zygomaticus_major: 0.1489
-      levator_anguli_oris: 0.0423
-      risorius: 0.0398
-      buccinator: 0.0006
-      depressor_anguli_oris: 0.0076
-      depressor_labii_inferioris: 0.6472
-      orbicularis_oris: 0.1752
-      jaw_mm: 2.2849
+      levator_labii_superioris: 0.8436
+      zygomaticus_major: 0.1306
+      levator_anguli_oris: 0.0611
+      risorius: 0.0454
+      depressor_labii_inferioris: 0.0969
+      orbicularis_oris: 0.2552
+      jaw_mm: 2.2256
   T:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 1.0321
+    tokens: 206
+    residual_mm: 0.3212
+    token_spread_mm: 1.8753
     class: DD
     u:
-      levator_labii_superioris: 0.4893
-      zygomaticus_major: 0.0375
-      levator_anguli_oris: 0.0071
-      risorius: 0.1384
-      buccinator: 0.0125
-      depressor_anguli_oris: 0.0723
-      depressor_labii_inferioris: 0.8122
-      orbicularis_oris: 0.0631
-      jaw_mm: 5.9056
+      levator_labii_superioris: 0.473
+      risorius: 0.0796
+      depressor_anguli_oris: 0.053
+      depressor_labii_inferioris: 0.6241
+      jaw_mm: 4.6562
   TH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 17
-    residual_mm: 0.6897
+    residual_mm: 0.4185
+    token_spread_mm: 0.8833
     class: TH
     u:
-      levator_labii_superioris: 0.7199
-      zygomaticus_major: 0.1274
-      levator_anguli_oris: 0.0595
-      risorius: 0.0505
-      buccinator: 0.0195
-      depressor_anguli_oris: 0.0327
-      depressor_labii_inferioris: 0.0652
-      mentalis: 0.0001
-      orbicularis_oris: 0.2556
-      jaw_mm: 2.0792
+      levator_labii_superioris: 0.8048
+      zygomaticus_major: 0.1166
+      risorius: 0.1159
+      depressor_labii_inferioris: 0.1136
+      orbicularis_oris: 0.2567
+      orbicularis_marginalis: 0.3356
+      jaw_mm: 1.0088
   UH:
     source: class ou from UW
     class: ou
     u:
-      zygomaticus_major: 0.0083
-      levator_anguli_oris: 0.0357
-      risorius: 0.0133
-      buccinator: 0.0158
-      depressor_anguli_oris: 0.1455
-      depressor_labii_inferioris: 0.5506
-      orbicularis_oris: 0.2558
-      jaw_mm: 3.8315
+      risorius: 0.0295
+      depressor_anguli_oris: 0.072
+      depressor_labii_inferioris: 0.8642
+      orbicularis_oris: 0.2769
+      orbicularis_marginalis: 0.1954
+      jaw_mm: 3.9482
   UW:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 1.2274
+    tokens: 130
+    residual_mm: 0.9527
+    token_spread_mm: 1.4041
     class: ou
     u:
-      zygomaticus_major: 0.0083
-      levator_anguli_oris: 0.0357
-      risorius: 0.0133
-      buccinator: 0.0158
-      depressor_anguli_oris: 0.1455
-      depressor_labii_inferioris: 0.5506
-      orbicularis_oris: 0.2558
-      jaw_mm: 3.8315
+      risorius: 0.0295
+      depressor_anguli_oris: 0.072
+      depressor_labii_inferioris: 0.8642
+      orbicularis_oris: 0.2769
+      orbicularis_marginalis: 0.1954
+      jaw_mm: 3.9482
   V:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
-    residual_mm: 0.7081
+    residual_mm: 0.451
+    token_spread_mm: 0.9632
     class: FF
     u:
-      levator_labii_superioris: 0.5014
-      zygomaticus_major: 0.2045
-      levator_anguli_oris: 0.0998
-      risorius: 0.032
-      buccinator: 0.0222
-      depressor_anguli_oris: 0.0027
-      mentalis: 0.1212
-      orbicularis_oris: 0.2883
-      jaw_mm: 3.3015
+      levator_labii_superioris: 0.8806
+      zygomaticus_major: 0.1222
+      levator_anguli_oris: 0.0536
+      risorius: 0.0582
+      buccinator: 0.0043
+      orbicularis_oris: 0.1584
+      orbicularis_marginalis: 0.4184
+      jaw_mm: 3.3451
   W:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 1.1505
+    tokens: 124
+    residual_mm: 0.585
+    token_spread_mm: 1.2575
     class: ou
     u:
-      zygomaticus_major: 0.0073
-      levator_anguli_oris: 0.0177
-      risorius: 0.0332
-      buccinator: 0.0255
-      depressor_anguli_oris: 0.1782
-      depressor_labii_inferioris: 0.2406
-      mentalis: 0.0001
-      orbicularis_oris: 0.3223
-      jaw_mm: 4.9302
+      depressor_anguli_oris: 0.0677
+      depressor_labii_inferioris: 0.859
+      orbicularis_oris: 0.1285
+      orbicularis_marginalis: 0.8162
+      jaw_mm: 4.2638
   Y:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
-    residual_mm: 0.7803
+    residual_mm: 0.4288
+    token_spread_mm: 0.9703
     class: ih
     u:
-      levator_labii_superioris: 0.2357
-      zygomaticus_major: 0.0064
-      levator_anguli_oris: 0.0207
-      risorius: 0.0705
-      buccinator: 0.0189
-      depressor_anguli_oris: 0.1979
-      depressor_labii_inferioris: 0.9709
-      orbicularis_oris: 0.1147
-      jaw_mm: 4.3044
+      levator_labii_superioris: 0.3535
+      risorius: 0.0292
+      depressor_anguli_oris: 0.1565
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0067
+      jaw_mm: 3.5949
   Z:
     source: 'fitted: GRID s1 fitting set'
-    tokens: 60
-    residual_mm: 0.7968
+    tokens: 74
+    residual_mm: 0.315
+    token_spread_mm: 1.3606
     class: SS
     u:
-      levator_labii_superioris: 0.6878
-      zygomaticus_major: 0.0098
-      levator_anguli_oris: 0.0087
-      risorius: 0.1088
-      buccinator: 0.0043
-      depressor_anguli_oris: 0.1011
-      depressor_labii_inferioris: 0.7618
-      orbicularis_oris: 0.0701
-      jaw_mm: 3.5616
+      levator_labii_superioris: 0.6914
+      zygomaticus_major: 0.0073
+      levator_anguli_oris: 0.0022
+      risorius: 0.0685
+      buccinator: 0.0001
+      depressor_anguli_oris: 0.0296
+      orbicularis_marginalis: 0.1674
+      jaw_mm: 2.342
   ZH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.5608
-      zygomaticus_major: 0.1489
-      levator_anguli_oris: 0.0423
-      risorius: 0.0398
-      buccinator: 0.0006
-      depressor_anguli_oris: 0.0076
-      depressor_labii_inferioris: 0.6472
-      orbicularis_oris: 0.1752
-      jaw_mm: 2.2849
+      levator_labii_superioris: 0.8436
+      zygomaticus_major: 0.1306
+      levator_anguli_oris: 0.0611
+      risorius: 0.0454
+      depressor_labii_inferioris: 0.0969
+      orbicularis_oris: 0.2552
+      jaw_mm: 2.2256
   sil:
     source: 'rest (zero vector: the model''s rest shape is fitted to each utterance''s rest frames)'
     class: sil

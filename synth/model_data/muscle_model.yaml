@@ -135,6 +135,18 @@ orbicularis_oris:
   # the upper lip down and the lower lip up, which is the sphincter's closing action.
   inner_max_contraction: 0.5
   outer_max_contraction: 0.6
+  # The marginal part (pars marginalis, speech control orbicularis_marginalis) draws the lip
+  # margins together: per mm of lip, a tension of u * marginal_tension between the inner upper
+  # and inner lower rows, nearly independent of the gap (a spring slack marginal_slack past
+  # contact); the contact constraint holds the lips once they touch.  It is what closes the
+  # lips against an open jaw: GRID s1 makes its P B M closures with the jaw 3-4 mm open and
+  # the upper lip 2-2.5 mm down, which no radial muscle or band contraction reaches.
+  # Tension: at u = 1 it closes the lips against about 6 mm of jaw opening (GRID s1's closures
+  # need 3-4 mm; measured with synth.equilibrium, tests/test_contact.py).  More tension closes
+  # wider but pulls the upper lip down harder while the jaw is still rising on a step into a
+  # closure (the overshoot check in tests/test_dynamics.py).
+  marginal_tension_per_mm: 5000.0
+  marginal_slack_mm: 100.0
 
 coupling:
   # Coupling quadrilaterals (section 5.2).  Two sets: the upper set covers the upper band up to a
