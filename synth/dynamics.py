@@ -380,3 +380,30 @@ def simulate(net: Network, schedule: ControlSchedule, times_s: np.ndarray, *, in
         if progress is not None:
             progress(k + 1, times.size)
     return PostureTrack(times, out, ctrl, tuple(net.controls.names))
+
+
+def step_overshoot(net: Network, X_from: np.ndarray, X_to: np.ndarray, u_to: np.ndarray, *,
+                   duration_s: float = 0.4, samples: int = 81) -> np.ndarray:
+    """How far each body passes its final position on a step between two postures.
+
+    The controls switch at t = 0 from whatever held ``X_from`` (n_bodies, 2) to ``u_to``
+    (speech vector, shape (n_controls,)), whose equilibrium is ``X_to``; the motion is
+    sampled ``samples`` times over ``duration_s``.  Section 4 of the paper: the skin should
+    neither oscillate nor overshoot.
+
+    Returns
+    -------
+    ndarray, shape (n_bodies,)
+        Largest signed distance (mm) beyond ``X_to`` along each body's step direction
+        (0 where the body never passes it; bodies that do not move count their whole drift).
+    """
+    sim = Simulator(net, ControlSchedule.constant(u_to, net.controls.names))
+    sim.X = np.array(X_from, float)
+    step = np.asarray(X_to, float) - sim.X
+    size = np.linalg.norm(step, axis=1)
+    unit = np.where(size[:, None] > 1e-9, step / np.maximum(size, 1e-12)[:, None], 0.0)
+    past = np.zeros(net.n_bodies)
+    for t in np.linspace(0.0, duration_s, samples):
+        sim.advance_to(t)
+        past = np.maximum(past, np.einsum("ij,ij->i", sim.X - X_to, unit))
+    return past

@@ -38,7 +38,7 @@ from .fileio import atomic_output
 from .fit import (DEFAULT_REGULARISATION_MM, SearchOptions, fit_dynamic, fit_static, network_for_track,
                   rest_offset_mm)
 from .dynamics import simulate
-from .geometry import POINT_NAMES
+from .geometry import POINT_NAMES, ModelSpec
 from .timeline import SILENCE, VOWELS, Timeline
 from .timing import read_timing
 from .tracks import LipTrack, inner_aperture_mm, read_track
@@ -83,8 +83,8 @@ HELDOUT_SEARCH = SearchOptions(max_evaluations=80, restarts=0)
 VISEME_SEARCH = SearchOptions(xatol=1e-3, fatol_mm=1e-4, max_evaluations=6000, restarts=3)
 
 #: The ridge of the viseme fits (mm per unit range squared), as for per-frame fits.  1.0 mm
-#: (less co-contraction) left the fitted bilabials 1.1-1.75 mm open with the model's stiff
-#: upper lip, against 0.9-1.2 mm at 0.3.
+#: (less co-contraction) left the fitted P, B, M 1.50 / 1.75 / 1.14 mm open with the model's
+#: firm upper lip, against 1.19 / 1.48 / 0.53 mm at 0.3.
 VISEME_REGULARISATION_MM = DEFAULT_REGULARISATION_MM
 
 
@@ -164,8 +164,9 @@ def target_frame(points_mm: np.ndarray, rest_mm: np.ndarray, times_s: np.ndarray
     P, B, M, the lip-teeth contact of F, V); for a vowel the frame whose seven points are
     furthest (summed distance) from the utterance's rest.  Furthest-from-rest for
     consonants picks, in GRID's fast speech, the frame where the next vowel has already
-    opened the mouth (T's median inner aperture was 8.8 mm).  A phone shorter than a frame interval that contains no frame time
-    takes the valid frame nearest its midpoint, if within half a frame interval.
+    opened the mouth (T's median inner aperture was 8.8 mm).  A phone shorter than a frame
+    interval that contains no frame time takes the valid frame nearest its midpoint, if
+    within half a frame interval.
 
     Parameters
     ----------
@@ -267,7 +268,7 @@ def _choose_tokens(phones_dir: Path, ids: Sequence[str], max_tokens: int | None)
 def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, split: Split | None = None,
                   phones_dir: str | os.PathLike | None = None, workers: int | None = 2,
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, command: str = "say-fit --build-visemes",
-                  progress: Progress | None = None) -> dict:
+                  spec: ModelSpec | None = None, progress: Progress | None = None) -> dict:
     """Fit the viseme table to GRID s1's fitting set and write it as YAML.
 
     Per phone token (phones from the ``.lab`` alignments, sil skipped) the target frame
@@ -297,6 +298,9 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         Tokens used per phoneme at most (:data:`DEFAULT_MAX_TOKENS`: all).
     command : str
         Recorded as ``generated_by``.
+    spec : ModelSpec, optional
+        The muscle model to fit (default: the packaged one), e.g. a variant for a study
+        (bench/upper_lip.py).
     progress : callable, optional
         ``progress(done, total)``: utterances read, then one step for the fits.
 
@@ -345,7 +349,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     # first build, is not a posture: with ~7 coordinates against 11 controls the tokens reach
     # the same points with different vectors, and mixing them gave bilabials 0.45 mm open
     # where every token was closed.)
-    net = network_for_track(np.median(np.array(rests), axis=0))
+    net = network_for_track(np.median(np.array(rests), axis=0), spec=spec)
     controls = net.controls
     names = tuple(controls.names)
     rest_points = net.landmarks(net.rest_positions_mm)

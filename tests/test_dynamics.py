@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 from synth.controls import ControlSchedule
 from synth.dynamics import (
     Simulator, euler_stability_bound_s, implicit_substep_s, mechanics, modal_damping_ratios, simulate,
+    step_overshoot,
 )
 from synth.equilibrium import equilibrium
 from synth.visemes import VISEME_CLASSES
@@ -176,24 +177,13 @@ def test_no_overshoot_between_visemes(net, table):
     position by more than max(0.3 mm, 5 % of its step).  One phoneme per viseme class."""
     reps = _class_representatives()
     eq = {p: equilibrium(net, table.vector(p)) for p in reps}
-    times = np.linspace(0, 0.4, 81)
     worst = (0.0, None)
     for a in reps:
         for b in reps:
             if a == b:
                 continue
-            sim = Simulator(net, ControlSchedule.constant(table.vector(b), net.controls.names))
-            sim.X = eq[a].copy()
-            X0, Xf = eq[a], eq[b]
-            step = Xf - X0
-            size = np.linalg.norm(step, axis=1)
-            unit = np.where(size[:, None] > 1e-9, step / np.maximum(size, 1e-12)[:, None], 0.0)
-            past = np.zeros(net.n_bodies)
-            for t in times:
-                sim.advance_to(t)
-                # signed distance beyond the final position, along the step direction
-                past = np.maximum(past, np.einsum("ij,ij->i", sim.X - Xf, unit))
-            allowed = np.maximum(0.3, 0.05 * size)
+            past = step_overshoot(net, eq[a], eq[b], table.vector(b))
+            allowed = np.maximum(0.3, 0.05 * np.linalg.norm(eq[b] - eq[a], axis=1))
             ratio = np.max(past / allowed)
             if ratio > worst[0]:
                 worst = (ratio, (a, b))
