@@ -13,6 +13,15 @@ from pathlib import Path
 EXIT_OK, EXIT_USAGE, EXIT_INTERRUPTED = 0, 2, 130
 
 
+def _failure(prog: str, exc: BaseException, *, interrupted: str = "interrupted") -> int:
+    """Report a library error (SynthError) or a Ctrl-C on stderr; return the exit code."""
+    if isinstance(exc, KeyboardInterrupt):
+        print(f"{prog}: {interrupted}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(f"{prog}: error: {exc}", file=sys.stderr)
+    return EXIT_USAGE
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (``say: error: ...``) and exit code 2."""
 
@@ -209,12 +218,8 @@ def say_main(argv: list[str] | None = None) -> int:
         else:
             result = say(text, phonemes=phonemes, output=output or default_output_name(text, phonemes),
                          options=options, progress=progress)
-    except SynthError as exc:
-        print(f"say: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("say: interrupted; nothing was written", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except (SynthError, KeyboardInterrupt) as exc:
+        return _failure("say", exc, interrupted="interrupted; nothing was written")
     print(result.output)
     return EXIT_OK
 
@@ -288,12 +293,8 @@ def fit_main(argv: list[str] | None = None) -> int:
             write_fit_csv(args.output, result, track.times_s, net.controls.names)
             print(f"{args.output}: {int(result.fitted.sum())} frames, mean residual {result.mean_residual_mm:.3f} mm "
                   f"({100 * result.mean_residual_mm / net.spec.rest_width_mm:.2f} % of the mouth width)")
-    except SynthError as exc:
-        print(f"say-fit: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("say-fit: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except (SynthError, KeyboardInterrupt) as exc:
+        return _failure("say-fit", exc)
     return EXIT_OK
 
 
@@ -314,12 +315,8 @@ def plot_main(argv: list[str] | None = None) -> int:
     try:
         from synth.plots import make_figures
         paths = make_figures(args.grid, args.out, uid=args.utterance, viseme_path=args.visemes)
-    except SynthError as exc:
-        print(f"say-plot: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("say-plot: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except (SynthError, KeyboardInterrupt) as exc:
+        return _failure("say-plot", exc)
     for path in paths:
         print(path)
     return EXIT_OK
@@ -392,12 +389,8 @@ def stimuli_main(argv: list[str] | None = None) -> int:
         if not args.output:
             parser.error("give the output folder with -o DIR")
         rep = stimuli.run(args.spec, args.output, jobs=args.jobs, shard=args.shard, progress=_EtaBar(not args.quiet))
-    except SynthError as exc:
-        print(f"say-stimuli: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("say-stimuli: interrupted; finished stimuli are kept, rerun to continue", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except (SynthError, KeyboardInterrupt) as exc:
+        return _failure("say-stimuli", exc, interrupted="interrupted; finished stimuli are kept, rerun to continue")
     print(f"{rep.generated} stimuli made, {rep.reused} already done, {rep.removed} no longer in the spec removed"
           + (f", {rep.scaled} scaled down to avoid clipping" if rep.scaled else ""))
     print(f"manifest: {rep.manifest}" + ("" if rep.complete else
