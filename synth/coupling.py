@@ -139,7 +139,7 @@ def bilinear_inverse(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     # rounding-sized negatives, relative to the terms that formed it.
     scale = qb * qb + np.abs(4.0 * qa * qc)
     disc = np.where((disc < 0) & (disc > -1e-12 * scale), 0.0, disc)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # non-finite roots are dropped below
         sq = np.sqrt(disc)
         qq = -0.5 * (qb + np.where(qb >= 0, 1.0, -1.0) * sq)
         r1 = qq / qa
