@@ -144,12 +144,13 @@ def say_parser() -> argparse.ArgumentParser:
                       help="implicit: L-stable Rosenbrock (default); euler: the paper's forward Euler")
     face.add_argument("--segments", type=_ranged(int, 2, 64, "segments"),
                       help="orbicularis oris segments per band (even; default from the model file)")
-    face.add_argument("--visemes", metavar="YAML", help="a viseme table to use instead of visemes/visemes.yaml")
-    face.add_argument("--coarticulation", choices=("inertia", "dominance", "keyframe"), default="inertia",
-                      help="inertia: each phoneme's vector switched on shortly before its onset, the dynamics "
-                           "do the rest, P B M F V held until reached (default, chosen by bench/fidelity.py); "
-                           "dominance: Cohen-Massaro blending of the targets; keyframe: postures interpolated "
-                           "between phoneme midpoints without dynamics (the paper's parametric baseline)")
+    face.add_argument("--visemes", metavar="YAML", help="a viseme table to use instead of visemes/visemes.yaml (fitted to GRID s1); visemes/hand_set.yaml is the hand-set table")
+    face.add_argument("--coarticulation", choices=("inertia", "dominance", "keyframe"), default="dominance",
+                      help="dominance: Cohen-Massaro blending of the targets, P B M F V owning the lips until "
+                           "released, the blend driving the dynamics (default, chosen by bench/fidelity.py); "
+                           "inertia: each phoneme's vector switched on shortly before its onset, the dynamics "
+                           "do the rest; keyframe: postures interpolated between phoneme midpoints without "
+                           "dynamics (the paper's parametric baseline)")
     from synth.expressions import EXPRESSIONS
     listing = "; ".join(f"{n}: " + ", ".join(f"{m} {v:g}" for m, v in c.items()) for n, c in EXPRESSIONS.items())
     face.add_argument("--expression", metavar="NAME=W,...", default="",

@@ -4,7 +4,9 @@
                                [--visemes FILE]
 
 (a) per-frame dynamic fits (the paper's circles), (b) the fitted visemes switched at the phone
-onsets through the dynamics (crosses), (c) the key-frame baseline without dynamics.  RMSE
+onsets through the dynamics (crosses), (c) the key-frame baseline without dynamics, (d) the
+same visemes through the default coarticulation (dominance blend, activation rise) and the
+dynamics, which is what `say` does.  RMSE
 in mm of the seven points against the measured ones minus the face's rest offset
 (synth.fit.rest_offset_mm), valid frames only.  ``--build-seconds`` records the viseme
 build's wall time (from ``say-fit --build-visemes``) in the report.
@@ -59,7 +61,8 @@ def main(argv=None) -> int:
     s = summarise(results)
     names = {"per_frame": "(a) fitted vector every frame (circles)",
              "visemes": "(b) one fitted viseme per phoneme, dynamics (crosses)",
-             "keyframes": "(c) key-frame baseline, no dynamics"}
+             "keyframes": "(c) key-frame baseline, no dynamics",
+             "blended": "(d) the same visemes, default coarticulation (dominance blend), dynamics"}
     lines = ["# GRID s1: the paper's section-6 experiment on the held-out set", "",
              f"Generated {datetime.date.today().isoformat()} by `python bench/experiment.py --workers {args.workers} "
              f"--max-evaluations {args.max_evaluations}"
@@ -68,39 +71,41 @@ def main(argv=None) -> int:
              + (f" --visemes {args.visemes}" if args.visemes else "") + "`.", "",
              f"Held-out utterances: {s['utterances']} ({split.rule}; `data/grid_s1/split.yaml`), "
              f"{s['frames']} valid frames.  Targets: measured points minus the face's fixed asymmetry "
-             "(`synth.fit.rest_offset_mm`), the same for (a), (b), (c).  RMSE = sqrt of the mean squared "
+             "(`synth.fit.rest_offset_mm`), the same for every drive.  RMSE = sqrt of the mean squared "
              "Euclidean point distance (mm).", "",
              "| drive | " + " | ".join(POINT_NAMES) + " | all |",
              "|---|" + "---:|" * (len(POINT_NAMES) + 1)]
     for key, label in names.items():
         r = s[key]
         lines.append(f"| {label} | " + " | ".join(f"{x:.2f}" for x in r["per_point"]) + f" | **{r['overall']:.3f}** |")
-    a, b, c = (s[k]["overall"] for k in ("per_frame", "visemes", "keyframes"))
+    a, b, c, d = (s[k]["overall"] for k in ("per_frame", "visemes", "keyframes", "blended"))
     lines += ["", f"- RMSE(b) / RMSE(a) = {b / a:.2f} (goal <= 1.5): {'met' if b <= 1.5 * a else 'NOT met'}",
+              f"- RMSE(d) / RMSE(a) = {d / a:.2f} (the default coarticulation; same goal): "
+              f"{'met' if d <= 1.5 * a else 'NOT met'}",
               f"- RMSE(a) = {a:.3f} mm (goal <= 1.0 mm): {'met' if a <= 1.0 else 'NOT met'}",
               f"- (b) vs (c): {'(b) beats (c)' if b < c else '(c) beats (b)'} ({b:.3f} vs {c:.3f} mm)", "",
               f"Per-frame dynamic fit (a): Nelder-Mead max_evaluations={options.max_evaluations}, "
               f"restarts={options.restarts}, warm start from the previous frame, {args.workers} processes; "
               f"{s['fit_frames_per_s']:.2f} frames/s per process; experiment wall time {wall:.0f} s.", ""]
     if args.build_seconds:
-        lines += [f"Viseme build (`say-fit --build-visemes ../shared/data/grid_s1 --out visemes/grid_s1_fitted.yaml`): "
+        lines += [f"Viseme build (`say-fit --build-visemes ../shared/data/grid_s1 --out visemes/`): "
                   f"{args.build_seconds:.0f} s wall.", ""]
     lines += ["Figures: `say-plot --out docs/` writes docs/fig3_horizontal.png, docs/fig4_vertical.png, "
               "docs/fig5_phase.png (first held-out utterance) and docs/table3_postures.png.", ""]
     per_utt = []
     for r in results:
         from synth.experiment import rmse_mm
-        row = [rmse_mm(getattr(r, k), r.measured, r.valid)[1] for k in ("per_frame", "visemes", "keyframes")]
+        row = [rmse_mm(getattr(r, k), r.measured, r.valid)[1] for k in ("per_frame", "visemes", "keyframes", "blended")]
         per_utt.append(row)
     per_utt = np.array(per_utt)
     lines += ["Per-utterance overall RMSE (mm), median [min, max]: "
               + ", ".join(f"{lab} {np.median(per_utt[:, i]):.2f} [{per_utt[:, i].min():.2f}, {per_utt[:, i].max():.2f}]"
-                          for i, lab in enumerate("abc")), ""]
+                          for i, lab in enumerate("abcd")), ""]
     with atomic_output(args.out) as tmp:
         Path(tmp).write_text("\n".join(lines), encoding="utf-8")
     print("\n".join(lines))
     np.savez_compressed("/tmp/experiment_results.npz", **{f"{r.uid}_{k}": getattr(r, k) for r in results
-                                                          for k in ("measured", "per_frame", "visemes", "keyframes",
+                                                          for k in ("measured", "per_frame", "visemes", "keyframes", "blended",
                                                                     "valid", "times_s")})
     return 0
 

@@ -10,7 +10,7 @@ measured on the model's default rest shape:
 - the inner aperture of the fitted P, B, M equilibria (the check asks <= 0.3 mm);
 - the worst overshoot over every step between two viseme classes, as a multiple of the
   allowance max(0.3 mm, 5 % of the step) (the check asks <= 1), and that step;
-- the same overshoot for the hand-set table (visemes/visemes.yaml), which the model must
+- the same overshoot for the hand-set table (visemes/hand_set.yaml), which the model must
   keep passing while it is the default.
 
 GRID s1 closes its bilabials with the jaw 3-4 mm open and the upper lip 2-2.5 mm down: a
@@ -27,12 +27,13 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from synth.dynamics import step_overshoot  # noqa: E402
+from synth.coarticulation import DEFAULT  # noqa: E402
+from synth.data import VISEME_PACKAGE, resource_path  # noqa: E402
+from synth.dynamics import worst_step_overshoot  # noqa: E402
 from synth.equilibrium import equilibrium  # noqa: E402
 from synth.experiment import DEFAULT_GRID_DIR, build_visemes  # noqa: E402
 from synth.geometry import build_network, load_muscle_model  # noqa: E402
@@ -40,16 +41,8 @@ from synth.visemes import VISEME_CLASSES, load_visemes  # noqa: E402
 
 
 def worst_overshoot(net, table) -> tuple[float, tuple[str, str]]:
-    reps = [members[0] for members in VISEME_CLASSES.values()]
-    eq = {p: equilibrium(net, table.vector(p)) for p in reps}
-    worst = (0.0, ("", ""))
-    for a in reps:
-        for b in reps:
-            if a != b:
-                past = step_overshoot(net, eq[a], eq[b], table.vector(b))
-                ratio = float(np.max(past / np.maximum(0.3, 0.05 * np.linalg.norm(eq[b] - eq[a], axis=1))))
-                worst = max(worst, (ratio, (a, b)))
-    return worst
+    vectors = {members[0]: table.vector(members[0]) for members in VISEME_CLASSES.values()}
+    return worst_step_overshoot(net, vectors, rise_s=DEFAULT.activation_rise_s, jaw_rise_s=DEFAULT.jaw_rise_s)
 
 
 def main(argv=None) -> int:
@@ -70,7 +63,7 @@ def main(argv=None) -> int:
             build_visemes(args.grid, path, workers=args.workers, spec=spec, command="bench/upper_lip.py")
             net = build_network(spec)
             fitted = load_visemes(net.controls, path)
-            hand = load_visemes(net.controls)
+            hand = load_visemes(net.controls, resource_path(VISEME_PACKAGE, "hand_set.yaml"))
             aps = []
             for ph in ("P", "B", "M"):
                 L = net.landmarks(equilibrium(net, fitted.vector(ph)))

@@ -13,7 +13,10 @@ Three models, selected with ``say --coarticulation``:
     After Cohen & Massaro (1993): every phone exerts a dominance
     ``D(tau) = alpha * exp(-theta |tau|^c)`` around its centre, with separate anticipatory
     (before the centre) and carry-over (after) rates, per viseme group and control group;
-    the control vector at each instant is the dominance-weighted mean of the targets.  Low
+    the control vector at each instant is the dominance-weighted mean of the targets.
+    Critical phones (P B M F V) own the lips and the jaw outright from shortly before their
+    onset to shortly before their end: a closure that is only dominant is pulled open by
+    the vowels around it.  Low
     dominance of alveolars and velars over the lip controls is what lets the rounding of a
     following /u/ spread back over the /t/ of "too".  The blended schedule (sampled every
     10 ms) then drives the same dynamics.
@@ -32,12 +35,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .controls import JAW, ControlSchedule
+from .controls import JAW, ControlSchedule, activation_rise
 from .errors import InputError
 from .timeline import SILENCE, VOWELS, Timeline
 from .visemes import PHONEME_CLASS, VisemeTable, phone_vectors
 
 MODELS = ("inertia", "dominance", "keyframe")
+#: The default model, chosen by bench/fidelity.py on the held-out GRID s1 utterances (README).
+DEFAULT_MODEL = "dominance"
 BILABIALS = frozenset(("P", "B", "M"))
 #: Phonemes whose lip target must actually be reached (closure, lip-teeth contact).
 CRITICAL = BILABIALS | frozenset(("F", "V"))
@@ -72,9 +77,10 @@ class Params:
     #: (tests/test_fidelity.py), so the lips keep 40 ms.
     lips_lead_s: float = 0.04
     jaw_lead_s: float = 0.04
-    #: critical bilabials: extra lead, and added pressing (mentalis, orbicularis oris)
+    #: critical bilabials: extra lead, and added pressing (``press_controls``)
     bilabial_extra_lead_s: float = 0.05
     bilabial_press: float = 0.35
+    press_controls: tuple = ("orbicularis_marginalis",)
     #: the phone after a bilabial takes over this long before the bilabial's acoustic end
     release_lead_s: float = 0.01
     #: dominance: alpha per (group, control group), and the anticipatory / carry-over rates (1/s)
@@ -82,10 +88,18 @@ class Params:
         "bilabial": 1.0, "labiodental": 1.0, "rounded": 0.8, "vowel": 0.5, "lingual": 0.05, "silence": 0.3})
     alpha_jaw: dict = field(default_factory=lambda: {
         "bilabial": 0.8, "labiodental": 0.6, "rounded": 0.6, "vowel": 1.0, "lingual": 0.5, "silence": 0.4})
-    theta_anticipatory_per_s: float = 12.0
-    theta_carryover_per_s: float = 20.0
-    exponent: float = 1.0
+    theta_anticipatory_per_s: float = 6.5
+    theta_carryover_per_s: float = 22.0
+    exponent: float = 0.75
     sample_s: float = 0.01
+    #: activation time constants of the muscles and of the jaw (synth.controls.activation_rise),
+    #: both dynamic models.  Raw steps of activation make the lips overshoot: on steps between
+    #: the fitted visemes (tests/test_dynamics.py) the worst node passed its target by 2.1x the
+    #: allowance with neither; muscles 30 ms with the jaw unfiltered 1.29x (P -> UW), muscles
+    #: 20 / 50 ms 1.05x / 1.31x; muscles 30 ms and jaw 10 ms 0.90x (AA -> P); jaw 20 ms 1.16x
+    #: (the upper lip comes down before the jaw has risen).
+    activation_rise_s: float = 0.03
+    jaw_rise_s: float = 0.01
 
 
 DEFAULT = Params()
@@ -100,7 +114,7 @@ def _targets(timeline: Timeline, table: VisemeTable, params: Params) -> np.ndarr
     """Per-phone target vectors (n_phones, n_controls), with the bilabials pressing harder."""
     vecs = phone_vectors(timeline, table).copy()
     names = table.names
-    press = [names.index(n) for n in ("mentalis", "orbicularis_oris") if n in names]
+    press = [names.index(n) for n in params.press_controls if n in names]
     for i, p in enumerate(timeline.phones):
         if p.phoneme in BILABIALS and params.bilabial_press > 0:
             vecs[i, press] = np.minimum(vecs[i, press] + params.bilabial_press, 1.0)
@@ -145,21 +159,49 @@ def inertia_schedule(timeline: Timeline, table: VisemeTable, *, params: Params =
 
 
 def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params = DEFAULT) -> tuple[np.ndarray, np.ndarray]:
-    """Dominance of every phone at every time, for the lip and the jaw controls.
+    """Normalised blending weights of every phone at every time, for the lip and the jaw controls.
+
+    Each phone's dominance ``alpha * exp(-theta |tau|^c)`` (``tau`` = time from the phone's
+    centre, minus the control group's lead), divided by the sum over phones.  Critical phones
+    (:data:`CRITICAL`) own the lip and the jaw controls outright from their onset minus
+    ``bilabial_extra_lead_s`` (and the group's lead) to their acoustic end minus
+    ``release_lead_s``: a closure that is only dominant would be pulled open by its vowels.
 
     Returns
     -------
     lips, jaw : ndarray, shape (F, n_phones)
+        Rows sum to 1.  The control schedule is ``lips @ targets`` (lip controls) and
+        ``jaw @ targets`` (jaw); the viseme build fits its key postures through the same
+        weights (:func:`synth.experiment.build_visemes`).
     """
     t = np.asarray(times_s, float)[:, None]
     centres = np.array([0.5 * (p.start_s + p.end_s) for p in timeline.phones])[None, :]
-    tau = t - centres
-    rate = np.where(tau < 0, params.theta_anticipatory_per_s, params.theta_carryover_per_s)
-    shape = np.exp(-rate * np.abs(tau) ** params.exponent)
     groups = [phoneme_group(p.phoneme) for p in timeline.phones]
-    a_l = np.array([params.alpha_lips[g] for g in groups])[None, :]
-    a_j = np.array([params.alpha_jaw[g] for g in groups])[None, :]
-    return a_l * shape, a_j * shape
+
+    def blend(lead_s: float, alpha: dict) -> np.ndarray:
+        tau = t + lead_s - centres
+        rate = np.where(tau < 0, params.theta_anticipatory_per_s, params.theta_carryover_per_s)
+        d = np.array([alpha[g] for g in groups])[None, :] * np.exp(-rate * np.abs(tau) ** params.exponent)
+        return d / np.maximum(d.sum(axis=1, keepdims=True), 1e-300)
+
+    phones = timeline.phones
+
+    def hold_critical(w: np.ndarray, lead_s: float) -> np.ndarray:
+        for i, p in enumerate(phones):
+            if p.phoneme in CRITICAL:
+                start = p.start_s - params.bilabial_extra_lead_s
+                if i > 0 and phones[i - 1].phoneme in CRITICAL:
+                    # M F of "with M four": F waits for M's release, as in the inertia schedule
+                    start = max(start, phones[i - 1].end_s - params.release_lead_s)
+                # on from the onset minus the lead (like any switch), held until the acoustic
+                # release: the inertia schedule's rule
+                own = (t[:, 0] + lead_s >= start) & (t[:, 0] < p.end_s - params.release_lead_s)
+                w[own] = 0.0
+                w[own, i] = 1.0
+        return w
+
+    return (hold_critical(blend(params.lips_lead_s, params.alpha_lips), params.lips_lead_s),
+            hold_critical(blend(params.jaw_lead_s, params.alpha_jaw), params.jaw_lead_s))
 
 
 def dominance_schedule(timeline: Timeline, table: VisemeTable, *, params: Params = DEFAULT) -> ControlSchedule:
@@ -167,27 +209,26 @@ def dominance_schedule(timeline: Timeline, table: VisemeTable, *, params: Params
     names = table.names
     jaw = np.array([n == JAW for n in names])
     vecs = _targets(timeline, table, params)
-    end = timeline.duration_s
-    times = np.arange(0.0, end + params.sample_s, params.sample_s)
-    d_lips, d_jaw = dominance_weights(timeline, times + params.lips_lead_s, params=params)
-    d_jaw = dominance_weights(timeline, times + params.jaw_lead_s, params=params)[1]
-    lips = (d_lips @ vecs) / np.maximum(d_lips.sum(axis=1, keepdims=True), 1e-12)
-    jawv = (d_jaw @ vecs) / np.maximum(d_jaw.sum(axis=1, keepdims=True), 1e-12)
-    values = np.where(jaw[None, :], jawv, lips)
+    times = np.arange(0.0, timeline.duration_s + params.sample_s, params.sample_s)
+    d_lips, d_jaw = dominance_weights(timeline, times, params=params)
+    values = np.where(jaw[None, :], d_jaw @ vecs, d_lips @ vecs)
     labels = tuple(timeline.phonemes_at(times))
     return ControlSchedule(times, values, names, labels)
 
 
-def control_schedule(timeline: Timeline, table: VisemeTable, *, model: str = "inertia",
+def control_schedule(timeline: Timeline, table: VisemeTable, *, model: str = DEFAULT_MODEL,
                      params: Params = DEFAULT) -> ControlSchedule:
-    """The control schedule of a dynamic model (``inertia`` or ``dominance``)."""
+    """The control schedule of a dynamic model (``inertia`` or ``dominance``): its neural
+    commands passed through the activation rise (``params.activation_rise_s``, ``jaw_rise_s``)."""
     _check_model(model)
     if model == "keyframe":
         raise InputError("the keyframe model has no control schedule (it interpolates postures); "
                          "use keyframe_positions")
     if model == "inertia":
-        return inertia_schedule(timeline, table, params=params)
-    return dominance_schedule(timeline, table, params=params)
+        commands = inertia_schedule(timeline, table, params=params)
+    else:
+        commands = dominance_schedule(timeline, table, params=params)
+    return activation_rise(commands, rise_s=params.activation_rise_s, jaw_rise_s=params.jaw_rise_s)
 
 
 def keyframe_positions(timeline: Timeline, target_positions: np.ndarray, times_s: np.ndarray,

@@ -175,3 +175,64 @@ class ControlSchedule:
     @classmethod
     def step(cls, u0: np.ndarray, u1: np.ndarray, t_step_s: float, names: tuple[str, ...]) -> "ControlSchedule":
         return cls(np.array([0.0, t_step_s]), np.vstack([u0, u1]), names, ("before", "after"))
+
+
+def activation_rise(schedule: ControlSchedule, *, rise_s: float, jaw_rise_s: float = 0.0, sample_s: float = 0.005,
+                    initial: np.ndarray | None = None) -> ControlSchedule:
+    """The muscle activations that follow a schedule of neural commands.
+
+    A muscle's force does not follow its command at once: activation rises and falls with a
+    time constant of some tens of ms (excitation-contraction coupling).  Every muscle control
+    is passed through a first-order lag ``da/dt = (u - a) / rise_s``, exactly for the
+    piecewise-constant commands; the jaw control (an opening in mm, which the jaw body follows
+    through its own stiff spring) through one of ``jaw_rise_s`` (0: unfiltered).  The result
+    is piecewise constant again: on every interval of the original switches refined to
+    ``sample_s``, the mean activation over that interval.
+
+    Parameters
+    ----------
+    schedule : ControlSchedule
+        Neural commands; the jaw is the control named :data:`JAW`.
+    rise_s, jaw_rise_s : float
+        Time constants (s, >= 0) of the muscles and of the jaw; both 0 returns ``schedule``.
+    sample_s : float
+        Longest interval of the result (s, > 0).
+    initial : ndarray, shape (n_controls,), optional
+        The activations at the schedule's start (default: its first command, at rest).
+
+    Returns
+    -------
+    ControlSchedule
+        Knots: the original switches, refined to ``sample_s``, and continued for 6 time
+        constants past the last switch, after which the last command holds.
+    """
+    for name, value in (("rise_s", rise_s), ("jaw_rise_s", jaw_rise_s)):
+        if not (np.isfinite(value) and value >= 0):
+            raise InputError(f"{name} = {value!r}; expected a finite time constant >= 0 s")
+    if not (np.isfinite(sample_s) and sample_s > 0):
+        raise InputError(f"sample_s = {sample_s!r}; expected a finite interval > 0 s")
+    if rise_s == 0 and jaw_rise_s == 0:
+        return schedule
+    tau = np.where(np.array(schedule.names) == JAW, float(jaw_rise_s), float(rise_s))
+    t = schedule.times_s
+    end = float(t[-1]) + 6.0 * float(tau.max())
+    grid = np.union1d(t, np.arange(float(t[0]), end, sample_s))
+    idx = np.searchsorted(t, grid, side="right") - 1
+    u = schedule.values[idx]
+    a = np.array(schedule.values[0] if initial is None else initial, float)
+    if a.shape != (len(schedule.names),):
+        raise InputError(f"initial activations have shape {a.shape}; expected ({len(schedule.names)},)")
+    h = np.diff(np.append(grid, end))
+    lagged = tau > 0
+    safe_tau = np.where(lagged, tau, 1.0)
+    out = np.empty((grid.size + 1, u.shape[1]))
+    for k in range(grid.size):
+        if h[k] <= 0:
+            out[k] = np.where(lagged, a, u[k])
+            continue
+        decay = np.where(lagged, np.exp(-h[k] / safe_tau), 0.0)
+        out[k] = u[k] + (a - u[k]) * np.where(lagged, safe_tau / h[k] * (1.0 - decay), 0.0)
+        a = u[k] + (a - u[k]) * decay
+    out[-1] = schedule.values[-1]
+    labels = tuple(schedule.labels[i] for i in idx) + (schedule.labels[-1],)
+    return ControlSchedule(np.append(grid, end), out, schedule.names, labels)

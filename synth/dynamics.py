@@ -29,7 +29,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .controls import ControlSchedule
+from .controls import ControlSchedule, activation_rise
 from .errors import InputError, ModelError
 from .geometry import Network
 from .mechanics import Mechanics
@@ -383,13 +383,16 @@ def simulate(net: Network, schedule: ControlSchedule, times_s: np.ndarray, *, in
 
 
 def step_overshoot(net: Network, X_from: np.ndarray, X_to: np.ndarray, u_to: np.ndarray, *,
-                   duration_s: float = 0.4, samples: int = 81) -> np.ndarray:
+                   duration_s: float = 0.4, samples: int = 81, u_from: np.ndarray | None = None,
+                   rise_s: float = 0.0, jaw_rise_s: float = 0.0) -> np.ndarray:
     """How far each body passes its final position on a step between two postures.
 
     The controls switch at t = 0 from whatever held ``X_from`` (n_bodies, 2) to ``u_to``
     (speech vector, shape (n_controls,)), whose equilibrium is ``X_to``; the motion is
     sampled ``samples`` times over ``duration_s``.  Section 4 of the paper: the skin should
-    neither oscillate nor overshoot.
+    neither oscillate nor overshoot.  With ``rise_s`` > 0 the step is one of neural commands
+    from ``u_from`` (required then), which the muscle activations follow with that time
+    constant (:func:`synth.controls.activation_rise`), as in the coarticulation schedules.
 
     Returns
     -------
@@ -397,7 +400,13 @@ def step_overshoot(net: Network, X_from: np.ndarray, X_to: np.ndarray, u_to: np.
         Largest signed distance (mm) beyond ``X_to`` along each body's step direction
         (0 where the body never passes it; bodies that do not move count their whole drift).
     """
-    sim = Simulator(net, ControlSchedule.constant(u_to, net.controls.names))
+    schedule = ControlSchedule.constant(u_to, net.controls.names)
+    if rise_s > 0 or jaw_rise_s > 0:
+        if u_from is None:
+            raise InputError("step_overshoot with rise_s > 0 needs u_from, the command before the step")
+        schedule = activation_rise(schedule, rise_s=rise_s, jaw_rise_s=jaw_rise_s, initial=net.controls.check(np.asarray(u_from, float),
+                                                                                        what="u_from"))
+    sim = Simulator(net, schedule)
     sim.X = np.array(X_from, float)
     step = np.asarray(X_to, float) - sim.X
     size = np.linalg.norm(step, axis=1)
@@ -407,3 +416,42 @@ def step_overshoot(net: Network, X_from: np.ndarray, X_to: np.ndarray, u_to: np.
         sim.advance_to(t)
         past = np.maximum(past, np.einsum("ij,ij->i", sim.X - X_to, unit))
     return past
+
+
+#: The step-overshoot allowance of section 4's check: max(0.3 mm, 5 % of a node's step).
+OVERSHOOT_FLOOR_MM = 0.3
+OVERSHOOT_FRACTION = 0.05
+
+
+def worst_step_overshoot(net: Network, vectors: dict, *, rise_s: float = 0.0,
+                         jaw_rise_s: float = 0.0) -> tuple[float, tuple[str, str]]:
+    """The worst overshoot over the steps between every ordered pair of ``vectors``.
+
+    Parameters
+    ----------
+    vectors : dict of str to ndarray, shape (n_controls,)
+        Named speech vectors (e.g. one phoneme per viseme class).
+    rise_s, jaw_rise_s : float
+        The activation rise the steps pass through (:func:`step_overshoot`).
+
+    Returns
+    -------
+    ratio : float
+        Largest overshoot of any node as a multiple of its allowance,
+        ``max(OVERSHOOT_FLOOR_MM, OVERSHOOT_FRACTION * |step|)``.
+    pair : (str, str)
+        The step it happened on.
+    """
+    from .equilibrium import equilibrium  # equilibrium builds on this module's mechanics
+
+    eq = {k: equilibrium(net, v) for k, v in vectors.items()}
+    worst = (0.0, ("", ""))
+    for a in vectors:
+        for b in vectors:
+            if a == b:
+                continue
+            past = step_overshoot(net, eq[a], eq[b], vectors[b], u_from=vectors[a], rise_s=rise_s,
+                                  jaw_rise_s=jaw_rise_s)
+            allowed = np.maximum(OVERSHOOT_FLOOR_MM, OVERSHOOT_FRACTION * np.linalg.norm(eq[b] - eq[a], axis=1))
+            worst = max(worst, (float(np.max(past / allowed)), (a, b)))
+    return worst

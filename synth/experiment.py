@@ -26,12 +26,13 @@ import math
 import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from . import coarticulation
 from .errors import DataFileError, InputError, OutputError
 from .equilibrium import equilibrium
 from .fileio import atomic_output
@@ -86,6 +87,31 @@ VISEME_SEARCH = SearchOptions(xatol=1e-3, fatol_mm=1e-4, max_evaluations=6000, r
 #: (less co-contraction) left the fitted P, B, M 1.50 / 1.75 / 1.14 mm open with the model's
 #: firm upper lip, against 1.19 / 1.48 / 0.53 mm at 0.3.
 VISEME_REGULARISATION_MM = DEFAULT_REGULARISATION_MM
+
+#: Point weights of the viseme fit where the target's lips are in contact: the inner lips
+#: count 4 times.  Contact is what a bilabial must show ("it is critical that the lips
+#: close", section 1); at weight 1 the fit traded it for the other points and left P 1.03 mm
+#: open on the speaker's rest shape, at 4 0.42 mm (mean point distance 0.51 -> 0.57 mm),
+#: and 10 closed no further.
+CONTACT_POINT_WEIGHTS = np.array([1.0, 1.0, 1.0, 1.0, 4.0, 4.0, 1.0])
+
+#: How the build turns tokens into one key posture per phoneme (``build_visemes(aggregate=)``).
+AGGREGATES = ("trajectory", "median")
+#: Ridge of the trajectory targets towards the target-frame medians, in frames' worth of
+#: squared error: small beside a phoneme's ~100 tokens of ~3 frames each, large beside a
+#: phoneme GRID has a handful of.
+TRAJECTORY_RIDGE = 2.0
+#: The model's lag behind its neural commands: a step from rest to the fitted AA, UW, IY, P
+#: or F (through the activation rise, coarticulation.DEFAULT) reaches half its posture change
+#: 37-44 ms after the switch (implicit integrator, default model).  The trajectory build
+#: predicts the points at ``t`` from the blend at ``t - RESPONSE_LAG_S``, as the dynamics
+#: will show them.
+RESPONSE_LAG_S = 0.041
+AGGREGATE_TEXT = {
+    "median": "per-point median over tokens of the target frames' motion from each utterance's rest",
+    "trajectory": ("the key motions from rest that best reproduce every valid frame of the fitting set "
+                   "through the dominance blend (least squares, ridge towards the target-frame medians)"),
+}
 
 
 # --------------------------------------------------------------------------------------------
@@ -209,10 +235,12 @@ def _load(grid_dir: Path, phones_dir: Path, uid: str) -> tuple[LipTrack, Timelin
 # --------------------------------------------------------------------------------------------
 # Viseme build
 # --------------------------------------------------------------------------------------------
-def _tokens_of(args) -> tuple[np.ndarray, list[tuple[str, np.ndarray]]]:
-    """One utterance's rest points (7, 2) and its chosen tokens' motion from rest:
-    ``[(phoneme, target points - rest points (7, 2))]``."""
-    grid_dir, phones_dir, uid, wanted = args
+def _tokens_of(args) -> tuple[np.ndarray, list[tuple[str, np.ndarray]], tuple]:
+    """One utterance's rest points (7, 2), its chosen tokens' motion from rest
+    ``[(phoneme, target points - rest points (7, 2))]``, and its trajectory
+    ``(phonemes (n_phones,), lip weights (F, n_phones), jaw weights (F, n_phones),
+    motion from rest (F, 7, 2))`` over its valid frames (:func:`_trajectory_targets`)."""
+    grid_dir, phones_dir, uid, wanted, params = args
     track, timeline = _load(Path(grid_dir), Path(phones_dir), uid)
     rows = []
     for i, ph in enumerate(timeline.phones):
@@ -222,24 +250,89 @@ def _tokens_of(args) -> tuple[np.ndarray, list[tuple[str, np.ndarray]]]:
                          start_s=ph.start_s, end_s=ph.end_s, phoneme=ph.phoneme)
         if k is not None:
             rows.append((ph.phoneme, track.points_mm[k] - track.rest_mm))
-    return track.rest_mm, rows
+    ok = track.valid
+    lips, jaw = coarticulation.dominance_weights(timeline, track.times_s[ok], params=params)
+    trajectory = (tuple(p.phoneme for p in timeline.phones), lips, jaw, track.points_mm[ok] - track.rest_mm)
+    return track.rest_mm, rows, trajectory
+
+
+def _trajectory_targets(trajectories: Sequence[tuple], phonemes: Sequence[str],
+                        prior: np.ndarray, *, ridge: float = TRAJECTORY_RIDGE,
+                        fixed: frozenset = coarticulation.CRITICAL) -> np.ndarray:
+    """Key postures that best reproduce whole tracks through the coarticulation blend.
+
+    With the key motions ``T`` (n_phonemes, 7, 2) from rest, the blend predicts frame ``f``
+    of an utterance as ``sum_i w_fi T[phoneme_i]`` (:func:`synth.coarticulation.dominance_weights`:
+    the lip weights for the six lip points, the jaw weights for the chin; sil is rest, 0).
+    ``T`` minimises the squared error over every valid frame of the fitting set plus
+    ``ridge * |T - prior|^2`` per phoneme (``prior``: the target-frame medians), which keeps
+    rare phonemes near their tokens.  Phonemes in ``fixed`` (the critical P B M F V) keep
+    their prior: their key is the constriction itself, which the schedule holds for the
+    whole phone; fitted, the key would average the closure with the opening frames around
+    it (P's came out 1.8 mm open).  This is the analysis-by-synthesis of section 5.3 at
+    the level of a phoneme: the key vector that, blended with its neighbours, matches the
+    measured motion, rather than the posture of one frame, which the neighbours have already
+    pulled towards themselves (a vowel's median frame undershoots its key).
+
+    Returns
+    -------
+    ndarray, shape (n_phonemes, 7, 2)
+    """
+    col = {p: j for j, p in enumerate(phonemes)}
+    n = len(phonemes)
+    lhs = {"lips": np.zeros((n, n)), "jaw": np.zeros((n, n))}
+    rhs = {"lips": np.zeros((n, 14)), "jaw": np.zeros((n, 14))}
+    for phones, w_lips, w_jaw, motion in trajectories:
+        onehot = np.zeros((len(phones), n))
+        for i, p in enumerate(phones):
+            if p in col:  # sil (and any phoneme without a key) is rest: contributes 0
+                onehot[i, col[p]] = 1.0
+        y = motion.reshape(len(motion), 14)
+        for key, w in (("lips", w_lips), ("jaw", w_jaw)):
+            a = w @ onehot
+            lhs[key] += a.T @ a
+            rhs[key] += a.T @ y
+    flat_prior = prior.reshape(n, 14)
+    out = np.empty((n, 14))
+    chin = np.zeros(14, bool)
+    chin[[2 * POINT_NAMES.index("chin"), 2 * POINT_NAMES.index("chin") + 1]] = True
+    ridges = np.where([p in fixed for p in phonemes], 1e12, ridge)
+    for key, cols in (("lips", ~chin), ("jaw", chin)):
+        sol = np.linalg.solve(lhs[key] + np.diag(ridges), rhs[key] + ridges[:, None] * flat_prior)
+        out[:, cols] = sol[:, cols]
+    return out.reshape(n, 7, 2)
 
 
 def _median_target(rest_points: np.ndarray, motions: np.ndarray) -> np.ndarray:
     """A phoneme's target points (7, 2): rest plus the per-point median motion of its tokens
-    (shape (n, 7, 2)), with the inner lips put in contact when its tokens' median inner
-    aperture is within :data:`CONTACT_NOISE_MM` of the rest aperture.
+    (shape (n, 7, 2)), with the inner lips put in contact (:func:`_contact`) when the tokens'
+    median inner-aperture change is within the noise."""
+    return _contact(rest_points, np.median(motions, axis=0),
+                    aperture_change_mm=float(np.median(motions[:, 4, 1] - motions[:, 5, 1])))
+
+
+def _contact(rest_points: np.ndarray, motion: np.ndarray, *, aperture_change_mm: float | None = None) -> np.ndarray:
+    """Rest plus a key motion (7, 2), with the inner lips put in contact when the motion
+    opens them by at most :data:`CONTACT_NOISE_MM` from rest (or crosses them).
 
     The per-point medians of closed tokens are not closed (each lip's median comes from
-    different tokens: P's is 0.2 mm open where the median token is 0.09 mm); lips that the
-    tracker cannot tell from touching are touching.
+    different tokens: P's is 0.2 mm open where the median token is 0.09 mm), and a blended
+    key may cross; lips that the tracker cannot tell from touching are touching.
     """
-    target = rest_points + np.median(motions, axis=0)
-    aperture_change = np.median(motions[:, 4, 1] - motions[:, 5, 1])
-    if aperture_change <= CONTACT_NOISE_MM:
+    target = rest_points + motion
+    change = motion[4, 1] - motion[5, 1] if aperture_change_mm is None else aperture_change_mm
+    if change <= CONTACT_NOISE_MM:
         mid = 0.5 * (target[4, 1] + target[5, 1])
         target[4, 1] = target[5, 1] = mid
     return target
+
+
+def _fit_key(args):
+    """One phoneme's key posture (7, 2) fitted statically from rest (inner lips weighted up
+    where the key is a contact: :data:`CONTACT_POINT_WEIGHTS`)."""
+    net, target = args
+    return fit_static(net, target[None], options=VISEME_SEARCH, regularisation=VISEME_REGULARISATION_MM,
+                      point_weights=CONTACT_POINT_WEIGHTS if target[4, 1] == target[5, 1] else None)
 
 
 def _choose_tokens(phones_dir: Path, ids: Sequence[str], max_tokens: int | None) -> dict[str, set[int]]:
@@ -268,7 +361,9 @@ def _choose_tokens(phones_dir: Path, ids: Sequence[str], max_tokens: int | None)
 def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, split: Split | None = None,
                   phones_dir: str | os.PathLike | None = None, workers: int | None = 2,
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, command: str = "say-fit --build-visemes",
-                  spec: ModelSpec | None = None, progress: Progress | None = None) -> dict:
+                  spec: ModelSpec | None = None, aggregate: str = "trajectory",
+                  params: coarticulation.Params = coarticulation.DEFAULT,
+                  progress: Progress | None = None) -> dict:
     """Fit the viseme table to GRID s1's fitting set and write it as YAML.
 
     Per phone token (phones from the ``.lab`` alignments, sil skipped) the target frame
@@ -301,6 +396,13 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     spec : ModelSpec, optional
         The muscle model to fit (default: the packaged one), e.g. a variant for a study
         (bench/upper_lip.py).
+    aggregate : {"trajectory", "median"}
+        How a phoneme's tokens make its key posture: ``"median"``, the per-point median of
+        the target frames; ``"trajectory"`` (default), the key motions that reproduce the
+        fitting set's whole tracks through the coarticulation blend
+        (:func:`_trajectory_targets`, with the medians as the ridge prior).
+    params : coarticulation.Params
+        The blend's parameters for ``"trajectory"``.
     progress : callable, optional
         ``progress(done, total)``: utterances read, then one step for the fits.
 
@@ -316,18 +418,24 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         out = out / "visemes.yaml"
     if split is None:
         split = split_ids(grid_ids(grid_dir))
+    if aggregate not in AGGREGATES:
+        raise InputError(f"aggregate = {aggregate!r}; expected one of {', '.join(AGGREGATES)}")
     if not (max_tokens is None or (isinstance(max_tokens, int) and max_tokens >= 1)):
         raise InputError(f"max_tokens = {max_tokens!r}; expected an integer >= 1 or None (every token)")
     chosen = _choose_tokens(phones_dir, split.fitting, max_tokens)
-    jobs = [(str(grid_dir), str(phones_dir), uid, chosen[uid]) for uid in split.fitting if chosen.get(uid)]
+    lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
+                     jaw_lead_s=params.jaw_lead_s - RESPONSE_LAG_S)
+    jobs = [(str(grid_dir), str(phones_dir), uid, chosen[uid], lagged) for uid in split.fitting if chosen.get(uid)]
     tokens: dict[str, list[np.ndarray]] = {}
     rests = []
+    trajectories = []
     done = 0
 
     def collect(result):
         nonlocal done
-        rest, rows = result
+        rest, rows, trajectory = result
         rests.append(rest)
+        trajectories.append(trajectory)
         for ph, motion in rows:
             tokens.setdefault(ph, []).append(motion)
         done += 1
@@ -354,10 +462,19 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     names = tuple(controls.names)
     rest_points = net.landmarks(net.rest_positions_mm)
     fitted_phonemes = [ph for ph in PHONEMES if ph != SILENCE and ph in tokens]
-    targets = np.array([_median_target(rest_points, np.array(tokens[ph])) for ph in fitted_phonemes])
+    medians = np.array([_median_target(rest_points, np.array(tokens[ph])) for ph in fitted_phonemes])
+    if aggregate == "median":
+        targets = medians
+    else:
+        keys = _trajectory_targets(trajectories, fitted_phonemes, medians - rest_points[None])
+        targets = np.array([_contact(rest_points, k) for k in keys])
     # each phoneme from rest (no warm start from the previous phoneme of the list)
-    fits = [fit_static(net, t[None], options=VISEME_SEARCH, regularisation=VISEME_REGULARISATION_MM)
-            for t in targets]
+    fit_jobs = [(net, t) for t in targets]
+    if workers is not None and workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            fits = list(pool.map(_fit_key, fit_jobs))
+    else:
+        fits = [_fit_key(job) for job in fit_jobs]
     if progress is not None:
         progress(len(jobs) + 1, len(jobs) + 1)
 
@@ -400,9 +517,16 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
            "split": {"rule": split.rule, "n_fitting": len(split.fitting), "n_heldout": len(split.heldout)},
            "fit": {"target_frame": "consonants: min inner aperture (the constriction); vowels: max summed "
                                    "distance of the seven points from the utterance's rest",
-                   "aggregate": "per-point median over tokens of the motion from each utterance's rest, "
-                                "added to the fitting set's median rest and fitted once (synth.fit.fit_static)",
-                   "residual_mm": "mean point distance of the fitted posture from that median target",
+                   "aggregate": (AGGREGATE_TEXT[aggregate] + "; added to the fitting set's median rest and "
+                                 "fitted once (synth.fit.fit_static)"),
+                   **({"blend": {"theta_anticipatory_per_s": params.theta_anticipatory_per_s,
+                                 "theta_carryover_per_s": params.theta_carryover_per_s,
+                                 "exponent": params.exponent, "lips_lead_s": params.lips_lead_s,
+                                 "jaw_lead_s": params.jaw_lead_s, "response_lag_s": RESPONSE_LAG_S,
+                                 "ridge": TRAJECTORY_RIDGE,
+                                 "fixed": "P B M F V keep their target-frame medians (the constriction)"}}
+                      if aggregate == "trajectory" else {}),
+                   "residual_mm": "mean point distance of the fitted posture from that target",
                    "token_spread_mm": "median over tokens of their mean point distance from the median target",
                    "max_tokens_per_phoneme": max_tokens},
            "visemes": {p: visemes[p] for p in PHONEMES}}
@@ -490,10 +614,11 @@ class UtteranceResult:
     keyframes: np.ndarray
     fit_seconds: float
     fit_frames: int
+    blended: np.ndarray | None = None
 
 
 def run_utterance(args) -> UtteranceResult:
-    """(a), (b), (c) for one utterance; ``args = (grid_dir, phones_dir, uid, viseme_path, options)``."""
+    """(a), (b), (c) and (d) for one utterance; ``args = (grid_dir, phones_dir, uid, viseme_path, options)``."""
     from .visemes import load_visemes
     grid_dir, phones_dir, uid, viseme_path, options = args
     track, timeline = _load(Path(grid_dir), Path(phones_dir), uid)
@@ -516,8 +641,11 @@ def run_utterance(args) -> UtteranceResult:
         keys.append(cache[b])
     mids = np.array([0.5 * (p.start_s + p.end_s) for p in timeline.phones])
     pc = keyframe_baseline(mids, np.array(keys), track.times_s)
+    # (d) the same vectors through the default coarticulation (dominance blend, activation rise)
+    post = simulate(net, coarticulation.control_schedule(timeline, table), track.times_s)
+    pd = np.array([net.landmarks(X) for X in post.positions_mm])
     return UtteranceResult(uid, np.array(track.times_s), np.array(track.valid), measured, np.array(fa.postures),
-                           pb, pc, float(fa.seconds.sum()), int(fa.fitted.sum()))
+                           pb, pc, float(fa.seconds.sum()), int(fa.fitted.sum()), pd)
 
 
 def heldout_experiment(grid_dir: str | os.PathLike, viseme_path: str | os.PathLike | None, *,
@@ -546,11 +674,12 @@ def heldout_experiment(grid_dir: str | os.PathLike, viseme_path: str | os.PathLi
 
 
 def summarise(results: Sequence[UtteranceResult]) -> dict:
-    """RMSE (mm) per point and overall of the three drives over all results' valid frames."""
+    """RMSE (mm) per point and overall of the drives over all results' valid frames."""
     meas = np.concatenate([r.measured for r in results])
     ok = np.concatenate([r.valid for r in results])
     out = {"points": list(POINT_NAMES), "frames": int(ok.sum()), "utterances": len(results)}
-    for key in ("per_frame", "visemes", "keyframes"):
+    keys = ("per_frame", "visemes", "keyframes") + (("blended",) if all(r.blended is not None for r in results) else ())
+    for key in keys:
         per, overall = rmse_mm(np.concatenate([getattr(r, key) for r in results]), meas, ok)
         out[key] = {"per_point": [float(x) for x in per], "overall": overall}
     secs = sum(r.fit_seconds for r in results)

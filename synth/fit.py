@@ -391,12 +391,23 @@ class _Search:
         return u, best_f, nfev
 
 
-def _distance_sum(P: np.ndarray, T: np.ndarray, smoothing_mm: float = 0.0) -> float:
+def _distance_sum(P: np.ndarray, T: np.ndarray, smoothing_mm: float = 0.0, weights: np.ndarray | None = None) -> float:
     d = P - T
     if smoothing_mm > 0:
         e2 = smoothing_mm * smoothing_mm
-        return float((np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + e2) - smoothing_mm).sum())
-    return float(np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2).sum())
+        dist = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + e2) - smoothing_mm
+    else:
+        dist = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
+    return float(dist.sum() if weights is None else dist @ weights)
+
+
+def _check_point_weights(weights) -> np.ndarray | None:
+    if weights is None:
+        return None
+    w = np.asarray(weights, float)
+    if w.shape != (N_POINTS,) or not np.all(np.isfinite(w)) or np.any(w < 0) or not w.any():
+        raise InputError(f"point_weights = {weights!r}; expected {N_POINTS} finite weights >= 0, not all 0")
+    return w
 
 
 def _prepare(net, target_points_mm, valid, regularisation, towards, x0, options):
@@ -430,7 +441,7 @@ def _finish(net: Network, out: dict, *, mode: str, reg: float, towards: str) -> 
 def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray | None = None,
                regularisation: float = DEFAULT_REGULARISATION_MM, towards: str = "rest",
                x0: np.ndarray | None = None, options: SearchOptions | None = None,
-               progress: Progress | None = None) -> FitResult:
+               point_weights: np.ndarray | None = None, progress: Progress | None = None) -> FitResult:
     """Fit every frame's equilibrium posture to its seven points (Nelder-Mead per frame).
 
     Parameters
@@ -452,6 +463,9 @@ def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray 
     x0 : ndarray, shape (n_controls,), optional
         Start vector for the first fitted frame (default: rest); must be within bounds.
     options : SearchOptions, optional
+    point_weights : ndarray, shape (7,), optional
+        Weights of the points' distances in the objective (default: all 1, the paper's total
+        distance).  ``residual_mm`` stays the unweighted mean distance.
     progress : callable, optional
         Called as ``progress(frames_done, n_frames)`` after every frame.
 
@@ -468,6 +482,7 @@ def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray 
         If the equilibrium fails at the start vector (never seen within bounds).
     """
     target, ok, reg, u_prev, options = _prepare(net, target_points_mm, valid, regularisation, towards, x0, options)
+    weights = _check_point_weights(point_weights)
     F = target.shape[0]
     tf = _Transform(net)
     search = _Search(options, tf)
@@ -491,7 +506,7 @@ def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray 
                     return math.inf
                 warm["X"] = X
                 dz = tf.z(u) - ref_z
-                return _distance_sum(net.landmarks(X), T, options.smoothing_mm) + reg * float(dz @ dz)
+                return _distance_sum(net.landmarks(X), T, options.smoothing_mm, weights) + reg * float(dz @ dz)
 
             u, f_best, nfev = search.run(objective, u_prev, options.first_frame_step if first else options.initial_step)
             X = equilibrium(net, u, start=warm["X"])

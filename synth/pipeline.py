@@ -97,7 +97,7 @@ class Options:
     export_cues: str | Path | None = None
     export_visemes: str | Path | None = None
     dat_preston_blair: bool = False
-    coarticulation: str = "inertia"
+    coarticulation: str = coarticulation.DEFAULT_MODEL
     expression: dict = field(default_factory=dict)
 
 

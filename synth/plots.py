@@ -71,21 +71,25 @@ def displacement_figures(result, rest_points_mm: np.ndarray, out_dir: str | os.P
     t = result.times_s
     ok = result.valid
     series = {}
-    for key in ("measured", "per_frame", "visemes"):
+    keys = ("measured", "per_frame", "visemes") + (("blended",) if getattr(result, "blended", None) is not None else ())
+    for key in keys:
         P = np.array(getattr(result, key), float)
         P[~ok] = np.nan
         series[key] = (P[:, CORNER, 0] - rest[CORNER, 0], P[:, LOWER, 1] - rest[LOWER, 1])
     style = {"measured": dict(color="k", lw=1.5, label="measured"),
              "per_frame": dict(ls="none", marker="o", mfc="none", color="tab:blue", ms=5,
                                label="model, fitted vector every frame"),
-             "visemes": dict(ls="none", marker="x", color="tab:red", ms=5, label="model, one vector per phoneme")}
+             "visemes": dict(ls="none", marker="x", color="tab:red", ms=5,
+                             label="model, one vector per phoneme, switched at onsets"),
+             "blended": dict(color="tab:green", lw=1.2,
+                             label="model, one vector per phoneme, blended (default)")}
     paths = []
     for idx, name, ylabel, title in ((0, "fig3_horizontal.png", "x displacement (mm)",
                                       "Figure 3: horizontal displacement, right lip corner"),
                                      (1, "fig4_vertical.png", "y displacement (mm)",
                                       "Figure 4: vertical displacement, lower lip (vermilion margin)")):
         fig, ax = plt.subplots(figsize=(7, 3.5))
-        for key in ("measured", "per_frame", "visemes"):
+        for key in keys:
             ax.plot(t, series[key][idx], **style[key])
         ax.set_xlabel("time (s)")
         ax.set_ylabel(ylabel)
@@ -95,7 +99,7 @@ def displacement_figures(result, rest_points_mm: np.ndarray, out_dir: str | os.P
         paths.append(_save(fig, out / name))
         plt.close(fig)
     fig, ax = plt.subplots(figsize=(5, 5))
-    for key in ("measured", "per_frame", "visemes"):
+    for key in keys:
         ax.plot(series[key][0], series[key][1], **style[key])
     ax.set_xlabel("right corner x displacement (mm)")
     ax.set_ylabel("lower lip y displacement (mm)")
@@ -161,18 +165,18 @@ def table3_frames(timeline, points: np.ndarray, times_s: np.ndarray, rest_points
 
 def table3_sheet(out_path: str | os.PathLike, *, text: str = "What's up Doc?", fps: float = 50.0,
                  tail_s: float = 0.6) -> Path:
-    """Table 3: ten key postures of ``text`` on the default face, as a labelled contact sheet."""
+    """Table 3: ten key postures of ``text`` on the default face, as a labelled contact sheet
+    (the default coarticulation drives the model, as in ``say``)."""
     import cv2
 
-    from . import pipeline, tts
+    from . import coarticulation, pipeline, tts
     from .dynamics import simulate
     from .sheet import contact_sheet, mouth_box_px
-    from .visemes import schedule_from_timeline
 
     scene = pipeline.build_scene()
     net = scene.net
     timeline = tts.synthesize(text)
-    schedule = schedule_from_timeline(timeline, scene.visemes)
+    schedule = coarticulation.control_schedule(timeline, scene.visemes)
     times = pipeline.frame_times(timeline.duration_s + tail_s, fps=fps)
     track = simulate(net, schedule, times)
     pts = np.array([net.landmarks(X) for X in track.positions_mm])

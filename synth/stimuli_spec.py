@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from . import tts
-from .coarticulation import MODELS as COARTICULATION_MODELS
+from .coarticulation import DEFAULT_MODEL as DEFAULT_COARTICULATION, MODELS as COARTICULATION_MODELS
 from .data import Checker, YamlDoc, load_yaml, parse_yaml
 from .expressions import EXPRESSIONS
 from .lexicon import parse_phoneme_string
@@ -60,7 +60,7 @@ class Variant:
     """A model variant: how the face moves (and the speaking rate)."""
 
     name: str
-    coarticulation: str = "inertia"
+    coarticulation: str = DEFAULT_COARTICULATION
     rate_wpm: float = float(tts.RATE_NORMAL_WPM)
     expression: tuple[tuple[str, float], ...] = ()
     face_image: str | None = None

@@ -1,4 +1,5 @@
-"""Shared fixtures: the default muscle model and its (packaged) viseme table."""
+"""Shared fixtures: the default muscle model, its (packaged, fitted) viseme table and the
+hand-set table."""
 from __future__ import annotations
 
 import pytest
@@ -15,3 +16,9 @@ def net():
 @pytest.fixture(scope="session")
 def table(net):
     return load_visemes(net.controls)
+
+
+@pytest.fixture(scope="session")
+def hand_set(net):
+    from synth.data import VISEME_PACKAGE, resource_path
+    return load_visemes(net.controls, resource_path(VISEME_PACKAGE, "hand_set.yaml"))

@@ -105,11 +105,13 @@ def test_marginalis_closes_the_lips_against_an_open_jaw(net, jaw_mm):
 
 
 def test_marginalis_narrows_a_wide_opening_monotonically(net):
+    """At the widest jaw (16 mm) more marginalis narrows the lips step by step until they
+    touch, and then holds them at contact."""
     cs = net.controls
-    apertures = [float(np.diff(net.landmarks(equilibrium(net, cs.vector(jaw_mm=12.0, orbicularis_marginalis=u)))
+    apertures = [float(np.diff(net.landmarks(equilibrium(net, cs.vector(jaw_mm=16.0, orbicularis_marginalis=u)))
                                [[5, 4], 1])[0]) for u in (0.0, 0.25, 0.5, 0.75, 1.0)]
-    assert all(b < a for a, b in zip(apertures, apertures[1:]))
-    assert apertures[-1] > 0.0
+    assert all(b < a for a, b in zip(apertures[:-1], apertures[1:-1]))
+    assert apertures[-2] > 0.0 and abs(apertures[-1]) <= 1e-6
 
 
 def test_marginalis_alone_leaves_the_rest_pose_at_rest_but_pressed(net):

@@ -44,18 +44,40 @@ def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
     assert _aperture(postures[phoneme]) > 0.5  # the upper lip is lifted off the teeth
 
 
+# The fitted default table is checked against what GRID s1 does, not against textbook shapes.
+# The speaker's median at the target frames of the fitting set (width as a fraction of rest,
+# inner aperture): UW 0.956 / 4.6 mm, OW 0.969, W 0.950, IY 1.018, EY 1.040, AA 9.9 mm, AE 9.1 mm
+# (fitting set, target frames of synth.experiment.target_frame).
+# Rounding and spreading are mild in this speaker, so "narrows" is below 0.98 of rest and
+# "widens" is above rest; the fitted keys are the blend's targets that reproduce whole tracks
+# (synth.experiment._trajectory_targets), which for AE opens less than its peak frames (7.2 mm
+# on the default rest shape), so "opens wide" is 6 mm.  The hand-set table keeps the
+# textbook thresholds (test_hand_set_postures).
 @pytest.mark.parametrize("phoneme", ["UW", "OW", "W"])
 def test_rounded_vowels_narrow_the_mouth(postures, phoneme):
-    assert _width(postures[phoneme]) <= 0.85 * REST_WIDTH_MM
+    assert _width(postures[phoneme]) <= 0.98 * REST_WIDTH_MM
+    assert _width(postures[phoneme]) < _width(postures["IY"])
+    if phoneme != "OW":  # the speaker's OW is only 4.9 % narrower than IY; UW 6.2 %, W 6.8 %
+        assert _width(postures[phoneme]) < _width(postures["IY"]) - 0.05 * REST_WIDTH_MM
 
 
 @pytest.mark.parametrize("phoneme", ["AA", "AE"])
 def test_open_vowels_open_wide(postures, phoneme):
-    assert _aperture(postures[phoneme]) >= 8.0
+    assert _aperture(postures[phoneme]) >= 6.0
+    assert _aperture(postures[phoneme]) > 1.3 * _aperture(postures["UW"])
 
 
 def test_spread_vowel_widens(postures):
-    assert _width(postures["IY"]) >= 1.05 * REST_WIDTH_MM
+    assert _width(postures["IY"]) > REST_WIDTH_MM
+    assert _width(postures["EY"]) > REST_WIDTH_MM
+
+
+def test_hand_set_postures(net, hand_set):
+    P = {p: net.landmarks(equilibrium(net, hand_set.vector(p))) for p in ("P", "B", "M", "UW", "OW", "W", "AA", "AE", "IY")}
+    assert all(_aperture(P[p]) <= 0.3 for p in ("P", "B", "M"))
+    assert all(_width(P[p]) <= 0.85 * REST_WIDTH_MM for p in ("UW", "OW", "W"))
+    assert all(_aperture(P[p]) >= 8.0 for p in ("AA", "AE"))
+    assert _width(P["IY"]) >= 1.05 * REST_WIDTH_MM
 
 
 def test_schedule_switches_at_onsets_and_hh_takes_next_vowel(table):
@@ -111,7 +133,7 @@ def test_model_file_errors_name_key_and_line(tmp_path, old, new, message):
 
 def test_viseme_file_errors(tmp_path, net):
     from synth.data import VISEME_PACKAGE, resource_path
-    text = resource_path(VISEME_PACKAGE, "visemes.yaml").read_text()
+    text = resource_path(VISEME_PACKAGE, "hand_set.yaml").read_text()
     bad = tmp_path / "v.yaml"
     bad.write_text(text.replace("jaw_mm: 13.0", "jaw_mm: 99.0"))
     with pytest.raises(DataFileError, match="out of range"):

@@ -141,11 +141,15 @@ orbicularis_oris:
   # contact); the contact constraint holds the lips once they touch.  It is what closes the
   # lips against an open jaw: GRID s1 makes its P B M closures with the jaw 3-4 mm open and
   # the upper lip 2-2.5 mm down, which no radial muscle or band contraction reaches.
-  # Tension: at u = 1 it closes the lips against about 6 mm of jaw opening (GRID s1's closures
-  # need 3-4 mm; measured with synth.equilibrium, tests/test_contact.py).  More tension closes
-  # wider but pulls the upper lip down harder while the jaw is still rising on a step into a
+  # Tension: at u = 0.5 it closes the lips against about 8 mm of jaw opening and at u = 1
+  # against the whole range, 16 mm (tests/test_contact.py).  It is set by the fitted visemes
+  # (say-fit --build-visemes): at 5000 the fit could not close the fitted P B M on the
+  # speaker's rest shape (0.42 / 0.73 / 0.31 mm open with the marginalis saturated at 1), and
+  # at 10000 a smile (0.6) parted the fitted B by 0.48 mm (tests/test_fidelity.py); at 15000
+  # all close with the marginalis at 0.7-0.8, leaving the schedules' press room to act.
+  # More tension pulls the upper lip down harder while the jaw is still rising on a step into a
   # closure (the overshoot check in tests/test_dynamics.py).
-  marginal_tension_per_mm: 5000.0
+  marginal_tension_per_mm: 15000.0
   marginal_slack_mm: 100.0
 
 coupling:

@@ -1,0 +1,135 @@
+"""What one key per phoneme can reach on GRID s1, measured on the lip measures themselves.
+
+    python bench/ceiling.py
+
+bench/fidelity.py scores the model's synthesized lips against the held-out tracks (Pearson r
+of outer aperture, inner aperture, width, lower-lip height).  This script asks how far any
+model driven by one key per phoneme could get with the same phone alignments, leaving the
+muscle model out: each measure is predicted directly from per-phoneme key values.
+
+* ``LS keyframe``: the per-phoneme keys that minimise the squared error of the keyframe
+  interpolation (keys at phone midpoints) over every valid frame of the 200 fitting
+  utterances; scored on the 40 held-out ones.
+* ``LS dominance``: the same with the default coarticulation's blend weights
+  (synth.coarticulation.dominance_weights, delayed by synth.experiment.RESPONSE_LAG_S as
+  the viseme build does), the jaw weights for the lower-lip height.
+* ``token oracle``: each held-out phone's *own* measured value at its mid frame, keyframe
+  interpolated: what the alignment and interpolation allow when the context-dependence of
+  every token is known.  One key per phoneme cannot carry that variation.
+
+Prints Pearson r per measure (held-out set, pooled frames), and the same least-squares
+optimum for the seven points themselves (motion from each utterance's rest; lip weights for
+the lip points, jaw weights for the chin, as the viseme build): its RMSE in mm on the held-out
+frames is the floor of the paper's experiment's drive (d) for one key per phoneme
+(bench/experiment.py; the measured points there also carry the face's asymmetry).
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "bench"))
+
+from fidelity import GRID, MEASURES, PHONES, measures, split_ids  # noqa: E402
+from synth import coarticulation  # noqa: E402
+from synth.experiment import RESPONSE_LAG_S  # noqa: E402
+from synth.timing import read_timing  # noqa: E402
+from synth.tracks import read_track  # noqa: E402
+
+
+def load(uid: str):
+    track = read_track(GRID / "tracks" / f"{uid}.csv")
+    timeline = read_timing(PHONES / f"{uid}.lab")
+    M = np.stack([v for v in measures(track.points_mm).values()], axis=1)
+    return track.times_s[track.valid], M[track.valid], timeline
+
+
+def keyframe_weights(times: np.ndarray, timeline) -> np.ndarray:
+    """(F, n_phones) linear-interpolation weights between phone midpoints (held at the ends)."""
+    mids = np.array([0.5 * (p.start_s + p.end_s) for p in timeline.phones])
+    W = np.zeros((times.size, mids.size))
+    j = np.clip(np.searchsorted(mids, times), 1, mids.size - 1)
+    a = np.clip((times - mids[j - 1]) / (mids[j] - mids[j - 1]), 0.0, 1.0)
+    W[np.arange(times.size), j - 1] = 1 - a
+    W[np.arange(times.size), j] += a
+    return W
+
+
+def onehot(timeline, phonemes: list[str]) -> np.ndarray:
+    P = np.zeros((len(timeline.phones), len(phonemes)))
+    for i, p in enumerate(timeline.phones):
+        P[i, phonemes.index(p.phoneme)] = 1.0
+    return P
+
+
+def r_per_measure(pred: np.ndarray, meas: np.ndarray) -> list[float]:
+    return [float(np.corrcoef(pred[:, k], meas[:, k])[0, 1]) for k in range(meas.shape[1])]
+
+
+def main() -> int:
+    fitting, held = split_ids()
+    F = [load(u) for u in fitting]
+    H = [load(u) for u in held]
+    phonemes = sorted({p.phoneme for _, _, tl in F + H for p in tl.phones})
+    params = coarticulation.DEFAULT
+    lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
+                     jaw_lead_s=params.jaw_lead_s - RESPONSE_LAG_S)
+    jaw_measure = MEASURES.index("lower_lip_y")
+
+    def design(data, kind):
+        rows = []
+        for t, _, tl in data:
+            P = onehot(tl, phonemes)
+            if kind == "keyframe":
+                w = keyframe_weights(t, tl) @ P
+                rows.append((w, w))
+            else:
+                lips, jaw = coarticulation.dominance_weights(tl, t, params=lagged)
+                rows.append((lips @ P, jaw @ P))
+        return rows
+
+    Y_fit = np.concatenate([m for _, m, _ in F])
+    Y_held = np.concatenate([m for _, m, _ in H])
+    print(f"held-out utterances: {len(H)}, {Y_held.shape[0]} frames; fitted on {len(F)}")
+    print(f"{'predictor':16s} " + " ".join(f"{m:>15s}" for m in MEASURES))
+    for kind in ("keyframe", "dominance"):
+        dF, dH = design(F, kind), design(H, kind)
+        pred = np.empty_like(Y_held)
+        for k in range(len(MEASURES)):
+            which = 1 if k == jaw_measure else 0
+            A = np.concatenate([d[which] for d in dF])
+            keys = np.linalg.lstsq(A, Y_fit[:, k], rcond=None)[0]
+            pred[:, k] = np.concatenate([d[which] for d in dH]) @ keys
+        print(f"{'LS ' + kind:16s} " + " ".join(f"{r:15.3f}" for r in r_per_measure(pred, Y_held)))
+    oracle = []
+    for t, m, tl in H:
+        mids = np.array([0.5 * (p.start_s + p.end_s) for p in tl.phones])
+        own = m[np.abs(t[None, :] - mids[:, None]).argmin(axis=1)]
+        oracle.append(keyframe_weights(t, tl) @ own)
+    print(f"{'token oracle':16s} " + " ".join(f"{r:15.3f}" for r in r_per_measure(np.concatenate(oracle), Y_held)))
+
+    def motion(uid):
+        track = read_track(GRID / "tracks" / f"{uid}.csv")
+        return (track.points_mm - track.rest_mm)[track.valid].reshape(-1, 14)
+
+    dF, dH = design(F, "dominance"), design(H, "dominance")
+    Z_fit = np.concatenate([motion(u) for u in fitting])
+    Z_held = np.concatenate([motion(u) for u in held])
+    pred = np.empty_like(Z_held)
+    for k in range(14):
+        which = 1 if k >= 12 else 0  # the chin (point 6) follows the jaw weights
+        keys = np.linalg.lstsq(np.concatenate([d[which] for d in dF]), Z_fit[:, k], rcond=None)[0]
+        pred[:, k] = np.concatenate([d[which] for d in dH]) @ keys
+    d2 = ((pred - Z_held) ** 2).reshape(-1, 7, 2).sum(axis=2)
+    print(f"seven points, LS dominance keys: RMSE {np.sqrt(d2.mean()):.3f} mm over the held-out frames "
+          f"(rest only: {np.sqrt((Z_held ** 2).reshape(-1, 7, 2).sum(axis=2).mean()):.3f} mm)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
