@@ -1,6 +1,7 @@
 """What one key per phoneme can reach on GRID s1, measured on the lip measures themselves.
 
-    python bench/ceiling.py
+    python bench/ceiling.py               # the ceilings on the held-out set
+    python bench/ceiling.py --fit-blend   # also fit the dominance rates and exponent (~1 min)
 
 bench/fidelity.py scores the model's synthesized lips against the held-out tracks (Pearson r
 of outer aperture, inner aperture, width, lower-lip height).  This script asks how far any
@@ -16,6 +17,11 @@ muscle model out: each measure is predicted directly from per-phoneme key values
 * ``token oracle``: each held-out phone's *own* measured value at its mid frame, keyframe
   interpolated: what the alignment and interpolation allow when the context-dependence of
   every token is known.  One key per phoneme cannot carry that variation.
+
+``--fit-blend`` searches the dominance functions' anticipatory and carry-over rates and
+exponent (Nelder-Mead from the defaults) for the best held-in r of the outer aperture with
+least-squares keys, on the first 120 fitting utterances, as the defaults in
+synth.coarticulation.Params were chosen.
 
 Prints Pearson r per measure (held-out set, pooled frames), and the same least-squares
 optimum for the seven points themselves (motion from each utterance's rest; lip weights for
@@ -71,7 +77,31 @@ def r_per_measure(pred: np.ndarray, meas: np.ndarray) -> list[float]:
     return [float(np.corrcoef(pred[:, k], meas[:, k])[0, 1]) for k in range(meas.shape[1])]
 
 
+def fit_blend(data, phonemes, params) -> None:
+    from scipy.optimize import minimize
+
+    k = MEASURES.index("outer_aperture")
+    y = np.concatenate([m[:, k] for _, m, _ in data])
+
+    def r_of(x):
+        p = replace(params, theta_anticipatory_per_s=abs(x[0]), theta_carryover_per_s=abs(x[1]),
+                    exponent=float(np.clip(x[2], 0.3, 2.5)))
+        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=p)[0] @ onehot(tl, phonemes)
+                            for t, _, tl in data])
+        keys = np.linalg.lstsq(A, y, rcond=None)[0]
+        return float(np.corrcoef(A @ keys, y)[0, 1])
+
+    x0 = [params.theta_anticipatory_per_s, params.theta_carryover_per_s, params.exponent]
+    res = minimize(lambda x: -r_of(x), x0, method="Nelder-Mead", options=dict(maxfev=150, xatol=0.05))
+    print(f"fitted blend: theta_anticipatory {abs(res.x[0]):.2f}/s, theta_carryover {abs(res.x[1]):.2f}/s, "
+          f"exponent {float(np.clip(res.x[2], 0.3, 2.5)):.2f}: r {-res.fun:.3f} (defaults: {r_of(x0):.3f})")
+
+
 def main() -> int:
+    import argparse
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fit-blend", action="store_true", help="also fit the dominance rates and exponent")
+    args = ap.parse_args()
     fitting, held = split_ids()
     F = [load(u) for u in fitting]
     H = [load(u) for u in held]
@@ -80,6 +110,8 @@ def main() -> int:
     lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
                      jaw_lead_s=params.jaw_lead_s - RESPONSE_LAG_S)
     jaw_measure = MEASURES.index("lower_lip_y")
+    if args.fit_blend:
+        fit_blend(F[:120], phonemes, lagged)
 
     def design(data, kind):
         rows = []

@@ -88,6 +88,10 @@ class Params:
         "bilabial": 1.0, "labiodental": 1.0, "rounded": 0.8, "vowel": 0.5, "lingual": 0.05, "silence": 0.3})
     alpha_jaw: dict = field(default_factory=lambda: {
         "bilabial": 0.8, "labiodental": 0.6, "rounded": 0.6, "vowel": 1.0, "lingual": 0.5, "silence": 0.4})
+    #: Fitted for the r of the outer aperture with least-squares keys per phoneme (the viseme
+    #: build's keys) on GRID s1 fitting utterances: 6.5 / 22 / 0.75 from plain exponential
+    #: blends; ``python bench/ceiling.py --fit-blend`` searches again from these with the critical
+    #: holds and finds 8.0 / 39 / 0.96 at r 0.828 against 0.826 here: the optimum is flat.
     theta_anticipatory_per_s: float = 6.5
     theta_carryover_per_s: float = 22.0
     exponent: float = 0.75

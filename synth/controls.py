@@ -177,7 +177,7 @@ class ControlSchedule:
         return cls(np.array([0.0, t_step_s]), np.vstack([u0, u1]), names, ("before", "after"))
 
 
-def activation_rise(schedule: ControlSchedule, *, rise_s: float, jaw_rise_s: float = 0.0, sample_s: float = 0.005,
+def activation_rise(schedule: ControlSchedule, *, rise_s: float, jaw_rise_s: float = 0.0, sample_s: float = 0.01,
                     initial: np.ndarray | None = None) -> ControlSchedule:
     """The muscle activations that follow a schedule of neural commands.
 
@@ -196,7 +196,10 @@ def activation_rise(schedule: ControlSchedule, *, rise_s: float, jaw_rise_s: flo
     rise_s, jaw_rise_s : float
         Time constants (s, >= 0) of the muscles and of the jaw; both 0 returns ``schedule``.
     sample_s : float
-        Longest interval of the result (s, > 0).
+        Longest interval of the result (s, > 0).  Every knot costs the simulator a new
+        Jacobian: at 5 ms, a 3 s inertia schedule took 2.4x as long to simulate as without the
+        rise; at 10 ms (the dominance schedule's own spacing) no longer than the dominance
+        schedule alone, and the step overshoots of tests/test_dynamics.py were unchanged.
     initial : ndarray, shape (n_controls,), optional
         The activations at the schedule's start (default: its first command, at rest).
 
