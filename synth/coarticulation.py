@@ -191,15 +191,15 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
     phones = timeline.phones
 
     def hold_critical(w: np.ndarray, lead_s: float) -> np.ndarray:
+        # the inertia schedule's rule, in real time: on at the onset less the extra and the
+        # group's lead, held until 10 ms before the acoustic end; a critical phone right after
+        # another (M F of "with M four") waits for that one's release
         for i, p in enumerate(phones):
             if p.phoneme in CRITICAL:
-                start = p.start_s - params.bilabial_extra_lead_s
+                on = p.start_s - params.bilabial_extra_lead_s - lead_s
                 if i > 0 and phones[i - 1].phoneme in CRITICAL:
-                    # M F of "with M four": F waits for M's release, as in the inertia schedule
-                    start = max(start, phones[i - 1].end_s - params.release_lead_s)
-                # on from the onset minus the lead (like any switch), held until the acoustic
-                # release: the inertia schedule's rule
-                own = (t[:, 0] + lead_s >= start) & (t[:, 0] < p.end_s - params.release_lead_s)
+                    on = max(on, phones[i - 1].end_s - params.release_lead_s)
+                own = (t[:, 0] >= on) & (t[:, 0] < p.end_s - params.release_lead_s)
                 w[own] = 0.0
                 w[own, i] = 1.0
         return w

@@ -33,27 +33,28 @@ visemes:
     token_spread_mm: 0.8615
     class: aa
     u:
-      levator_labii_superioris: 0.2512
-      zygomaticus_major: 0.0463
-      risorius: 0.1227
-      depressor_anguli_oris: 0.0452
+      levator_labii_superioris: 0.2513
+      zygomaticus_major: 0.0465
+      levator_anguli_oris: 0.0001
+      risorius: 0.1226
+      depressor_anguli_oris: 0.0453
       depressor_labii_inferioris: 1.0
       orbicularis_oris: 0.008
       jaw_mm: 11.104
   AE:
     source: 'fitted: GRID s1 fitting set'
     tokens: 53
-    residual_mm: 0.5481
+    residual_mm: 0.548
     token_spread_mm: 1.2321
     class: aa
     u:
-      zygomaticus_major: 0.0016
-      risorius: 0.1647
-      depressor_anguli_oris: 0.105
+      zygomaticus_major: 0.0007
+      risorius: 0.1653
+      depressor_anguli_oris: 0.1039
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.2423
-      orbicularis_marginalis: 0.0529
-      jaw_mm: 6.5776
+      orbicularis_oris: 0.2421
+      orbicularis_marginalis: 0.053
+      jaw_mm: 6.5778
   AH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 90
@@ -61,41 +62,40 @@ visemes:
     token_spread_mm: 1.6651
     class: aa
     u:
-      levator_labii_superioris: 0.7436
-      zygomaticus_major: 0.1029
-      levator_anguli_oris: 0.0303
-      risorius: 0.0469
-      depressor_anguli_oris: 0.0001
-      depressor_labii_inferioris: 0.7173
-      orbicularis_oris: 0.1795
-      jaw_mm: 4.7641
+      levator_labii_superioris: 0.7432
+      zygomaticus_major: 0.1011
+      levator_anguli_oris: 0.0328
+      risorius: 0.0476
+      depressor_labii_inferioris: 0.7178
+      orbicularis_oris: 0.1788
+      jaw_mm: 4.7634
   AO:
     source: 'fitted: GRID s1 fitting set'
     tokens: 22
-    residual_mm: 1.414
+    residual_mm: 1.4217
     token_spread_mm: 1.1655
     class: oh
     u:
-      levator_labii_superioris: 0.4576
-      zygomaticus_major: 0.0004
-      levator_anguli_oris: 0.0586
-      depressor_labii_inferioris: 0.635
-      orbicularis_oris: 0.253
-      jaw_mm: 5.4095
+      levator_labii_superioris: 0.4508
+      zygomaticus_major: 0.0001
+      levator_anguli_oris: 0.0571
+      depressor_labii_inferioris: 0.6401
+      orbicularis_oris: 0.2523
+      jaw_mm: 5.4316
   AW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 57
-    residual_mm: 0.4623
+    residual_mm: 0.4622
     token_spread_mm: 1.3119
     class: aa
     u:
-      levator_labii_superioris: 0.6694
-      zygomaticus_major: 0.1423
-      levator_anguli_oris: 0.0002
-      risorius: 0.1697
-      depressor_labii_inferioris: 0.7996
-      orbicularis_oris: 0.1093
-      jaw_mm: 4.2082
+      levator_labii_superioris: 0.6711
+      zygomaticus_major: 0.1418
+      levator_anguli_oris: 0.0009
+      risorius: 0.1694
+      depressor_labii_inferioris: 0.7997
+      orbicularis_oris: 0.1086
+      jaw_mm: 4.2079
   AY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 152
@@ -104,12 +104,12 @@ visemes:
     class: aa
     u:
       levator_labii_superioris: 0.4762
-      zygomaticus_major: 0.0357
-      risorius: 0.1911
-      depressor_anguli_oris: 0.1112
+      zygomaticus_major: 0.0358
+      risorius: 0.191
+      depressor_anguli_oris: 0.1113
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0619
-      jaw_mm: 10.4807
+      orbicularis_oris: 0.0617
+      jaw_mm: 10.4803
   B:
     source: 'fitted: GRID s1 fitting set'
     tokens: 151
@@ -126,16 +126,16 @@ visemes:
   CH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 6
-    residual_mm: 1.4593
+    residual_mm: 1.4596
     token_spread_mm: 1.0994
     class: CH
     u:
-      levator_labii_superioris: 0.9223
-      zygomaticus_major: 0.1002
-      risorius: 0.116
-      depressor_labii_inferioris: 0.8471
-      orbicularis_oris: 0.0072
-      jaw_mm: 5.5574
+      levator_labii_superioris: 0.9131
+      zygomaticus_major: 0.1008
+      risorius: 0.1164
+      depressor_labii_inferioris: 0.8525
+      orbicularis_oris: 0.0086
+      jaw_mm: 5.5498
   D:
     source: 'fitted: GRID s1 fitting set'
     tokens: 58
@@ -143,59 +143,59 @@ visemes:
     token_spread_mm: 1.4422
     class: DD
     u:
-      levator_labii_superioris: 0.3181
-      risorius: 0.24
-      depressor_anguli_oris: 0.2551
+      levator_labii_superioris: 0.318
+      risorius: 0.2401
+      depressor_anguli_oris: 0.2549
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0934
+      orbicularis_oris: 0.0935
       jaw_mm: 7.0114
   DH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 46
-    residual_mm: 1.5501
+    residual_mm: 1.5524
     token_spread_mm: 1.0832
     class: TH
     u:
-      levator_labii_superioris: 0.7503
-      depressor_anguli_oris: 0.0001
-      mentalis: 0.7197
-      orbicularis_oris: 0.242
-      orbicularis_marginalis: 0.046
+      levator_labii_superioris: 0.7616
+      mentalis: 0.7056
+      orbicularis_oris: 0.2427
+      orbicularis_marginalis: 0.0475
   EH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 218
-    residual_mm: 0.6206
+    residual_mm: 0.6207
     token_spread_mm: 1.5406
     class: E
     u:
-      levator_labii_superioris: 0.6515
-      zygomaticus_major: 0.0237
-      risorius: 0.1814
+      levator_labii_superioris: 0.6499
+      zygomaticus_major: 0.0239
+      risorius: 0.1816
+      depressor_anguli_oris: 0.0001
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0717
-      jaw_mm: 6.0042
+      orbicularis_oris: 0.0722
+      jaw_mm: 6.0048
   ER:
     source: class RR from R
     class: RR
     u:
       risorius: 0.0711
       depressor_anguli_oris: 0.0511
-      depressor_labii_inferioris: 0.8333
+      depressor_labii_inferioris: 0.8332
       orbicularis_oris: 0.3073
       orbicularis_marginalis: 0.2039
       jaw_mm: 4.1986
   EY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 153
-    residual_mm: 1.4579
+    residual_mm: 1.4581
     token_spread_mm: 1.274
     class: E
     u:
-      levator_labii_superioris: 0.6543
-      zygomaticus_major: 0.2251
-      risorius: 0.1515
-      depressor_labii_inferioris: 0.9691
-      jaw_mm: 9.2268
+      levator_labii_superioris: 0.6596
+      zygomaticus_major: 0.2245
+      risorius: 0.1526
+      depressor_labii_inferioris: 0.9633
+      jaw_mm: 9.2325
   F:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
@@ -212,68 +212,67 @@ visemes:
   G:
     source: 'fitted: GRID s1 fitting set'
     tokens: 101
-    residual_mm: 1.1308
+    residual_mm: 1.1307
     token_spread_mm: 1.5179
     class: kk
     u:
-      levator_labii_superioris: 0.6366
-      zygomaticus_major: 0.2944
+      levator_labii_superioris: 0.6372
+      zygomaticus_major: 0.2951
       levator_anguli_oris: 0.0001
-      risorius: 0.0689
+      risorius: 0.0675
+      buccinator: 0.0001
       depressor_labii_inferioris: 1.0
-      jaw_mm: 4.4997
+      jaw_mm: 4.501
   HH:
     source: next vowel (resolved in the control schedule)
     u:
-      levator_labii_superioris: 0.7436
-      zygomaticus_major: 0.1029
-      levator_anguli_oris: 0.0303
-      risorius: 0.0469
-      depressor_anguli_oris: 0.0001
-      depressor_labii_inferioris: 0.7173
-      orbicularis_oris: 0.1795
-      jaw_mm: 4.7641
+      levator_labii_superioris: 0.7432
+      zygomaticus_major: 0.1011
+      levator_anguli_oris: 0.0328
+      risorius: 0.0476
+      depressor_labii_inferioris: 0.7178
+      orbicularis_oris: 0.1788
+      jaw_mm: 4.7634
   IH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 188
-    residual_mm: 0.6732
+    residual_mm: 0.6721
     token_spread_mm: 1.482
     class: ih
     u:
-      levator_labii_superioris: 0.8112
-      risorius: 0.174
-      depressor_anguli_oris: 0.092
-      depressor_labii_inferioris: 0.8905
-      orbicularis_oris: 0.0162
-      jaw_mm: 6.2441
+      levator_labii_superioris: 0.8239
+      zygomaticus_major: 0.0001
+      risorius: 0.1693
+      depressor_anguli_oris: 0.0938
+      depressor_labii_inferioris: 0.8953
+      orbicularis_oris: 0.0088
+      jaw_mm: 6.2369
   IY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 192
-    residual_mm: 0.8536
+    residual_mm: 0.8525
     token_spread_mm: 1.2846
     class: ih
     u:
-      levator_labii_superioris: 0.7839
-      zygomaticus_major: 0.063
-      levator_anguli_oris: 0.0002
-      risorius: 0.236
-      buccinator: 0.0003
-      depressor_labii_inferioris: 0.9097
-      orbicularis_oris: 0.003
-      jaw_mm: 5.6343
+      levator_labii_superioris: 0.7887
+      zygomaticus_major: 0.065
+      risorius: 0.2307
+      depressor_labii_inferioris: 0.9153
+      orbicularis_oris: 0.0001
+      jaw_mm: 5.6254
   JH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
-    residual_mm: 0.8801
+    residual_mm: 0.88
     token_spread_mm: 1.1509
     class: CH
     u:
-      levator_labii_superioris: 0.5579
-      risorius: 0.0331
-      depressor_anguli_oris: 0.2907
+      levator_labii_superioris: 0.5614
+      risorius: 0.0337
+      depressor_anguli_oris: 0.2897
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0591
-      jaw_mm: 4.3704
+      orbicularis_oris: 0.0576
+      jaw_mm: 4.3706
   K:
     source: 'fitted: GRID s1 fitting set'
     tokens: 44
@@ -281,22 +280,23 @@ visemes:
     token_spread_mm: 1.2193
     class: kk
     u:
-      levator_labii_superioris: 0.7078
-      zygomaticus_major: 0.598
-      depressor_labii_inferioris: 0.6941
-      jaw_mm: 6.3156
+      levator_labii_superioris: 0.7075
+      zygomaticus_major: 0.5981
+      levator_anguli_oris: 0.0001
+      depressor_labii_inferioris: 0.6943
+      jaw_mm: 6.3149
   L:
     source: 'fitted: GRID s1 fitting set'
     tokens: 203
-    residual_mm: 1.1218
+    residual_mm: 1.1219
     token_spread_mm: 1.6319
     class: nn
     u:
-      levator_labii_superioris: 0.2529
-      mentalis: 0.8215
-      orbicularis_oris: 0.4249
-      orbicularis_marginalis: 0.0757
-      jaw_mm: 1.837
+      levator_labii_superioris: 0.2554
+      mentalis: 0.8185
+      orbicularis_oris: 0.4247
+      orbicularis_marginalis: 0.0766
+      jaw_mm: 1.8452
   M:
     source: 'fitted: GRID s1 fitting set'
     tokens: 7
@@ -316,26 +316,27 @@ visemes:
   N:
     source: 'fitted: GRID s1 fitting set'
     tokens: 394
-    residual_mm: 0.2776
+    residual_mm: 0.2775
     token_spread_mm: 1.7909
     class: nn
     u:
-      levator_labii_superioris: 0.1319
-      zygomaticus_major: 0.1141
-      levator_anguli_oris: 0.0007
+      levator_labii_superioris: 0.1318
+      zygomaticus_major: 0.1143
+      levator_anguli_oris: 0.0001
       risorius: 0.1093
-      depressor_labii_inferioris: 0.9506
-      orbicularis_oris: 0.2116
-      orbicularis_marginalis: 0.2703
-      jaw_mm: 3.9425
+      depressor_labii_inferioris: 0.9501
+      orbicularis_oris: 0.212
+      orbicularis_marginalis: 0.2704
+      jaw_mm: 3.9442
   NG:
     source: class kk from K
     class: kk
     u:
-      levator_labii_superioris: 0.7078
-      zygomaticus_major: 0.598
-      depressor_labii_inferioris: 0.6941
-      jaw_mm: 6.3156
+      levator_labii_superioris: 0.7075
+      zygomaticus_major: 0.5981
+      levator_anguli_oris: 0.0001
+      depressor_labii_inferioris: 0.6943
+      jaw_mm: 6.3149
   OW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 24
@@ -345,20 +346,20 @@ visemes:
     u:
       levator_labii_superioris: 0.5196
       risorius: 0.045
-      depressor_anguli_oris: 0.3327
-      depressor_labii_inferioris: 0.3461
-      orbicularis_oris: 0.0303
-      jaw_mm: 5.1852
+      depressor_anguli_oris: 0.3325
+      depressor_labii_inferioris: 0.3464
+      orbicularis_oris: 0.0302
+      jaw_mm: 5.1847
   OY:
     source: class oh from OW
     class: oh
     u:
       levator_labii_superioris: 0.5196
       risorius: 0.045
-      depressor_anguli_oris: 0.3327
-      depressor_labii_inferioris: 0.3461
-      orbicularis_oris: 0.0303
-      jaw_mm: 5.1852
+      depressor_anguli_oris: 0.3325
+      depressor_labii_inferioris: 0.3464
+      orbicularis_oris: 0.0302
+      jaw_mm: 5.1847
   P:
     source: 'fitted: GRID s1 fitting set'
     tokens: 106
@@ -384,32 +385,32 @@ visemes:
     u:
       risorius: 0.0711
       depressor_anguli_oris: 0.0511
-      depressor_labii_inferioris: 0.8333
+      depressor_labii_inferioris: 0.8332
       orbicularis_oris: 0.3073
       orbicularis_marginalis: 0.2039
       jaw_mm: 4.1986
   S:
     source: 'fitted: GRID s1 fitting set'
     tokens: 240
-    residual_mm: 2.2003
+    residual_mm: 2.2002
     token_spread_mm: 1.5115
     class: SS
     u:
-      levator_labii_superioris: 0.5402
-      zygomaticus_major: 0.6269
-      levator_anguli_oris: 0.1405
-      mentalis: 0.6604
-      orbicularis_marginalis: 0.032
+      levator_labii_superioris: 0.5446
+      zygomaticus_major: 0.627
+      levator_anguli_oris: 0.1373
+      mentalis: 0.6586
+      orbicularis_marginalis: 0.0325
   SH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.9223
-      zygomaticus_major: 0.1002
-      risorius: 0.116
-      depressor_labii_inferioris: 0.8471
-      orbicularis_oris: 0.0072
-      jaw_mm: 5.5574
+      levator_labii_superioris: 0.9131
+      zygomaticus_major: 0.1008
+      risorius: 0.1164
+      depressor_labii_inferioris: 0.8525
+      orbicularis_oris: 0.0086
+      jaw_mm: 5.5498
   T:
     source: 'fitted: GRID s1 fitting set'
     tokens: 206
@@ -417,34 +418,35 @@ visemes:
     token_spread_mm: 1.8753
     class: DD
     u:
-      levator_labii_superioris: 0.5637
-      zygomaticus_major: 0.298
+      levator_labii_superioris: 0.5645
+      zygomaticus_major: 0.2979
       risorius: 0.421
-      depressor_labii_inferioris: 0.7174
-      jaw_mm: 14.2518
+      depressor_labii_inferioris: 0.7165
+      jaw_mm: 14.2537
   TH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 17
-    residual_mm: 1.1983
+    residual_mm: 1.1987
     token_spread_mm: 0.8833
     class: TH
     u:
-      levator_labii_superioris: 1.0
-      zygomaticus_major: 0.3336
-      levator_anguli_oris: 0.0001
-      mentalis: 0.3312
-      orbicularis_oris: 0.1249
-      orbicularis_marginalis: 0.0853
+      levator_labii_superioris: 0.9996
+      zygomaticus_major: 0.333
+      levator_anguli_oris: 0.0005
+      mentalis: 0.3333
+      orbicularis_oris: 0.1242
+      orbicularis_marginalis: 0.0852
   UH:
     source: class ou from UW
     class: ou
     u:
-      levator_labii_superioris: 0.198
-      risorius: 0.0092
+      levator_labii_superioris: 0.1979
+      levator_anguli_oris: 0.0001
+      risorius: 0.0094
       depressor_anguli_oris: 0.0236
-      depressor_labii_inferioris: 0.7855
-      orbicularis_oris: 0.2027
-      jaw_mm: 2.9319
+      depressor_labii_inferioris: 0.7856
+      orbicularis_oris: 0.2029
+      jaw_mm: 2.932
   UW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 130
@@ -452,12 +454,13 @@ visemes:
     token_spread_mm: 1.4041
     class: ou
     u:
-      levator_labii_superioris: 0.198
-      risorius: 0.0092
+      levator_labii_superioris: 0.1979
+      levator_anguli_oris: 0.0001
+      risorius: 0.0094
       depressor_anguli_oris: 0.0236
-      depressor_labii_inferioris: 0.7855
-      orbicularis_oris: 0.2027
-      jaw_mm: 2.9319
+      depressor_labii_inferioris: 0.7856
+      orbicularis_oris: 0.2029
+      jaw_mm: 2.932
   V:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
@@ -481,22 +484,22 @@ visemes:
     u:
       depressor_anguli_oris: 0.0126
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.2946
-      orbicularis_marginalis: 0.346
-      jaw_mm: 4.6752
+      orbicularis_oris: 0.2948
+      orbicularis_marginalis: 0.3459
+      jaw_mm: 4.6751
   Y:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
-    residual_mm: 0.7905
+    residual_mm: 0.7906
     token_spread_mm: 0.9703
     class: ih
     u:
       levator_labii_superioris: 0.3424
       risorius: 0.1121
-      depressor_anguli_oris: 0.4865
+      depressor_anguli_oris: 0.4864
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0226
-      jaw_mm: 5.0794
+      orbicularis_oris: 0.0224
+      jaw_mm: 5.079
   Z:
     source: 'fitted: GRID s1 fitting set'
     tokens: 74
@@ -504,21 +507,21 @@ visemes:
     token_spread_mm: 1.3606
     class: SS
     u:
-      levator_labii_superioris: 0.83
-      risorius: 0.0279
-      depressor_anguli_oris: 0.0408
+      levator_labii_superioris: 0.8302
+      risorius: 0.0278
+      depressor_anguli_oris: 0.0409
       orbicularis_oris: 0.019
       jaw_mm: 2.1753
   ZH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.9223
-      zygomaticus_major: 0.1002
-      risorius: 0.116
-      depressor_labii_inferioris: 0.8471
-      orbicularis_oris: 0.0072
-      jaw_mm: 5.5574
+      levator_labii_superioris: 0.9131
+      zygomaticus_major: 0.1008
+      risorius: 0.1164
+      depressor_labii_inferioris: 0.8525
+      orbicularis_oris: 0.0086
+      jaw_mm: 5.5498
   sil:
     source: 'rest (zero vector: the model''s rest shape is fitted to each utterance''s rest frames)'
     class: sil

@@ -1,0 +1,100 @@
+"""Coarticulation schedules: the dominance weights, the critical holds and the activation rise."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from synth import coarticulation as co
+from synth.controls import JAW, ControlSchedule, activation_rise
+from synth.errors import InputError
+from synth.experiment import _trajectory_targets
+from synth.timeline import Phone, Timeline
+
+NAMES = ("mentalis", "orbicularis_marginalis", JAW)
+
+
+def _timeline(*phones):
+    t, out = 0.0, []
+    for ph, d in phones:
+        out.append(Phone(ph, t, t + d))
+        t += d
+    return Timeline(out)
+
+
+def test_dominance_weights_are_a_partition_and_critical_phones_own_their_window():
+    tl = _timeline(("sil", 0.1), ("AA", 0.15), ("M", 0.07), ("F", 0.08), ("AO", 0.2), ("sil", 0.1))
+    t = np.arange(0.0, tl.duration_s, 0.005)
+    p = co.DEFAULT
+    for w, lead in zip(co.dominance_weights(tl, t, params=p), (p.lips_lead_s, p.jaw_lead_s)):
+        np.testing.assert_allclose(w.sum(axis=1), 1.0)
+        m, f = tl.phones[2], tl.phones[3]
+        # M owns from its onset less the extra lead and the group lead until 10 ms before its end
+        own_m = (t >= m.start_s - p.bilabial_extra_lead_s - lead) & (t < m.end_s - p.release_lead_s)
+        assert np.all(w[own_m, 2] == 1.0)
+        # F, right after M, waits for M's release instead of taking the lips 50 ms early
+        own_f = (t >= m.end_s - p.release_lead_s) & (t < f.end_s - p.release_lead_s)
+        assert np.all(w[own_f, 3] == 1.0)
+
+
+def test_lingual_consonants_take_the_rounding_of_the_next_vowel():
+    """The t of "too" is blended towards the UW: its own lip dominance is low."""
+    tl = _timeline(("sil", 0.1), ("T", 0.08), ("UW", 0.25), ("sil", 0.1))
+    t_mid = np.array([0.14])
+    lips, _ = co.dominance_weights(tl, t_mid)
+    assert lips[0, 2] > lips[0, 1]
+
+
+@pytest.mark.parametrize("rise_s, jaw_rise_s", [(0.03, 0.0), (0.03, 0.01), (0.05, 0.02)])
+def test_activation_rise_is_a_first_order_lag_of_the_muscles(rise_s, jaw_rise_s):
+    u0, u1 = np.array([0.0, 0.0, 0.0]), np.array([1.0, 0.5, 8.0])
+    out = activation_rise(ControlSchedule.step(u0, u1, 0.1, NAMES), rise_s=rise_s, jaw_rise_s=jaw_rise_s,
+                          sample_s=0.002)
+    for t in (0.1 + rise_s / 2, 0.1 + rise_s, 0.1 + 3 * rise_s):
+        expected = 1.0 - np.exp(-(t - 0.1) / rise_s)
+        # the interval mean around t is within one sample's change of the exact lag
+        assert abs(out.at(t)[0] - expected) <= 0.002 / rise_s
+        assert abs(out.at(t)[1] - 0.5 * expected) <= 0.001 / rise_s
+    jaw = out.at(0.1 + 1e-9)[2]
+    assert jaw == 8.0 if jaw_rise_s == 0 else 0.0 < jaw < 8.0
+    np.testing.assert_allclose(out.values[-1], u1)            # settles on the last command
+    assert np.all(out.values[out.times_s < 0.1] == 0.0)        # nothing moves before the switch
+
+
+def test_activation_rise_starts_from_the_given_activations_and_rejects_bad_input():
+    s = ControlSchedule.constant(np.zeros(3), NAMES)
+    out = activation_rise(s, rise_s=0.03, initial=np.array([1.0, 1.0, 4.0]))
+    assert out.values[0, 0] > 0.8 and out.values[0, 2] == 0.0
+    assert activation_rise(s, rise_s=0.0) is s
+    with pytest.raises(InputError, match="rise_s"):
+        activation_rise(s, rise_s=-0.01)
+    with pytest.raises(InputError, match="initial"):
+        activation_rise(s, rise_s=0.03, initial=np.zeros(2))
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_trajectory_targets_recover_the_keys_that_made_the_tracks(seed):
+    rng = np.random.default_rng(seed)
+    phonemes = ["AA", "IY", "P", "T", "UW"]
+    keys = rng.normal(0, 3, (len(phonemes), 7, 2))
+    trajectories = []
+    for _ in range(12):
+        seq = ["sil"] + list(rng.choice(phonemes, 5)) + ["sil"]
+        tl = _timeline(*[(p, float(rng.uniform(0.05, 0.2))) for p in seq])
+        t = np.arange(0.0, tl.duration_s, 0.04)
+        lips, jaw = co.dominance_weights(tl, t)
+        K = np.array([keys[phonemes.index(p)] if p != "sil" else np.zeros((7, 2)) for p in seq])
+        motion = np.einsum("fi,ijk->fjk", lips, K)
+        motion[:, 6] = np.einsum("fi,ik->fk", jaw, K[:, 6])
+        trajectories.append((tuple(seq), lips, jaw, motion))
+    p = phonemes.index("P")
+    prior = keys + 1.0                    # wrong everywhere but at the fixed P
+    prior[p] = keys[p]
+    got = _trajectory_targets(trajectories, phonemes, prior, ridge=1e-9, fixed=frozenset({"P"}))
+    np.testing.assert_allclose(got, keys, atol=1e-5)
+    # a fixed phoneme keeps its prior whatever the tracks say
+    prior[p] = keys[p] + 2.0
+    got = _trajectory_targets(trajectories, phonemes, prior, ridge=1e-9, fixed=frozenset({"P"}))
+    np.testing.assert_allclose(got[p], prior[p])
