@@ -95,10 +95,15 @@ def _radau(net, u_from, u_to, times):
     return X0, sol.y[: y0.size // 2].T.reshape(len(times), -1, 2)
 
 
-# Steps that end without lip contact: the Radau reference integrates the smooth forces only,
-# not the contact constraint (the fitted W presses its lips together at the corners).
-@pytest.mark.parametrize("start,end", [("sil", "AA"), ("sil", "UW"), ("sil", "IY"), ("AA", "UW"), ("IY", "OW")])
-def test_default_integrator_matches_radau(net, table, start, end):
+# The original steps on the hand-set table, and the same on the fitted default except AA -> W:
+# the fitted W presses its lips together at the corners, and the Radau reference integrates the
+# smooth forces only, not the contact constraint.
+@pytest.mark.parametrize("which,start,end", [
+    *[("hand_set", a, b) for a, b in [("sil", "AA"), ("sil", "UW"), ("sil", "IY"), ("AA", "W"), ("IY", "OW")]],
+    *[("table", a, b) for a, b in [("sil", "AA"), ("sil", "UW"), ("sil", "IY"), ("AA", "UW"), ("IY", "OW")]],
+])
+def test_default_integrator_matches_radau(net, request, which, start, end):
+    table = request.getfixturevalue(which)
     times = np.linspace(0.0, 0.3, 61)
     X0, ref = _radau(net, table.vector(start), table.vector(end), times)
     sched = ControlSchedule.constant(table.vector(end), net.controls.names)
@@ -133,8 +138,12 @@ def _held_pairs(net, X, u):
     return np.abs(F[net.contact_pairs[:, 0]]).max(axis=1) / scale > 1e-5
 
 
+# Held-contact tolerance: 0.05 mm on the hand-set table (as written); 0.1 mm on the fitted one,
+# whose W presses harder (66 um measured).
+@pytest.mark.parametrize("which,held_tol", [("hand_set", 0.05), ("table", 0.1)])
 @pytest.mark.parametrize("phoneme", ["AA", "UW", "IY", "P", "F", "W", "sil"])
-def test_equilibrium_agrees_with_long_time_stepping(net, table, phoneme):
+def test_equilibrium_agrees_with_long_time_stepping(net, request, which, held_tol, phoneme):
+    table = request.getfixturevalue(which)
     u = table.vector(phoneme)
     X_eq = equilibrium(net, u)
     X_dyn = _run(net, ControlSchedule.constant(u, net.controls.names), np.array([0.0, 2.0]))[-1]
@@ -142,8 +151,8 @@ def test_equilibrium_agrees_with_long_time_stepping(net, table, phoneme):
     # holds the contact exactly while the time-stepped state is re-joined by the projection
     # after every sub-step, and keeps the ~20 um that the paired nodes slide apart within a
     # sub-step (0.03 px on the face); up to 66 um for the fitted W, whose marginalis
-    # (15000 per mm at 0.34) presses harder than the hand-set table's closures did
-    tol = 0.1 if _held_pairs(net, X_eq, u).any() else 1e-3
+    # (15000 per mm at 0.34) presses harder than the hand-set table's closures do
+    tol = held_tol if _held_pairs(net, X_eq, u).any() else 1e-3
     assert np.max(np.linalg.norm(X_eq - X_dyn, axis=1)) < tol
 
 
