@@ -243,6 +243,10 @@ def fit_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="per-frame fit CSV to write (with TRACK)")
     p.add_argument("--build-visemes", metavar="GRID_DIR", help="fit the viseme table to GRID s1's fitting set")
     p.add_argument("--write-alignments", metavar="GRID_DIR", help="write <id>.lab phone alignments of GRID")
+    p.add_argument("--method", choices=("hmm", "dtw", "proportional"), default="hmm",
+                   help="--write-alignments: hmm (default) = the speaker's phone HMMs, trained on the fitting "
+                   "set from the dtw alignments; dtw = espeak-ng's rendition warped onto each word; "
+                   "proportional = words split by espeak-ng's durations")
     p.add_argument("--out", help="output folder (--build-visemes: visemes/; --write-alignments: the .lab folder)")
     p.add_argument("--phones", help="--build-visemes: folder of <id>.lab alignments (default data/grid_s1/phones)")
     p.add_argument("--workers", type=_ranged(int, 1, 64, "workers"), default=2, help="processes (default 2)")
@@ -277,8 +281,11 @@ def fit_main(argv: list[str] | None = None) -> int:
                   f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")
         elif args.write_alignments is not None:
             from synth.align import write_grid_alignments
-            paths = write_grid_alignments(args.write_alignments, args.out, workers=args.workers,
-                                          progress=_ProgressBar(not args.quiet, "aligning", "utterances"))
+            from synth.experiment import grid_ids, split_ids
+            train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
+            paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,
+                                          workers=args.workers,
+                                          progress=_ProgressBar(not args.quiet, "aligning", "steps"))
             print(f"{args.out}: {len(paths)} alignments")
         else:
             from synth.fit import fit_dynamic, fit_static, network_for_track, rest_offset_mm, write_fit_csv

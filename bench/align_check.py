@@ -2,11 +2,12 @@
 
     python bench/align_check.py [--grid DIR] [--sweep]
 
-For every one of the 240 utterances, both methods of ``synth.align``
-(``proportional`` and ``dtw``) are run the reproducible way
+For every one of the 240 utterances, the three methods of ``synth.align``
+(``proportional``, ``dtw`` and ``hmm``) are run the reproducible way
 (``write_grid_alignments`` into a temporary folder, one fresh process per
 utterance, read back with ``synth.timing.read_timing``; the dtw files are also
-compared byte for byte with ``data/grid_s1/phones``) and compared with the
+compared byte for byte with ``data/grid_s1/phones_dtw``, the hmm files with
+``data/grid_s1/phones``) and compared with the
 inner lip aperture of the MediaPipe track (``synth.tracks.read_track`` +
 ``inner_aperture_mm``, 25 fps, valid frames only).  A phone belongs to the
 word whose interval holds its midpoint.  Printed figures:
@@ -39,6 +40,10 @@ Results on GRID s1 (reproducible route; 318 P/B/M tokens, 1404 words)::
                   P/B/M within 40 ms  median  p90    vowel AUC  peak in vowel (chance)
     proportional  68.2 %              24.0 ms 90 ms  0.692      75.2 % (59.2 %)
     dtw           74.2 %               0.0 ms 90 ms  0.699      69.5 % (46.8 %)
+    hmm           75.5 %               0.0 ms 95 ms  0.720      66.2 % (41.2 %)
+
+(hmm: the phones keep the words of the proportional split for these figures, since
+their own times may cross the GRID word boundaries.  Wall time 211 / 240 / 257 s.)
 
 ``--sweep`` also runs DTW variants (margin, band, deltas, rate matching) in
 this process -- the runs the defaults of ``synth.align`` were chosen from.
@@ -64,7 +69,7 @@ from synth.timeline import SILENCE, VOWELS  # noqa: E402
 from synth.timing import read_timing  # noqa: E402
 from synth.tracks import inner_aperture_mm, read_track, read_word_alignment  # noqa: E402
 
-COMMITTED = REPO / "data" / "grid_s1" / "phones"
+COMMITTED = {"hmm": REPO / "data" / "grid_s1" / "phones", "dtw": REPO / "data" / "grid_s1" / "phones_dtw"}
 BILABIALS = frozenset(("P", "B", "M"))
 WINDOW_S = 0.120
 TOLERANCE_S = 0.040
@@ -96,13 +101,18 @@ def _word_of(p, words):
     return None
 
 
-def figures(data, timelines) -> dict:
+def figures(data, timelines, reference) -> dict:
+    """``reference``: timelines with the same phones that keep the GRID words (proportional);
+    a phone belongs to the word its reference phone lies in, wherever its own times went."""
     dist, initial, plateau, early = [], [], [], []
     aucs, peak_hit, chance = [], [], []
-    for (uid, words, _, _, t, ap), tl in zip(data, timelines):
+    for (uid, words, _, _, t, ap), tl, ref in zip(data, timelines, reference):
         phones = [p for p in tl.phones if p.phoneme != SILENCE]
-        owner = [_word_of(p, words) for p in phones]
-        for p, k in zip(phones, owner):
+        owner = [_word_of(p, words) for p in ref.phones if p.phoneme != SILENCE]
+        if [p.phoneme for p in ref.phones] != [p.phoneme for p in tl.phones]:
+            raise ValueError(f"{uid}: the reference timeline has other phones")
+        first = [k is not None and (i == 0 or owner[i - 1] != k) for i, k in enumerate(owner)]
+        for p, k, is_first in zip(phones, owner, first):
             if p.phoneme not in BILABIALS or k is None:
                 continue
             sel = (t >= p.start_s - WINDOW_S) & (t <= p.end_s + WINDOW_S)
@@ -112,7 +122,7 @@ def figures(data, timelines) -> dict:
             i = int(np.argmin(aw))
             dist.append(_distance(tw[i], p.start_s, p.end_s))
             word_start = words[k][0]
-            initial.append(abs(p.start_s - word_start) < 1e-6)
+            initial.append(is_first)
             early.append(tw[i] < word_start - TOLERANCE_S)
             near = aw <= aw[i] + PLATEAU_MM
             plateau.append(any(_distance(x, p.start_s, p.end_s) <= TOLERANCE_S for x in tw[near]))
@@ -172,9 +182,13 @@ def run(data, method: str, **options):
 
 
 def generate(grid: Path, data, method: str, folder: Path):
-    """The reproducible route: write_grid_alignments (fresh process per utterance), read back."""
+    """The reproducible route: write_grid_alignments (fresh process per utterance; the HMMs
+    trained on the fitting set, as say-fit --write-alignments does), read back."""
+    from synth.experiment import grid_ids, split_ids
+
+    train = split_ids(grid_ids(grid)).fitting if method == "hmm" else None
     t0 = time.perf_counter()
-    paths = align.write_grid_alignments(grid, folder / method, method=method)
+    paths = align.write_grid_alignments(grid, folder / method, method=method, train_ids=train)
     seconds = time.perf_counter() - t0
     by_id = {p.stem: read_timing(p) for p in paths}
     return [by_id[uid] for uid, *_ in data], paths, seconds
@@ -200,15 +214,17 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         prop, _, t_prop = generate(args.grid, data, "proportional", Path(tmp))
         dtw, paths, t_dtw = generate(args.grid, data, "dtw", Path(tmp))
-        same = all(
-            (COMMITTED / p.name).is_file() and (COMMITTED / p.name).read_bytes() == p.read_bytes() for p in paths
-        )
-    print(f"dtw output identical to {COMMITTED.relative_to(REPO)}: {'yes' if same else 'NO'}")
-    f_prop = figures(data, prop)
+        hmm, hmm_paths, t_hmm = generate(args.grid, data, "hmm", Path(tmp))
+        for method, written in (("dtw", paths), ("hmm", hmm_paths)):
+            ref = COMMITTED[method]
+            same = all((ref / p.name).is_file() and (ref / p.name).read_bytes() == p.read_bytes() for p in written)
+            print(f"{method} output identical to {ref.relative_to(REPO)}: {'yes' if same else 'NO'}")
+    f_prop = figures(data, prop, prop)
     print(f"closure frame > 40 ms before the GRID word start (no in-word split can reach it): "
           f"{100 * f_prop['early']:.1f}% of P/B/M tokens")
     report("proportional", f_prop, t_prop)
-    report("dtw (defaults)", figures(data, dtw), t_dtw)
+    report("dtw (defaults)", figures(data, dtw, prop), t_dtw)
+    report("hmm (default; incl. its dtw pass)", figures(data, hmm, prop), t_hmm)
     if args.sweep:
         print("in-process runs (espeak-ng state carries over, so +-1-2 tokens of noise):")
         variants = [
@@ -224,7 +240,7 @@ def main(argv=None) -> int:
         ]
         for name, opts in variants:
             tl, sec = run(data, "dtw", **opts)
-            report(name, figures(data, tl), sec)
+            report(name, figures(data, tl, prop), sec)
     return 0
 
 

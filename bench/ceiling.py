@@ -2,6 +2,7 @@
 
     python bench/ceiling.py               # the ceilings on the held-out set
     python bench/ceiling.py --fit-blend   # also fit the dominance rates and exponent (~1 min)
+    python bench/ceiling.py --phones data/grid_s1/phones_dtw   # with the DTW alignments
 
 bench/fidelity.py scores the model's synthesized lips against the held-out tracks (Pearson r
 of outer aperture, inner aperture, width, lower-lip height).  This script asks how far any
@@ -17,6 +18,16 @@ muscle model out: each measure is predicted directly from per-phoneme key values
 * ``token oracle``: each held-out phone's *own* measured value at its mid frame, keyframe
   interpolated: what the alignment and interpolation allow when the context-dependence of
   every token is known.  One key per phoneme cannot carry that variation.
+
+``--diagnostics`` adds two rows that say where the rest of the gap to the token oracle lies:
+
+* ``+ context keys``: ``LS dominance`` plus, per phoneme, an offset for the viseme class of the
+  previous phone and one for the next (ridge 5 frames' worth towards 0): context-dependent
+  keys, which the design card's one viseme per phoneme does not allow.
+* ``lip-fitted times``: ``LS dominance`` keys, but every phone boundary of each held-out
+  utterance moved (+-20/40/60 ms, two sweeps of coordinate descent) to fit that utterance's
+  *measured* outer aperture and lower lip.  It uses the answer, so it overstates (it also
+  fits noise); it bounds what better timing alone could be worth.
 
 ``--fit-blend`` searches the dominance functions' anticipatory and carry-over rates and
 exponent (Nelder-Mead from the defaults) for the best held-in r of the outer aperture with
@@ -48,9 +59,9 @@ from synth.timing import read_timing  # noqa: E402
 from synth.tracks import read_track  # noqa: E402
 
 
-def load(uid: str):
+def load(uid: str, phones: Path = PHONES):
     track = read_track(GRID / "tracks" / f"{uid}.csv")
-    timeline = read_timing(PHONES / f"{uid}.lab")
+    timeline = read_timing(phones / f"{uid}.lab")
     M = np.stack([v for v in measures(track.points_mm).values()], axis=1)
     return track.times_s[track.valid], M[track.valid], timeline
 
@@ -97,14 +108,89 @@ def fit_blend(data, phonemes, params) -> None:
           f"exponent {float(np.clip(res.x[2], 0.3, 2.5)):.2f}: r {-res.fun:.3f} (defaults: {r_of(x0):.3f})")
 
 
+def context_design(tl, phonemes) -> np.ndarray:
+    """(n_phones, n_phonemes * (1 + 2 * n_classes)): phoneme, phoneme x previous class, x next class."""
+    from synth.visemes import PHONEME_CLASS
+
+    classes = sorted(set(PHONEME_CLASS.values()) | {"sil"})
+    n, k = len(phonemes), len(classes)
+    phones = tl.phones
+    M = np.zeros((len(phones), n * (1 + 2 * k)))
+    for i, p in enumerate(phones):
+        j = phonemes.index(p.phoneme)
+        M[i, j] = 1.0
+        for side, nb in ((0, i - 1), (1, i + 1)):
+            c = PHONEME_CLASS.get(phones[nb].phoneme, "sil") if 0 <= nb < len(phones) else "sil"
+            M[i, n + side * n * k + j * k + classes.index(c)] = 1.0
+    return M
+
+
+def diagnostics(F, H, phonemes, lagged, Y_fit, Y_held) -> None:
+    measured = [MEASURES.index("outer_aperture"), MEASURES.index("lower_lip_y")]
+    which = {MEASURES.index("outer_aperture"): 0, MEASURES.index("lower_lip_y"): 1}
+    # context keys
+    pred = {}
+    for k, w in which.items():
+        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=lagged)[w] @ context_design(tl, phonemes)
+                            for t, _, tl in F])
+        ridge = np.full(A.shape[1], 5.0)
+        ridge[:len(phonemes)] = 1e-9
+        keys = np.linalg.solve(A.T @ A + np.diag(ridge), A.T @ Y_fit[:, k])
+        pred[k] = np.concatenate([coarticulation.dominance_weights(tl, t, params=lagged)[w]
+                                  @ context_design(tl, phonemes) for t, _, tl in H]) @ keys
+    print(f"{'+ context keys':16s} " + " ".join(
+        f"{np.corrcoef(pred[k], Y_held[:, k])[0, 1]:15.3f}" if k in pred else f"{'':15s}" for k in range(len(MEASURES))))
+    # lip-fitted times
+    keys = {}
+    for k, w in which.items():
+        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=lagged)[w] @ onehot(tl, phonemes)
+                            for t, _, tl in F])
+        keys[k] = np.linalg.lstsq(A, Y_fit[:, k], rcond=None)[0]
+
+    def predict(tl, t):
+        lips, jaw = coarticulation.dominance_weights(tl, t, params=lagged)
+        P = onehot(tl, phonemes)
+        return {k: ((lips, jaw)[w] @ P) @ keys[k] for k, w in which.items()}
+
+    def moved(tl, bounds):
+        return replace(tl, phones=tuple(replace(p, start_s=float(bounds[i]), end_s=float(bounds[i + 1]))
+                                        for i, p in enumerate(tl.phones)))
+
+    out = {k: [] for k in which}
+    for t, m, tl in H:
+        def err(b):
+            p = predict(moved(tl, b), t)
+            return sum(float(((p[k] - m[:, k]) ** 2).sum()) for k in measured)
+        b = np.array([p.start_s for p in tl.phones] + [tl.phones[-1].end_s])
+        best = err(b)
+        for _ in range(2):
+            for i in range(1, b.size - 1):
+                for step in (-0.06, -0.04, -0.02, 0.02, 0.04, 0.06):
+                    c = b.copy()
+                    c[i] += step
+                    if c[i] - c[i - 1] < 0.01 or c[i + 1] - c[i] < 0.01:
+                        continue
+                    e = err(c)
+                    if e < best:
+                        best, b = e, c
+        for k, v in predict(moved(tl, b), t).items():
+            out[k].append(v)
+    print(f"{'lip-fitted times':16s} " + " ".join(
+        f"{np.corrcoef(np.concatenate(out[k]), Y_held[:, k])[0, 1]:15.3f}" if k in out else f"{'':15s}"
+        for k in range(len(MEASURES))))
+
+
 def main() -> int:
     import argparse
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--fit-blend", action="store_true", help="also fit the dominance rates and exponent")
+    ap.add_argument("--diagnostics", action="store_true", help="also context keys and lip-fitted times (~1 min)")
+    ap.add_argument("--phones", type=Path, default=PHONES,
+                    help="folder of <id>.lab alignments (default data/grid_s1/phones; data/grid_s1/phones_dtw: DTW)")
     args = ap.parse_args()
     fitting, held = split_ids()
-    F = [load(u) for u in fitting]
-    H = [load(u) for u in held]
+    F = [load(u, args.phones) for u in fitting]
+    H = [load(u, args.phones) for u in held]
     phonemes = sorted({p.phoneme for _, _, tl in F + H for p in tl.phones})
     params = coarticulation.DEFAULT
     lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
@@ -144,6 +230,9 @@ def main() -> int:
         own = m[np.abs(t[None, :] - mids[:, None]).argmin(axis=1)]
         oracle.append(keyframe_weights(t, tl) @ own)
     print(f"{'token oracle':16s} " + " ".join(f"{r:15.3f}" for r in r_per_measure(np.concatenate(oracle), Y_held)))
+
+    if args.diagnostics:
+        diagnostics(F, H, phonemes, lagged, Y_fit, Y_held)
 
     def motion(uid):
         track = read_track(GRID / "tracks" / f"{uid}.csv")

@@ -1,6 +1,6 @@
 """The paper's section-6 experiment on GRID s1's held-out set; writes data/grid_s1/experiment.md.
 
-    python bench/experiment.py [--workers 2] [--max-evaluations 80] [--limit N] [--build-seconds S]
+    python bench/experiment.py [--workers 2] [--max-evaluations 200] [--limit N] [--build-seconds S]
                                [--visemes FILE]
 
 (a) per-frame dynamic fits (the paper's circles), (b) the fitted visemes switched at the phone

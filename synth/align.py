@@ -17,8 +17,12 @@ model wants phonemes.  Two ways to split each word interval into its phonemes
     with a minimum phone duration (:data:`DEFAULT_MIN_PHONE_S`).
 
 Both keep every word's phones contiguous and exactly inside the word's
-interval, so the GRID word boundaries are never moved.  :func:`write_grid_alignments`
-writes one ``.lab`` file per utterance of a GRID folder.
+interval, so the GRID word boundaries are never moved.  A third method needs a
+corpus of the speaker and so exists only for whole folders: ``"hmm"`` trains
+the speaker's own phone HMMs on the DTW alignments and re-segments with them
+(:mod:`synth.phone_hmm`; phones may then move up to 200 ms, across word
+boundaries too).  :func:`write_grid_alignments` writes one ``.lab`` file per
+utterance of a GRID folder, by default with ``"hmm"``.
 
 Features (:func:`mfcc`)
 -----------------------
@@ -118,7 +122,7 @@ _FMAX_HZ = 8000.0
 #: Bounds of espeak-ng's rate when matching the recording's speaking rate.
 _RATE_BOUNDS_WPM = (80.0, 449.0)
 
-METHODS = ("proportional", "dtw")
+METHODS = ("proportional", "dtw", "hmm")
 
 
 # --------------------------------------------------------------------------------------
@@ -373,6 +377,7 @@ def mfcc(
     preemphasis: float = 0.97,
     floor_db: float = 80.0,
     deltas: bool = False,
+    accelerations: bool = False,
     cmvn: bool = True,
     cmvn_span_s: tuple[float, float] | None = None,
 ) -> np.ndarray:
@@ -399,6 +404,8 @@ def mfcc(
         of the utterance (keeps digital silence finite).
     deltas : bool
         Append regression deltas (+-2 frames): ``2 * n_mfcc`` columns.
+    accelerations : bool
+        Also append the deltas of the deltas (needs ``deltas``): ``3 * n_mfcc`` columns.
     cmvn : bool
         Normalise every column to zero mean, unit variance.
     cmvn_span_s : (start_s, end_s), optional
@@ -408,7 +415,7 @@ def mfcc(
 
     Returns
     -------
-    ndarray of float, shape (n_frames, n_mfcc) or (n_frames, 2 * n_mfcc)
+    ndarray of float, shape (n_frames, n_mfcc), (n_frames, 2 * n_mfcc) or (n_frames, 3 * n_mfcc)
         ``n_frames = 1 + n_samples // hop``, hop in samples.  All finite.
 
     Raises
@@ -433,6 +440,8 @@ def mfcc(
         raise InputError(f"n_mfcc={n_mfcc}, n_mels={n_mels}; expected 1 <= n_mfcc <= n_mels")
     if not 0.0 <= preemphasis < 1.0:
         raise InputError(f"preemphasis={preemphasis}; expected 0 <= a < 1")
+    if accelerations and not deltas:
+        raise InputError("accelerations=True needs deltas=True (they are the deltas' deltas)")
     if preemphasis:
         x = np.concatenate([x[:1], x[1:] - preemphasis * x[:-1]])
     n_frames = 1 + x.size // hop
@@ -448,7 +457,8 @@ def mfcc(
     floor = peak * 10.0 ** (-floor_db / 10.0) if peak > 0 else 1e-30
     ceps = np.log(np.maximum(bands, floor)) @ _dct_matrix(n_mels, n_mfcc).T
     if deltas:
-        ceps = np.hstack([ceps, _deltas(ceps)])
+        d = _deltas(ceps)
+        ceps = np.hstack([ceps, d, _deltas(d)] if accelerations else [ceps, d])
     if cmvn:
         rows = None
         if cmvn_span_s is not None:
@@ -842,8 +852,9 @@ def align_grid_utterance(
     from .media import read_audio
     from .tracks import read_word_alignment
 
-    if method not in METHODS:
-        raise InputError(f"method={method!r}; expected one of {', '.join(METHODS)}")
+    if method not in ("dtw", "proportional"):
+        hint = " (the HMMs are trained on a corpus: use write_grid_alignments)" if method == "hmm" else ""
+        raise InputError(f"method={method!r}; expected 'dtw' or 'proportional'{hint}")
     grid = Path(grid_dir)
     words = read_word_alignment(grid / "tracks" / f"{utterance_id}.align")
     if method == "proportional":
@@ -874,7 +885,8 @@ def write_grid_alignments(
     grid_dir: str | os.PathLike,
     out_dir: str | os.PathLike,
     *,
-    method: str = "dtw",
+    method: str = "hmm",
+    train_ids: Sequence[str] | None = None,
     progress: Progress | None = None,
     workers: int | None = None,
 ) -> list[Path]:
@@ -884,25 +896,38 @@ def write_grid_alignments(
     without stress or ``sil``, contiguous from 0 s to the end of the word
     alignment (:func:`synth.timing.write_lab`: temp file + ``os.replace``).
 
+    ``"hmm"`` (the default) runs the ``"dtw"`` alignment of every utterance,
+    trains the speaker's phone HMMs on the ``train_ids`` utterances starting
+    from it (:func:`synth.phone_hmm.train_phone_hmm`) and re-segments every
+    utterance with them (:func:`synth.phone_hmm.align_phones`).
+
     Determinism: espeak-ng's wave generator keeps state from one synthesis to
     the next (a function-static pitch-flutter counter that no API call
     resets), so in one process the espeak-ng reference of an utterance
     depends on everything synthesised before it; on GRID s1 that moved 1.8 %
     of the DTW boundaries by more than 10 ms.  Every utterance is therefore
     aligned in a fresh interpreter (``multiprocessing`` "spawn" pool, one
-    task per child), which makes each file a function of its own inputs only:
-    the same bytes whatever else was written or synthesised, in any order.
+    task per child), which makes each DTW file a function of its own inputs
+    only: the same bytes whatever else was written or synthesised, in any
+    order.  The HMMs are a function of the training utterances' DTW
+    alignments and audio, so an ``"hmm"`` file is the same for the same
+    ``train_ids``.
 
     Parameters
     ----------
     grid_dir : path-like
-        Folder with ``index.csv``, ``tracks/<id>.align`` and (for ``"dtw"``)
-        ``audio/<id>.flac``.
+        Folder with ``index.csv``, ``tracks/<id>.align`` and (for ``"dtw"``
+        and ``"hmm"``) ``audio/<id>.flac``.
     out_dir : path-like
         Created if missing.
-    method : {"dtw", "proportional"}
+    method : {"hmm", "dtw", "proportional"}
+    train_ids : sequence of str, optional
+        ``"hmm"`` only: the utterances the HMMs are trained on (default: all
+        of them).  The experiment passes its fitting set, so the held-out
+        utterances' alignments come from models that never heard them.
     progress : callable, optional
-        Called as ``progress(done, total)`` after each file.
+        Called as ``progress(done, total)``: after each utterance (twice per
+        utterance for ``"hmm"``, plus once per training round).
     workers : int, optional
         Worker processes (default: the number of CPUs, at most 4).
 
@@ -914,7 +939,7 @@ def write_grid_alignments(
     Raises
     ------
     InputError
-        Bad method or worker count, unreadable inputs.
+        Bad method, worker count or training ids, unreadable inputs.
     OutputError
         If a file cannot be written (files already written stay complete).
     """
@@ -925,12 +950,23 @@ def write_grid_alignments(
 
     if method not in METHODS:
         raise InputError(f"method={method!r}; expected one of {', '.join(METHODS)}")
+    if train_ids is not None and method != "hmm":
+        raise InputError(f"train_ids go with method='hmm'; method={method!r} learns nothing")
     if workers is None:
         workers = max(1, min(4, os.cpu_count() or 1))
     if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
         raise InputError(f"workers={workers!r}; expected a positive integer")
     grid = Path(grid_dir).resolve()
     utterances = read_grid_index(grid)
+    ids = [u.id for u in utterances]
+    if train_ids is not None:
+        unknown = sorted(set(train_ids) - set(ids))
+        if unknown:
+            raise InputError(f"train_ids {unknown[:5]!r} are not utterances of {str(grid / 'index.csv')!r}; "
+                             "expected a subset of its ids")
+        if not train_ids:
+            raise InputError(f"train_ids is empty; the HMMs need at least one of the {len(ids)} utterances of "
+                             f"{str(grid / 'index.csv')!r} to learn from")
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -939,25 +975,60 @@ def write_grid_alignments(
     from .media import read_audio
     from .tracks import read_word_alignment
 
+    base = "dtw" if method == "hmm" else method
+    audio: dict[str, tuple[np.ndarray, int]] = {}
+
     def tasks():
         # A generator: the pool reads ahead only as far as it has work.
         for utt in utterances:
             words = read_word_alignment(grid / "tracks" / f"{utt.id}.align")
-            if method == "dtw":
-                audio, sr = read_audio(grid / "audio" / f"{utt.id}.flac")
+            if base == "dtw":
+                samples, sr = read_audio(grid / "audio" / f"{utt.id}.flac")
+                if method == "hmm":
+                    audio[utt.id] = (samples, sr)
             else:
-                audio, sr = None, None
-            yield method, words, audio, sr
+                samples, sr = None, None
+            yield base, words, samples, sr
 
+    n = len(utterances)
+    total = n if method != "hmm" else 2 * n + _hmm_iterations()
+    timelines: list[Timeline] = []
     written: list[Path] = []
     context = multiprocessing.get_context("spawn")
-    with context.Pool(processes=min(workers, len(utterances)), maxtasksperchild=1) as pool:
+    with context.Pool(processes=min(workers, n), maxtasksperchild=1) as pool:
         # imap keeps index order; each task runs in a new child (maxtasksperchild=1).
-        for n, (utt, timeline) in enumerate(zip(utterances, pool.imap(_align_in_worker, tasks())), start=1):
-            target = out / f"{utt.id}.lab"
-            write_lab(target, timeline)
-            written.append(target)
-            logger.debug("wrote %s (%d phones)", target, len(timeline.phones))
+        for k, (utt, timeline) in enumerate(zip(utterances, pool.imap(_align_in_worker, tasks())), start=1):
+            if method == "hmm":
+                timelines.append(timeline)
+            else:
+                written.append(_write_one(out, utt.id, timeline, write_lab))
             if progress is not None:
-                progress(n, len(utterances))
+                progress(k, total)
+    if method != "hmm":
+        return written
+    from . import phone_hmm
+
+    feats = {uid: phone_hmm.features(*audio[uid][:1], sample_rate_hz=audio[uid][1]) for uid in ids}
+    train = set(ids if train_ids is None else train_ids)
+    model = phone_hmm.train_phone_hmm(
+        [(feats[uid], tl) for uid, tl in zip(ids, timelines) if uid in train],
+        progress=None if progress is None else (lambda done, _: progress(n + done, total)))
+    logger.info("phone HMMs trained on %d utterances", len(train))
+    for k, (uid, tl) in enumerate(zip(ids, timelines), start=1):
+        written.append(_write_one(out, uid, phone_hmm.align_phones(model, feats[uid], tl), write_lab))
+        if progress is not None:
+            progress(n + _hmm_iterations() + k, total)
     return written
+
+
+def _hmm_iterations() -> int:
+    from .phone_hmm import DEFAULT_ITERATIONS
+
+    return DEFAULT_ITERATIONS
+
+
+def _write_one(out: Path, uid: str, timeline: Timeline, write_lab) -> Path:
+    target = out / f"{uid}.lab"
+    write_lab(target, timeline)
+    logger.debug("wrote %s (%d phones)", target, len(timeline.phones))
+    return target

@@ -114,8 +114,15 @@ def _check_model(model: str) -> None:
         raise InputError(f"coarticulation model {model!r} is unknown; expected one of {', '.join(MODELS)}")
 
 
-def _targets(timeline: Timeline, table: VisemeTable, params: Params) -> np.ndarray:
-    """Per-phone target vectors (n_phones, n_controls), with the bilabials pressing harder."""
+def target_vectors(timeline: Timeline, table: VisemeTable, *, params: Params = DEFAULT) -> np.ndarray:
+    """The vector each phone drives the model towards: its viseme, bilabials pressing harder.
+
+    Returns
+    -------
+    ndarray, shape (n_phones, n_controls)
+        :func:`synth.visemes.phone_vectors`, with ``params.bilabial_press`` added to the
+        ``params.press_controls`` of every P, B and M (capped at 1).
+    """
     vecs = phone_vectors(timeline, table).copy()
     names = table.names
     press = [names.index(n) for n in params.press_controls if n in names]
@@ -132,7 +139,7 @@ def inertia_schedule(timeline: Timeline, table: VisemeTable, *, params: Params =
     """
     names = table.names
     jaw = np.array([n == JAW for n in names])
-    vecs = _targets(timeline, table, params)
+    vecs = target_vectors(timeline, table, params=params)
     rest = table.vector(SILENCE)
     starts = np.array([p.start_s for p in timeline.phones])
     extra = np.array([params.bilabial_extra_lead_s if p.phoneme in CRITICAL else 0.0 for p in timeline.phones])
@@ -212,7 +219,7 @@ def dominance_schedule(timeline: Timeline, table: VisemeTable, *, params: Params
     """Cohen-Massaro blending of the targets, sampled every ``params.sample_s``."""
     names = table.names
     jaw = np.array([n == JAW for n in names])
-    vecs = _targets(timeline, table, params)
+    vecs = target_vectors(timeline, table, params=params)
     times = np.arange(0.0, timeline.duration_s + params.sample_s, params.sample_s)
     d_lips, d_jaw = dominance_weights(timeline, times, params=params)
     values = np.where(jaw[None, :], d_jaw @ vecs, d_lips @ vecs)

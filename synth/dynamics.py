@@ -294,8 +294,7 @@ class Simulator:
         V_old = self.V
         self.V = V_old + h * a
         self.X = self.X + h * V_old
-        if self.mech.project_contacts(self.X, self.V):
-            self.mech.separate_contours(self.X, self.V)
+        self.mech.resolve_contacts(self.X, self.V, near_mm=CONTACT_MARGIN_MM)
 
     def _ros2(self, h: float, n_steps: int, consts) -> None:
         """``n_steps`` ROS2 steps of size h.
@@ -341,8 +340,7 @@ class Simulator:
             k2x = rx + g * k2v
             x0 = x0 + h * (1.5 * k1x + 0.5 * k2x)
             v0 = v0 + h * (1.5 * k1v + 0.5 * k2v)
-            if mech.project_contacts(x0.reshape(-1, 2), v0.reshape(-1, 2)):
-                mech.separate_contours(x0.reshape(-1, 2), v0.reshape(-1, 2))
+            mech.resolve_contacts(x0.reshape(-1, 2), v0.reshape(-1, 2), near_mm=CONTACT_MARGIN_MM)
         X, V = x0.reshape(-1, 2), v0.reshape(-1, 2)
         self.X, self.V = X, V
 

@@ -73,10 +73,13 @@ DEFAULT_MAX_TOKENS = None
 BORROWED = {"SH": "CH", "ZH": "CH", "NG": "K", "ER": "R", "UH": "UW", "OY": "OW", "HH": "AH"}
 
 #: The held-out dynamic fits (the paper's circles) are 3000 frames; the default search
-#: (about 300 evaluations, 1.1 s per frame) would take an hour on 2 cores.  80 evaluations
-#: without restart (0.26 s per frame, warm-started from the previous frame) was measured on
-#: bbaf2n's first 30 frames at 0.752 mm mean residual against 0.733 mm with 150.
-HELDOUT_SEARCH = SearchOptions(max_evaluations=80, restarts=0)
+#: (about 300 evaluations, 1.1 s per frame) would take an hour on 2 cores.  200 evaluations
+#: without restart, warm-started from the previous frame: the fit is budget-bound there, not
+#: converged.  On bbaf2n's first 40 frames the point RMSE was 0.804 / 0.716 mm with 80 / 200
+#: evaluations (60 frames: 0.875 / 0.793 mm with 80 / 150); 80 gave 1.097 mm over the whole
+#: held-out set.  No pull towards rest (regularisation 0) was worse at both budgets (0.852 /
+#: 0.746 mm): the ridge also steers the simplex along the flat directions.
+HELDOUT_SEARCH = SearchOptions(max_evaluations=200, restarts=0)
 
 #: One fit per phoneme, from rest, at tight tolerances: the default ones stop bilabials
 #: 0.1-0.2 mm short of contact, where the last tenths of a mm change the objective by under
@@ -515,6 +518,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     doc = {"format": "musclemouth-visemes", "version": 2, "generated_by": command,
            "generated_on": _dt.date.today().isoformat(),
            "split": {"rule": split.rule, "n_fitting": len(split.fitting), "n_heldout": len(split.heldout)},
+           "alignments": _display_path(phones_dir),
            "fit": {"target_frame": "consonants: min inner aperture (the constriction); vowels: max summed "
                                    "distance of the seven points from the utterance's rest",
                    "aggregate": (AGGREGATE_TEXT[aggregate] + "; added to the fitting set's median rest and "
@@ -544,6 +548,15 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
 # --------------------------------------------------------------------------------------------
 # Experiment
 # --------------------------------------------------------------------------------------------
+def _display_path(path: Path) -> str:
+    """A path as the build records it: relative to the repository when inside it."""
+    repo = Path(__file__).resolve().parents[1]
+    try:
+        return Path(path).resolve().relative_to(repo).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def rmse_mm(model_mm: np.ndarray, measured_mm: np.ndarray, valid: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """Root-mean-square point distance, per point and over all points.
 

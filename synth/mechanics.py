@@ -132,6 +132,25 @@ class Mechanics:
             V[l] = vm
         return True
 
+    def lips_within(self, X: np.ndarray, gap_mm: float) -> bool:
+        """Whether any contact pair's upper node is less than ``gap_mm`` above its lower node."""
+        up, lo = self.net.contact_pairs[:, 0], self.net.contact_pairs[:, 1]
+        return bool(np.min(X[up, 1] - X[lo, 1]) < gap_mm)
+
+    def resolve_contacts(self, X: np.ndarray, V: np.ndarray | None = None, *, near_mm: float) -> None:
+        """The dynamics' contact step, in place: join crossed pairs (:meth:`project_contacts`),
+        then, if any pair crossed or is within ``near_mm``, keep the contours from crossing
+        between the pairs (:meth:`separate_contours`).
+
+        Nearly touching lips can cross between nodes with no pair crossed (near a corner, when
+        the two rows shift sideways differently): on the fitted visemes a step AA -> P crossed
+        by 26 um that way while the separation ran only after a joined pair.  The gate keeps
+        the separation (about 60 us) off the sub-steps where the lips are well apart.
+        """
+        joined = self.project_contacts(X, V)
+        if joined or self.lips_within(X, near_mm):
+            self.separate_contours(X, V)
+
     def separate_contours(self, X: np.ndarray, V: np.ndarray | None = None, *, passes: int = 3) -> None:
         """Keep the inner lip contours from crossing *between* contact pairs, in place.
 

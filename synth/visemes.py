@@ -72,7 +72,7 @@ def load_visemes(controls: ControlSpace, path: str | Path | None = None) -> Vise
     doc = load_yaml(res, source=str(path) if path is not None else "visemes/visemes.yaml")
     c = Checker(doc)
     c.mapping((), allowed=("format", "version", "generated_by", "generated_on", "visemes", "notes", "split",
-                           "fit"))
+                           "alignments", "fit"))
     if c.get(("format",), default=None) != "musclemouth-visemes":
         raise doc.error(("format",), "expected format: musclemouth-visemes")
     entries = c.mapping(("visemes",))

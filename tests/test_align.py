@@ -20,9 +20,11 @@ from synth.tracks import read_word_alignment
 from synth.tts import word_phone_durations
 
 GRID = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "grid_s1"
-PHONES = Path(__file__).resolve().parents[1] / "data" / "grid_s1" / "phones"
+PHONES = Path(__file__).resolve().parents[1] / "data" / "grid_s1" / "phones"  # the default: speaker HMMs
+PHONES_DTW = PHONES.parent / "phones_dtw"  # their starting point
 needs_grid = pytest.mark.skipif(not (GRID / "index.csv").is_file(), reason="shared/data/grid_s1 is not beside the repo")
-needs_phones = pytest.mark.skipif(not PHONES.is_dir(), reason="data/grid_s1/phones has not been generated")
+needs_phones = pytest.mark.skipif(not (PHONES.is_dir() and PHONES_DTW.is_dir()),
+                                  reason="data/grid_s1/phones{,_dtw} have not been generated")
 
 
 def pron(word: str) -> list[tuple[str, int | None]]:
@@ -340,13 +342,21 @@ def test_write_grid_alignments_rejects_bad_options(tmp_path):
         A.write_grid_alignments(tmp_path, tmp_path / "out", method="viterbi")
     with pytest.raises(InputError):
         A.write_grid_alignments(tmp_path, tmp_path / "out", workers=0)
+    with pytest.raises(InputError, match="train_ids"):
+        A.write_grid_alignments(tmp_path, tmp_path / "out", method="dtw", train_ids=["bbaf2n"])
+    (tmp_path / "index.csv").write_text("id,frames,duration_s,transcript\nbbaf2n,75,3.0,bin blue at f two now\n")
+    for bad in (["nope"], []):
+        with pytest.raises(InputError, match="train_ids"):
+            A.write_grid_alignments(tmp_path, tmp_path / "out", train_ids=bad)
+    with pytest.raises(InputError, match="write_grid_alignments"):
+        A.align_grid_utterance(tmp_path, "bbaf2n", method="hmm")
 
 
 @needs_grid
 @needs_phones
 def test_generated_lab_files_round_trip_and_match_the_alignments():
     utterances = A.read_grid_index(GRID)
-    files = sorted(PHONES.glob("*.lab"))
+    files = sorted(PHONES_DTW.glob("*.lab"))
     assert [f.stem for f in files] == sorted(u.id for u in utterances)
     for f in files:
         words = read_word_alignment(GRID / "tracks" / f"{f.stem}.align")
@@ -357,8 +367,30 @@ def test_generated_lab_files_round_trip_and_match_the_alignments():
         assert {round(e, 6) for _, e, _ in words} <= bounds  # word boundaries kept
         assert all(p.stress is None for p in tl.phones)
         assert min(p.duration_s for p in tl.phones) >= A.DEFAULT_MIN_PHONE_S - 1e-6
-    readme = (PHONES / "README.md").read_text()
+    readme = (PHONES_DTW / "README.md").read_text()
     assert "write_grid_alignments" in readme and "Cooke" in readme
+
+
+@needs_grid
+@needs_phones
+def test_hmm_lab_files_keep_the_phones_and_stay_near_their_dtw_start():
+    from synth.phone_hmm import DEFAULT_BAND_S, HOP_S, N_STATES
+
+    files = sorted(PHONES.glob("*.lab"))
+    assert [f.stem for f in files] == sorted(u.id for u in A.read_grid_index(GRID))
+    moved = []
+    for f in files:
+        tl, start = read_timing(f), read_timing(PHONES_DTW / f.name)
+        assert [p.phoneme for p in tl.phones] == [p.phoneme for p in start.phones]
+        assert tl.phones[0].start_s == 0.0 and tl.phones[-1].end_s == pytest.approx(start.phones[-1].end_s, abs=1e-7)
+        assert all(a.end_s == pytest.approx(b.start_s, abs=1e-7) for a, b in zip(tl.phones, tl.phones[1:]))
+        assert min(p.duration_s for p in tl.phones[1:-1]) >= N_STATES * HOP_S - 1e-6
+        for a, b in zip(tl.phones, start.phones):
+            assert a.start_s >= b.start_s - DEFAULT_BAND_S - HOP_S and a.end_s <= b.end_s + DEFAULT_BAND_S + HOP_S
+            moved.append(abs(a.start_s - b.start_s))
+    assert 0.005 < np.median(moved) < 0.05  # the HMMs moved the boundaries, by tens of ms
+    readme = (PHONES / "README.md").read_text()
+    assert "say-fit --write-alignments" in readme and "Cooke" in readme
 
 
 @needs_grid
@@ -371,9 +403,21 @@ def test_regenerating_two_utterances_gives_the_committed_bytes(tmp_path):
     os.symlink(GRID / "tracks", grid / "tracks")
     os.symlink(GRID / "audio", grid / "audio")
     seen = []
-    paths = A.write_grid_alignments(grid, tmp_path / "out", progress=lambda done, total: seen.append((done, total)))
+    paths = A.write_grid_alignments(grid, tmp_path / "out", method="dtw",
+                                    progress=lambda done, total: seen.append((done, total)))
     assert seen == [(1, 2), (2, 2)]
     assert [p.name for p in paths] == [lines[7].split(",")[0] + ".lab", lines[200].split(",")[0] + ".lab"]
     for p in paths:
-        assert p.read_bytes() == (PHONES / p.name).read_bytes()
+        assert p.read_bytes() == (PHONES_DTW / p.name).read_bytes()
     assert not [q for q in (tmp_path / "out").iterdir() if q.suffix != ".lab"]  # no temp files left
+    # the HMMs, trained on these two only: same phones, moved boundaries, every step reported
+    from synth.phone_hmm import DEFAULT_ITERATIONS
+
+    seen.clear()
+    paths = A.write_grid_alignments(grid, tmp_path / "hmm", progress=lambda done, total: seen.append((done, total)))
+    total = 4 + DEFAULT_ITERATIONS
+    assert seen == [(k, total) for k in range(1, total + 1)]
+    for p in paths:
+        tl, start = read_timing(p), read_timing(PHONES_DTW / p.name)
+        assert [q.phoneme for q in tl.phones] == [q.phoneme for q in start.phones]
+        assert any(abs(a.start_s - b.start_s) > 0.005 for a, b in zip(tl.phones, start.phones))

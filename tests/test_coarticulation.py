@@ -97,4 +97,5 @@ def test_trajectory_targets_recover_the_keys_that_made_the_tracks(seed):
     # a fixed phoneme keeps its prior whatever the tracks say
     prior[p] = keys[p] + 2.0
     got = _trajectory_targets(trajectories, phonemes, prior, ridge=1e-9, fixed=frozenset({"P"}))
-    np.testing.assert_allclose(got[p], prior[p])
+    # (exactly, but for rounding: the fixed key comes back through a least-squares solve)
+    np.testing.assert_allclose(got[p], prior[p], rtol=1e-7, atol=1e-9)

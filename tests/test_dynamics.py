@@ -185,11 +185,12 @@ def _class_representatives():
     return [members[0] for members in VISEME_CLASSES.values()]
 
 
-# The hand-set table meets the allowance.  The fitted default passes it on 209 of 210 steps;
-# the worst, CH -> S, sends the upper inner lip 0.35 mm past (1.17x): a muscle time constant
-# of 25 / 30 / 35 ms gave 1.22 / 1.16 / 1.13x on it, a jaw one of 15 ms 1.20x (scratch runs
-# of step_overshoot over all class pairs, on the previous build of the table).  Its bound
-# records that, and is not the paper's: an open problem (README, the closing note).
+# The hand-set table meets the allowance.  The fitted default passes it on all but one of the
+# 210 steps; the worst is IH -> S at 1.18x (CH -> S at 1.17x, upper inner lip 0.35 mm past, on
+# the build before the speaker-HMM alignments; there a muscle time constant of 25 / 30 / 35 ms
+# gave 1.22 / 1.16 / 1.13x, a jaw one of 15 ms 1.20x: scratch runs of step_overshoot over all
+# class pairs).  Its bound records that, and is not the paper's: an open problem (README, the
+# closing note).
 @pytest.mark.parametrize("which, bound", [("hand_set", 1.0), ("table", 1.25)])
 def test_no_overshoot_between_visemes(net, request, which, bound):
     """Section 4 / issue: on a step between any two visemes no node passes its final

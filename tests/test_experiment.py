@@ -130,6 +130,7 @@ def test_build_visemes_on_two_utterances_writes_a_loadable_table(tmp_path):
     assert set(table.vectors) == set(PHONEMES)
     raw = yaml.safe_load(out.read_text())
     assert raw["generated_by"] == "test" and raw["generated_on"]
+    assert raw["alignments"] == "data/grid_s1/phones"  # which phone times the keys were fitted on
     fitted = [p for p, m in table.meta.items() if m["source"] == "fitted: GRID s1 fitting set"]
     assert fitted and all(table.meta[p]["tokens"] >= 1 and table.meta[p]["residual_mm"] >= 0 for p in fitted)
     assert all(table.meta[p]["tokens"] <= 2 for p in fitted)
@@ -168,6 +169,28 @@ def test_say_fit_errors_are_one_line_exit_2(tmp_path, capsys, argv, message):
     assert cli.fit_main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(message) and "\n" not in err
+
+
+@needs_grid
+@pytest.mark.parametrize("method", ["hmm", "dtw"])
+def test_say_fit_writes_alignments(tmp_path, capsys, method):
+    import os
+    grid = tmp_path / "grid"
+    grid.mkdir()
+    lines = (DEFAULT_GRID_DIR / "index.csv").read_text().splitlines()
+    (grid / "index.csv").write_text("\n".join([lines[0], *lines[1:4]]) + "\n")
+    for sub in ("tracks", "audio"):
+        os.symlink(DEFAULT_GRID_DIR / sub, grid / sub)
+    out = tmp_path / "phones"
+    assert cli.fit_main(["--write-alignments", str(grid), "--out", str(out), "--method", method, "-q"]) == 0
+    assert "3 alignments" in capsys.readouterr().out
+    assert sorted(p.stem for p in out.glob("*.lab")) == sorted(ln.split(",")[0] for ln in lines[1:4])
+
+
+def test_say_fit_rejects_an_unknown_alignment_method(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.fit_main(["--write-alignments", "grid", "--out", "x", "--method", "viterbi"])
+    assert exc.value.code == 2 and "hmm" in capsys.readouterr().err
 
 
 def test_say_fit_needs_exactly_one_mode(capsys):

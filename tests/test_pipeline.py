@@ -4,7 +4,6 @@ from __future__ import annotations
 import csv
 import subprocess
 import sys
-from fractions import Fraction
 from pathlib import Path
 
 import av

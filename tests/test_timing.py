@@ -18,7 +18,6 @@ from synth import timing
 from synth.errors import InputError, OutputError, TimingFormatError
 from synth.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
 from synth.timing import (
-    ALPHABETS,
     FORMATS,
     POLLY_LAST_MARK_S,
     detect_format,
@@ -846,6 +845,7 @@ def test_real_textgrids(name, audio, n_phones, first_words):
     assert t.phones[-1].end_s == pytest.approx(_xmax(REAL / name), abs=1e-9)
     assert t.phones[-1].end_s == pytest.approx(_audio_s(REAL / audio), abs=1e-3)
     words = []
+    prev_sil = False
     for p in t.phones:
         if p.phoneme != SILENCE:
             assert p.word is not None
