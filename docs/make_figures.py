@@ -40,28 +40,36 @@ def main() -> None:
     timeline = tts.synthesize("what's up doc")
     schedule = pipeline.control_schedule(scene, timeline)  # the default coarticulation, as say uses
     times = pipeline.frame_times(timeline.duration_s, fps=30)
-    best = {"P": (np.inf, None, None), "AA": (-np.inf, None, None)}
-    for k, t, X in pipeline.postures(net, schedule, times):
-        ph = timeline.phoneme_at(t)
-        p = net.landmarks(X)
-        aperture = p[4, 1] - p[5, 1]
-        if ph == "P" and aperture < best["P"][0]:
-            best["P"] = (aperture, k, X.copy())
-        if ph == "AA" and aperture > best["AA"][0]:
-            best["AA"] = (aperture, k, X.copy())
-    frames = [pipeline.render_posture(scene, best[p][2]) for p in ("P", "AA")]
-    labels = [f"P of 'up', frame {best['P'][1]}: {best['P'][0]:.2f} mm",
-              f"AA of 'doc', frame {best['AA'][1]}: {best['AA'][0]:.1f} mm"]
+    closed = _extreme_frame(net, timeline, schedule, times, "P", smallest=True)
+    opened = _extreme_frame(net, timeline, schedule, times, "AA", smallest=False)
+    frames = [pipeline.render_posture(scene, X) for _, _, X in (closed, opened)]
+    labels = [f"P of 'up', frame {closed[1]}: {closed[0]:.2f} mm",
+              f"AA of 'doc', frame {opened[1]}: {opened[0]:.1f} mm"]
     save(OUT / "closure_opening.png", contact_sheet(frames, labels, box=box, columns=2, scale=2.0))
 
-    # a neutral P and a smiling P: the smile's muscles and the closure's add up as forces
+    # a neutral P and a smiling P, as say draws them (the P of "what's up doc", with and without
+    # --expression smile=1): the smile's muscles and the closure's add up as forces
     from synth.expressions import expression_full
-    p_full = net.controls.expand(scene.visemes.vector("P"))
     smile = expression_full(net.controls, {"smile": 1.0})
-    pair = [pipeline.render_posture(scene, equilibrium(net, u_full=p_full)),
-            pipeline.render_posture(scene, equilibrium(net, u_full=p_full + smile))]
-    save(OUT / "smile_pair.png", contact_sheet(pair, ["P", "P with --expression smile=1"], box=box, columns=2,
-                                                scale=2.0))
+    pair, labels = [], []
+    for extra, name in ((None, "P"), (smile, "P, smile=1")):
+        aperture, k, X = _extreme_frame(net, timeline, schedule, times, "P", smallest=True, extra_full=extra)
+        pair.append(pipeline.render_posture(scene, X))
+        labels.append(f"{name}: lips {aperture:.1f} mm")
+    save(OUT / "smile_pair.png", contact_sheet(pair, labels, box=box, columns=2, scale=2.0))
+
+
+def _extreme_frame(net, timeline, schedule, times, phoneme, *, smallest, extra_full=None):
+    """(inner aperture mm, frame, positions) of the most closed / open frame of a phoneme."""
+    best = (np.inf if smallest else -np.inf, None, None)
+    for k, t, X in pipeline.postures(net, schedule, times, extra_full=extra_full):
+        if timeline.phoneme_at(t) != phoneme:
+            continue
+        p = net.landmarks(X)
+        aperture = p[4, 1] - p[5, 1]
+        if (aperture < best[0]) if smallest else (aperture > best[0]):
+            best = (aperture, k, X.copy())
+    return best
 
 
 if __name__ == "__main__":
