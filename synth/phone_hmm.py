@@ -159,9 +159,14 @@ class PhoneHMM:
         """
         x = _check_features(feats, self.means.shape[2])
         mu, var, _, _ = self._state_parameters(phonemes)
-        # (x - mu)^2 / var summed over features, without a (T, S, D) temporary
-        quad = (x ** 2) @ (1.0 / var).T - 2.0 * x @ (mu / var).T + np.sum(mu ** 2 / var, axis=1)
-        return -0.5 * (quad + np.sum(np.log(2.0 * np.pi * var), axis=1))
+        return _gaussian_log_likelihoods(x, mu, var)
+
+
+def _gaussian_log_likelihoods(x: np.ndarray, mu: np.ndarray, var: np.ndarray) -> np.ndarray:
+    """(T, S) log N(x_t; mu_s, diag var_s) for frames (T, D) and states (S, D)."""
+    # (x - mu)^2 / var summed over features, without a (T, S, D) temporary
+    quad = (x ** 2) @ (1.0 / var).T - 2.0 * x @ (mu / var).T + np.sum(mu ** 2 / var, axis=1)
+    return -0.5 * (quad + np.sum(np.log(2.0 * np.pi * var), axis=1))
 
 
 def features(audio: np.ndarray, *, sample_rate_hz: int) -> np.ndarray:
@@ -273,10 +278,9 @@ def _band_mask(n_frames: int, timeline: Timeline, band_s: float) -> np.ndarray:
 
 
 def _segment(model: PhoneHMM, feats: np.ndarray, timeline: Timeline, band_s: float) -> np.ndarray:
-    phonemes = [p.phoneme for p in timeline.phones]
-    E = model.state_log_likelihoods(feats, phonemes)
+    mu, var, stay, move = model._state_parameters([p.phoneme for p in timeline.phones])
+    E = _gaussian_log_likelihoods(feats, mu, var)
     E[~_band_mask(E.shape[0], timeline, band_s)] = -np.inf
-    _, _, stay, move = model._state_parameters(phonemes)
     return viterbi_path(E, stay, move)
 
 

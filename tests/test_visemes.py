@@ -89,20 +89,23 @@ def test_schedule_switches_at_onsets_and_hh_takes_next_vowel(table):
     np.testing.assert_array_equal(s.at(0.05), table.vector("sil"))
 
 
+@pytest.mark.parametrize("which", ["hand_set", "table"])
 @pytest.mark.parametrize("segments", [4, 8, 16])
-def test_geometry_is_resolution_independent(segments, table):
+def test_geometry_is_resolution_independent(segments, which, request):
     """The same vector gives nearly the same seven points at any model resolution.
 
-    P is taken as the schedules drive it (``target_vectors``: with the bilabial press).  The
-    fitted P alone sits at the edge of contact at the fitting resolution (inner aperture
-    0.26 mm at 8 segments), and on which side of that edge it falls depends on the resolution
-    (0.0 / 1.4 / 2.0 mm at 4 / 12 / 16): closure is a threshold, which the press clears at
-    every resolution (0.0 mm at 4-24).
+    On the hand-set table every vector is taken as it is.  On the fitted default, P is taken
+    as the schedules drive it (``target_vectors``: with the bilabial press): the fitted P
+    alone sits at the edge of contact at the fitting resolution (inner aperture 0.26 mm at 8
+    segments), and on which side of that edge it falls depends on the resolution (0.0 / 1.4 /
+    2.0 mm at 4 / 12 / 16): closure is a threshold, which the press clears at every
+    resolution (0.0 mm at 4-24).
     """
+    table = request.getfixturevalue(which)
     ref = build_network(segments=8)
     net = build_network(segments=segments)
     for ph in ("AA", "UW", "IY", "P"):
-        u = target_vectors(Timeline((Phone(ph, 0.0, 0.1),)), table)[0]
+        u = table.vector(ph) if which == "hand_set" else target_vectors(Timeline((Phone(ph, 0.0, 0.1),)), table)[0]
         a = ref.landmarks(equilibrium(ref, u))
         b = net.landmarks(equilibrium(net, u))
         assert np.max(np.linalg.norm(a - b, axis=1)) < 1.5, ph
