@@ -1008,7 +1008,7 @@ def write_grid_alignments(
         return written
     from . import phone_hmm
 
-    feats = {uid: phone_hmm.features(*audio[uid][:1], sample_rate_hz=audio[uid][1]) for uid in ids}
+    feats = {uid: phone_hmm.features(samples, sample_rate_hz=sr) for uid, (samples, sr) in audio.items()}
     train = set(ids if train_ids is None else train_ids)
     model = phone_hmm.train_phone_hmm(
         [(feats[uid], tl) for uid, tl in zip(ids, timelines) if uid in train],
