@@ -991,7 +991,9 @@ def write_grid_alignments(
             yield base, words, samples, sr
 
     n = len(utterances)
-    total = n if method != "hmm" else 2 * n + _hmm_iterations()
+    from . import phone_hmm  # (it builds on this module's mfcc)
+
+    total = n if method != "hmm" else 2 * n + phone_hmm.DEFAULT_ITERATIONS
     timelines: list[Timeline] = []
     written: list[Path] = []
     context = multiprocessing.get_context("spawn")
@@ -1006,8 +1008,6 @@ def write_grid_alignments(
                 progress(k, total)
     if method != "hmm":
         return written
-    from . import phone_hmm
-
     feats = {uid: phone_hmm.features(samples, sample_rate_hz=sr) for uid, (samples, sr) in audio.items()}
     train = set(ids if train_ids is None else train_ids)
     model = phone_hmm.train_phone_hmm(
@@ -1017,14 +1017,8 @@ def write_grid_alignments(
     for k, (uid, tl) in enumerate(zip(ids, timelines), start=1):
         written.append(_write_one(out, uid, phone_hmm.align_phones(model, feats[uid], tl), write_lab))
         if progress is not None:
-            progress(n + _hmm_iterations() + k, total)
+            progress(n + phone_hmm.DEFAULT_ITERATIONS + k, total)
     return written
-
-
-def _hmm_iterations() -> int:
-    from .phone_hmm import DEFAULT_ITERATIONS
-
-    return DEFAULT_ITERATIONS
 
 
 def _write_one(out: Path, uid: str, timeline: Timeline, write_lab) -> Path:

@@ -45,6 +45,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .align import mfcc
 from .errors import InputError
 from .timeline import Timeline
 
@@ -182,8 +183,6 @@ def features(audio: np.ndarray, *, sample_rate_hz: int) -> np.ndarray:
     ndarray, shape (n_frames, 39)
         Normalised per utterance (:func:`synth.align.mfcc`).
     """
-    from .align import mfcc
-
     return mfcc(audio, sample_rate_hz=sample_rate_hz, hop_s=HOP_S, deltas=True, accelerations=True)
 
 
