@@ -19,14 +19,18 @@ muscle model out: each measure is predicted directly from per-phoneme key values
   interpolated: what the alignment and interpolation allow when the context-dependence of
   every token is known.  One key per phoneme cannot carry that variation.
 
+The rows are printed twice: on the acoustic alignments, and with every boundary moved by the
+packaged viseme table's boundary shifts (synth.articulation, fitted on the fitting set only),
+which is how the model times the phones.
+
 ``--diagnostics`` adds two rows that say where the rest of the gap to the token oracle lies:
 
 * ``+ context keys``: ``LS dominance`` plus, per phoneme, an offset for the viseme class of the
   previous phone and one for the next (ridge 5 frames' worth towards 0): context-dependent
   keys, which the design card's one viseme per phoneme does not allow.
 * ``lip-fitted times``: ``LS dominance`` keys, but every phone boundary of each held-out
-  utterance moved (+-20/40/60 ms, two sweeps of coordinate descent) to fit that utterance's
-  *measured* outer aperture and lower lip.  It uses the answer, so it overstates (it also
+  utterance moved (synth.experiment.lip_fitted_boundaries: +-10 to 80 ms, two sweeps of
+  coordinate descent) to fit that utterance's *measured* outer aperture and lower lip.  It uses the answer, so it overstates (it also
   fits noise); it bounds what better timing alone could be worth.
 
 ``--fit-blend`` searches the dominance functions' anticipatory and carry-over rates and
@@ -54,7 +58,11 @@ sys.path.insert(0, str(REPO / "bench"))
 
 from fidelity import GRID, MEASURES, PHONES, measures, split_ids  # noqa: E402
 from synth import coarticulation  # noqa: E402
-from synth.experiment import RESPONSE_LAG_S  # noqa: E402
+from synth.articulation import articulatory_timeline, with_boundaries  # noqa: E402
+from synth.experiment import (RESPONSE_LAG_S, blend_lip_measures, lip_fitted_boundaries,  # noqa: E402
+                              lip_measure_keys)
+from synth.geometry import build_network  # noqa: E402
+from synth.visemes import load_visemes  # noqa: E402
 from synth.timing import read_timing  # noqa: E402
 from synth.tracks import read_track  # noqa: E402
 
@@ -125,7 +133,7 @@ def context_design(tl, phonemes) -> np.ndarray:
     return M
 
 
-def diagnostics(F, H, phonemes, lagged, Y_fit, Y_held) -> None:
+def run_diagnostics(F, H, phonemes, lagged, Y_fit, Y_held) -> None:
     measured = [MEASURES.index("outer_aperture"), MEASURES.index("lower_lip_y")]
     which = {MEASURES.index("outer_aperture"): 0, MEASURES.index("lower_lip_y"): 1}
     # context keys
@@ -140,64 +148,23 @@ def diagnostics(F, H, phonemes, lagged, Y_fit, Y_held) -> None:
                                   @ context_design(tl, phonemes) for t, _, tl in H]) @ keys
     print(f"{'+ context keys':16s} " + " ".join(
         f"{np.corrcoef(pred[k], Y_held[:, k])[0, 1]:15.3f}" if k in pred else f"{'':15s}" for k in range(len(MEASURES))))
-    # lip-fitted times
-    keys = {}
-    for k, w in which.items():
-        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=lagged)[w] @ onehot(tl, phonemes)
-                            for t, _, tl in F])
-        keys[k] = np.linalg.lstsq(A, Y_fit[:, k], rcond=None)[0]
-
-    def predict(tl, t):
-        lips, jaw = coarticulation.dominance_weights(tl, t, params=lagged)
-        P = onehot(tl, phonemes)
-        return {k: ((lips, jaw)[w] @ P) @ keys[k] for k, w in which.items()}
-
-    def moved(tl, bounds):
-        return replace(tl, phones=tuple(replace(p, start_s=float(bounds[i]), end_s=float(bounds[i + 1]))
-                                        for i, p in enumerate(tl.phones)))
-
+    # lip-fitted times (synth.experiment.lip_fitted_boundaries, the boundary-shift fit's search)
+    ko, kl = measured
+    col = {p: j for j, p in enumerate(phonemes)}
+    keys = lip_measure_keys([(t, m[:, [ko, kl]], tl) for t, m, tl in F], col, lagged)
     out = {k: [] for k in which}
     for t, m, tl in H:
-        def err(b):
-            p = predict(moved(tl, b), t)
-            return sum(float(((p[k] - m[:, k]) ** 2).sum()) for k in measured)
-        b = np.array([p.start_s for p in tl.phones] + [tl.phones[-1].end_s])
-        best = err(b)
-        for _ in range(2):
-            for i in range(1, b.size - 1):
-                for step in (-0.06, -0.04, -0.02, 0.02, 0.04, 0.06):
-                    c = b.copy()
-                    c[i] += step
-                    if c[i] - c[i - 1] < 0.01 or c[i + 1] - c[i] < 0.01:
-                        continue
-                    e = err(c)
-                    if e < best:
-                        best, b = e, c
-        for k, v in predict(moved(tl, b), t).items():
-            out[k].append(v)
+        b = lip_fitted_boundaries(t, m[:, [ko, kl]], tl, keys, col, params=lagged)
+        pred = blend_lip_measures(with_boundaries(tl, b), t, keys, col, lagged)
+        out[ko].append(pred[:, 0])
+        out[kl].append(pred[:, 1])
     print(f"{'lip-fitted times':16s} " + " ".join(
         f"{np.corrcoef(np.concatenate(out[k]), Y_held[:, k])[0, 1]:15.3f}" if k in out else f"{'':15s}"
         for k in range(len(MEASURES))))
 
 
-def main() -> int:
-    import argparse
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--fit-blend", action="store_true", help="also fit the dominance rates and exponent")
-    ap.add_argument("--diagnostics", action="store_true", help="also context keys and lip-fitted times (~1 min)")
-    ap.add_argument("--phones", type=Path, default=PHONES,
-                    help="folder of <id>.lab alignments (default data/grid_s1/phones; data/grid_s1/phones_dtw: DTW)")
-    args = ap.parse_args()
-    fitting, held = split_ids()
-    F = [load(u, args.phones) for u in fitting]
-    H = [load(u, args.phones) for u in held]
-    phonemes = sorted({p.phoneme for _, _, tl in F + H for p in tl.phones})
-    params = coarticulation.DEFAULT
-    lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
-                     jaw_lead_s=params.jaw_lead_s - RESPONSE_LAG_S)
+def report(F, H, fitting, held, phonemes, lagged, *, diagnostics: bool) -> None:
     jaw_measure = MEASURES.index("lower_lip_y")
-    if args.fit_blend:
-        fit_blend(F[:120], phonemes, lagged)
 
     def design(data, kind):
         rows = []
@@ -213,7 +180,6 @@ def main() -> int:
 
     Y_fit = np.concatenate([m for _, m, _ in F])
     Y_held = np.concatenate([m for _, m, _ in H])
-    print(f"held-out utterances: {len(H)}, {Y_held.shape[0]} frames; fitted on {len(F)}")
     print(f"{'predictor':16s} " + " ".join(f"{m:>15s}" for m in MEASURES))
     for kind in ("keyframe", "dominance"):
         dF, dH = design(F, kind), design(H, kind)
@@ -231,8 +197,8 @@ def main() -> int:
         oracle.append(keyframe_weights(t, tl) @ own)
     print(f"{'token oracle':16s} " + " ".join(f"{r:15.3f}" for r in r_per_measure(np.concatenate(oracle), Y_held)))
 
-    if args.diagnostics:
-        diagnostics(F, H, phonemes, lagged, Y_fit, Y_held)
+    if diagnostics:
+        run_diagnostics(F, H, phonemes, lagged, Y_fit, Y_held)
 
     def motion(uid):
         track = read_track(GRID / "tracks" / f"{uid}.csv")
@@ -249,6 +215,36 @@ def main() -> int:
     d2 = ((pred - Z_held) ** 2).reshape(-1, 7, 2).sum(axis=2)
     print(f"seven points, LS dominance keys: RMSE {np.sqrt(d2.mean()):.3f} mm over the held-out frames "
           f"(rest only: {np.sqrt((Z_held ** 2).reshape(-1, 7, 2).sum(axis=2).mean()):.3f} mm)")
+
+
+def main() -> int:
+    import argparse
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fit-blend", action="store_true", help="also fit the dominance rates and exponent")
+    ap.add_argument("--diagnostics", action="store_true", help="also context keys and lip-fitted times (~1 min)")
+    ap.add_argument("--phones", type=Path, default=PHONES,
+                    help="folder of <id>.lab alignments (default data/grid_s1/phones; data/grid_s1/phones_dtw: DTW)")
+    args = ap.parse_args()
+    fitting, held = split_ids()
+    F = [load(u, args.phones) for u in fitting]
+    H = [load(u, args.phones) for u in held]
+    phonemes = sorted({p.phoneme for _, _, tl in F + H for p in tl.phones})
+    params = coarticulation.DEFAULT
+    lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
+                     jaw_lead_s=params.jaw_lead_s - RESPONSE_LAG_S)
+    if args.fit_blend:
+        fit_blend(F[:120], phonemes, lagged)
+    print(f"held-out utterances: {len(H)}, {sum(t.size for t, _, _ in H)} frames; fitted on {len(F)}")
+
+    shifts = load_visemes(build_network().controls).boundary_shifts_s
+
+    def shifted(data):
+        return [(t, m, articulatory_timeline(tl, shifts)) for t, m, tl in data]
+
+    for name, (F_, H_) in (("acoustic alignments", (F, H)),
+                           ("moved by the table's boundary shifts (as the model times them)", (shifted(F), shifted(H)))):
+        print(f"\n-- phone times: {name}")
+        report(F_, H_, fitting, held, phonemes, lagged, diagnostics=args.diagnostics)
     return 0
 
 

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .articulation import articulatory_timeline
 from .controls import JAW, ControlSchedule, activation_rise
 from .errors import InputError
 from .timeline import SILENCE, VOWELS, Timeline
@@ -230,11 +231,15 @@ def dominance_schedule(timeline: Timeline, table: VisemeTable, *, params: Params
 def control_schedule(timeline: Timeline, table: VisemeTable, *, model: str = DEFAULT_MODEL,
                      params: Params = DEFAULT) -> ControlSchedule:
     """The control schedule of a dynamic model (``inertia`` or ``dominance``): its neural
-    commands passed through the activation rise (``params.activation_rise_s``, ``jaw_rise_s``)."""
+    commands passed through the activation rise (``params.activation_rise_s``, ``jaw_rise_s``).
+
+    The phones' boundaries are first moved to where the lips change
+    (:func:`synth.articulation.articulatory_timeline`, with the table's boundary shifts)."""
     _check_model(model)
     if model == "keyframe":
         raise InputError("the keyframe model has no control schedule (it interpolates postures); "
                          "use keyframe_positions")
+    timeline = articulatory_timeline(timeline, table.boundary_shifts_s)
     if model == "inertia":
         commands = inertia_schedule(timeline, table, params=params)
     else:
@@ -249,6 +254,8 @@ def keyframe_positions(timeline: Timeline, target_positions: np.ndarray, times_s
     Parameters
     ----------
     timeline : Timeline
+        Acoustic phone timing: the table's boundary shifts were fitted through the dominance
+        blend, and the keyframe baseline does better without them (bench/ceiling.py).
     target_positions : ndarray, shape (n_phones, n_bodies, 2)
         Each phone's target posture (the equilibrium of its vector).
     times_s : ndarray, shape (F,)

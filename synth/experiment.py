@@ -24,7 +24,7 @@ import datetime as _dt
 import logging
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 
 from . import coarticulation
+from .articulation import articulatory_timeline, boundary_keys, with_boundaries
 from .errors import DataFileError, InputError, OutputError
 from .equilibrium import equilibrium
 from .fileio import atomic_output
@@ -236,6 +237,165 @@ def _load(grid_dir: Path, phones_dir: Path, uid: str) -> tuple[LipTrack, Timelin
 
 
 # --------------------------------------------------------------------------------------------
+# Articulatory timing (synth.articulation)
+# --------------------------------------------------------------------------------------------
+#: Moves tried per boundary by :func:`lip_fitted_boundaries` (seconds).  Finer steps or a third
+#: sweep moved the held-out outer-aperture r of bench/ceiling.py by under 0.001.
+BOUNDARY_STEPS_S = (-0.08, -0.06, -0.04, -0.02, -0.01, 0.01, 0.02, 0.04, 0.06, 0.08)
+#: A class pair's shift is its tokens' summed offset over (tokens + this): pairs seen once or
+#: twice, whose offset is mostly the tracker's noise, shrink towards no shift.  0 / 2 / 5 / 20
+#: gave a held-out r of 0.849 / 0.848 / 0.847 / 0.841 (bench/ceiling.py, unlimited shares).
+BOUNDARY_SHRINK_TOKENS = 2
+#: Rounds of :func:`fit_boundary_shifts`: keys refitted on the moved boundaries, boundaries
+#: fitted again from there.
+BOUNDARY_ROUNDS = 2
+#: Shorter phones than this are not made by :func:`lip_fitted_boundaries` (seconds).
+MIN_PHONE_S = 0.01
+
+
+def lip_measures(points_mm: np.ndarray) -> np.ndarray:
+    """Outer aperture and lower-lip height (mm) of lip points.
+
+    Parameters
+    ----------
+    points_mm : ndarray, shape (..., 7, 2)
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        ``upper_outer y - lower_outer y`` and ``lower_outer y``: the two measures of the
+        fidelity goals (bench/fidelity.py), the first following the lip blend, the second
+        the jaw's.
+    """
+    P = np.asarray(points_mm, float)
+    up, low = POINT_NAMES.index("upper_outer"), POINT_NAMES.index("lower_outer")
+    return np.stack([P[..., up, 1] - P[..., low, 1], P[..., low, 1]], axis=-1)
+
+
+def _onehot(timeline: Timeline, col: dict) -> np.ndarray:
+    P = np.zeros((len(timeline.phones), len(col)))
+    for i, p in enumerate(timeline.phones):
+        P[i, col[p.phoneme]] = 1.0
+    return P
+
+
+def blend_lip_measures(timeline: Timeline, times_s: np.ndarray, keys: np.ndarray, col: dict,
+                       params: coarticulation.Params) -> np.ndarray:
+    """Lip measures (F, 2) blended from per-phoneme keys (n_phonemes, 2; row ``col[phoneme]``):
+    the outer aperture through the lip weights, the lower-lip height through the jaw weights
+    (:func:`synth.coarticulation.dominance_weights`)."""
+    lips, jaw = coarticulation.dominance_weights(timeline, times_s, params=params)
+    P = _onehot(timeline, col)
+    return np.stack([lips @ P @ keys[:, 0], jaw @ P @ keys[:, 1]], axis=1)
+
+
+def lip_measure_keys(utterances: Sequence[tuple], col: dict, params: coarticulation.Params) -> np.ndarray:
+    """Per-phoneme keys (n_phonemes, 2) of the lip measures: least squares through the blend
+    (:func:`blend_lip_measures`) over ``utterances``, (times_s, measured (F, 2), Timeline)."""
+    keys = np.empty((len(col), 2))
+    for k in range(2):
+        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=params)[k] @ _onehot(tl, col)
+                            for t, _, tl in utterances])
+        y = np.concatenate([m[:, k] for _, m, _ in utterances])
+        keys[:, k] = np.linalg.lstsq(A, y, rcond=None)[0]
+    return keys
+
+
+def lip_fitted_boundaries(times_s: np.ndarray, measured: np.ndarray, timeline: Timeline, keys: np.ndarray,
+                          col: dict, *, params, steps_s: Sequence[float] = BOUNDARY_STEPS_S,
+                          sweeps: int = 2) -> np.ndarray:
+    """The phone boundaries that best explain one utterance's measured lips.
+
+    Coordinate descent from the timeline's boundaries: each inner boundary in turn takes the
+    move of ``steps_s`` that lowers the squared error of the blended keys
+    (:func:`blend_lip_measures`) to ``measured`` most, ``sweeps`` times over.
+
+    Parameters
+    ----------
+    times_s : ndarray, shape (F,)
+    measured : ndarray, shape (F, 2)
+        :func:`lip_measures` of the utterance's valid frames.
+    timeline : Timeline
+        Contiguous phones (an alignment).
+    keys : ndarray, shape (n_phonemes, 2)
+    col : dict of str -> int
+        Row of ``keys`` of each phoneme.
+
+    Returns
+    -------
+    ndarray, shape (n_phones + 1,)
+        Boundaries (seconds): the first onset, the inner boundaries, the last end.
+    """
+    def err(b):
+        predicted = blend_lip_measures(with_boundaries(timeline, b), times_s, keys, col, params)
+        return float(((predicted - measured) ** 2).sum())
+
+    b = np.array([p.start_s for p in timeline.phones] + [timeline.phones[-1].end_s])
+    best = err(b)
+    for _ in range(sweeps):
+        for i in range(1, b.size - 1):
+            for step in steps_s:
+                c = b.copy()
+                c[i] += step
+                if c[i] - c[i - 1] < MIN_PHONE_S or c[i + 1] - c[i] < MIN_PHONE_S:
+                    continue
+                e = err(c)
+                if e < best:
+                    best, b = e, c
+    return b
+
+
+def _lip_fit_job(args) -> np.ndarray:
+    t, m, timeline, keys, col, params = args
+    return lip_fitted_boundaries(t, m, timeline, keys, col, params=params)
+
+
+def fit_boundary_shifts(utterances: Sequence[tuple], *, params: coarticulation.Params,
+                        shrink_tokens: float = BOUNDARY_SHRINK_TOKENS, rounds: int = BOUNDARY_ROUNDS,
+                        pool: ProcessPoolExecutor | None = None,
+                        progress: Progress | None = None) -> tuple[dict, dict]:
+    """The lips' boundary offset from the acoustic one, per pair of viseme classes.
+
+    Per-phoneme keys of the lip measures are fitted by least squares through the blend
+    (:func:`lip_measure_keys`, no muscle model); every utterance's boundaries are then moved to
+    fit its own measured lips (:func:`lip_fitted_boundaries`).  Each (left class, right
+    class) pair (:func:`synth.articulation.boundary_class`) gets its tokens' mean move,
+    shrunk towards 0 by ``shrink_tokens``.  One utterance's fitted boundaries also fit its
+    noise; the mean over a pair's tokens keeps what is systematic.
+
+    Parameters
+    ----------
+    utterances : sequence of (times_s (F,), measured (F, 2), Timeline)
+        Valid frames and :func:`lip_measures` of the fitting set, with the acoustic alignments.
+    params : coarticulation.Params
+        The blend (already delayed by the model's response lag, as the build uses it).
+    shrink_tokens, rounds
+        :data:`BOUNDARY_SHRINK_TOKENS`, :data:`BOUNDARY_ROUNDS`.
+    pool : ProcessPoolExecutor, optional
+        Fits the utterances' boundaries in parallel.
+
+    Returns
+    -------
+    shifts_s, tokens : dict of (str, str) -> float, dict of (str, str) -> int
+    """
+    col = {p: j for j, p in enumerate(sorted({ph.phoneme for _, _, tl in utterances for ph in tl.phones}))}
+    shifts: dict[tuple[str, str], float] = {}
+    for r in range(rounds):
+        timed = [(t, m, articulatory_timeline(tl, shifts)) for t, m, tl in utterances]
+        keys = lip_measure_keys(timed, col, params)
+        moves: dict[tuple[str, str], list[float]] = {}
+        jobs = [(t, m, moved, keys, col, params) for t, m, moved in timed]
+        fitted_bounds = pool.map(_lip_fit_job, jobs) if pool is not None else map(_lip_fit_job, jobs)
+        for n, ((_, _, tl), b) in enumerate(zip(utterances, fitted_bounds)):
+            for key, start, fitted in zip(boundary_keys(tl), [p.start_s for p in tl.phones[1:]], b[1:-1]):
+                moves.setdefault(key, []).append(float(fitted - start))
+            if progress is not None:
+                progress(r * len(utterances) + n + 1, rounds * len(utterances))
+        shifts = {key: float(np.sum(v) / (len(v) + shrink_tokens)) for key, v in sorted(moves.items())}
+    return shifts, {key: len(v) for key, v in sorted(moves.items())}
+
+
+# --------------------------------------------------------------------------------------------
 # Viseme build
 # --------------------------------------------------------------------------------------------
 def _tokens_of(args) -> tuple[np.ndarray, list[tuple[str, np.ndarray]], tuple]:
@@ -243,8 +403,9 @@ def _tokens_of(args) -> tuple[np.ndarray, list[tuple[str, np.ndarray]], tuple]:
     ``[(phoneme, target points - rest points (7, 2))]``, and its trajectory
     ``(phonemes (n_phones,), lip weights (F, n_phones), jaw weights (F, n_phones),
     motion from rest (F, 7, 2))`` over its valid frames (:func:`_trajectory_targets`)."""
-    grid_dir, phones_dir, uid, wanted, params = args
+    grid_dir, phones_dir, uid, wanted, params, shifts_s = args
     track, timeline = _load(Path(grid_dir), Path(phones_dir), uid)
+    timeline = articulatory_timeline(timeline, shifts_s)
     rows = []
     for i, ph in enumerate(timeline.phones):
         if i not in wanted:
@@ -365,7 +526,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
                   phones_dir: str | os.PathLike | None = None, workers: int | None = 2,
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, command: str = "say-fit --build-visemes",
                   spec: ModelSpec | None = None, aggregate: str = "trajectory",
-                  params: coarticulation.Params = coarticulation.DEFAULT,
+                  params: coarticulation.Params = coarticulation.DEFAULT, boundary_shifts: bool = True,
                   progress: Progress | None = None) -> dict:
     """Fit the viseme table to GRID s1's fitting set and write it as YAML.
 
@@ -406,8 +567,13 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         (:func:`_trajectory_targets`, with the medians as the ridge prior).
     params : coarticulation.Params
         The blend's parameters for ``"trajectory"``.
+    boundary_shifts : bool
+        First fit the lips' boundary offsets per pair of viseme classes
+        (:func:`fit_boundary_shifts`), record them in the table (``boundary_shifts``) and take
+        every token and trajectory on the moved boundaries
+        (:func:`synth.articulation.articulatory_timeline`), as the coarticulation will time them.
     progress : callable, optional
-        ``progress(done, total)``: utterances read, then one step for the fits.
+        ``progress(done, total)``: utterances timed, utterances read, then one step for the fits.
 
     Returns
     -------
@@ -428,11 +594,27 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     chosen = _choose_tokens(phones_dir, split.fitting, max_tokens)
     lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
                      jaw_lead_s=params.jaw_lead_s - RESPONSE_LAG_S)
-    jobs = [(str(grid_dir), str(phones_dir), uid, chosen[uid], lagged) for uid in split.fitting if chosen.get(uid)]
+    uids = [uid for uid in split.fitting if chosen.get(uid)]
+    n_steps = (len(uids) if boundary_shifts else 0) + len(uids) + 1
+    shifts_s: dict = {}
+    shift_tokens: dict = {}
+    if boundary_shifts and uids:
+        timed = []
+        for uid in uids:
+            track, timeline = _load(grid_dir, phones_dir, uid)
+            ok = track.valid
+            timed.append((track.times_s[ok], lip_measures(track.points_mm[ok]), timeline))
+        on_fit = None if progress is None else (lambda d, total: progress(d * len(uids) // total, n_steps))
+        if workers is not None and workers > 1:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                shifts_s, shift_tokens = fit_boundary_shifts(timed, params=lagged, pool=pool, progress=on_fit)
+        else:
+            shifts_s, shift_tokens = fit_boundary_shifts(timed, params=lagged, progress=on_fit)
+    jobs = [(str(grid_dir), str(phones_dir), uid, chosen[uid], lagged, shifts_s) for uid in uids]
     tokens: dict[str, list[np.ndarray]] = {}
     rests = []
     trajectories = []
-    done = 0
+    done = n_steps - 1 - len(jobs)
 
     def collect(result):
         nonlocal done
@@ -443,7 +625,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
             tokens.setdefault(ph, []).append(motion)
         done += 1
         if progress is not None:
-            progress(done, len(jobs) + 1)
+            progress(done, n_steps)
 
     if workers is not None and workers > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
@@ -479,7 +661,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     else:
         fits = [_fit_key(job) for job in fit_jobs]
     if progress is not None:
-        progress(len(jobs) + 1, len(jobs) + 1)
+        progress(n_steps, n_steps)
 
     def entry(vec: np.ndarray, **extra) -> dict:
         u = {n: round(float(v), 4) for n, v in zip(names, vec) if abs(float(v)) >= 5e-5}
@@ -533,6 +715,12 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
                    "residual_mm": "mean point distance of the fitted posture from that target",
                    "token_spread_mm": "median over tokens of their mean point distance from the median target",
                    "max_tokens_per_phoneme": max_tokens},
+           **({"boundary_shifts": {
+               "method": ("per (left, right) viseme class: the mean over the fitting set's boundaries of the "
+                          f"lip-fitted boundary minus the acoustic one, over tokens + {BOUNDARY_SHRINK_TOKENS} "
+                          "(synth.experiment.fit_boundary_shifts; applied by synth.articulation)"),
+               "pairs": {f"{a} {b}": {"shift_s": round(v, 4), "tokens": shift_tokens[(a, b)]}
+                         for (a, b), v in shifts_s.items()}}} if boundary_shifts else {}),
            "visemes": {p: visemes[p] for p in PHONEMES}}
     header = ("# Viseme table fitted to GRID s1 lip tracks (issue 3); regenerate with the command in\n"
               "# generated_by, never edit by hand.  Read through synth.visemes.load_visemes.\n")
@@ -631,15 +819,24 @@ class UtteranceResult:
 
 
 def run_utterance(args) -> UtteranceResult:
-    """(a), (b), (c) and (d) for one utterance; ``args = (grid_dir, phones_dir, uid, viseme_path, options)``."""
+    """(a), (b), (c) and (d) for one utterance;
+    ``args = (grid_dir, phones_dir, uid, viseme_path, options, reused)``, ``reused`` None or
+    an earlier run's (a) ``(per_frame (F, 7, 2), fit_seconds, fit_frames)``."""
     from .visemes import load_visemes
-    grid_dir, phones_dir, uid, viseme_path, options = args
+    grid_dir, phones_dir, uid, viseme_path, options, reused = args
     track, timeline = _load(Path(grid_dir), Path(phones_dir), uid)
     net = network_for_track(track.rest_mm)
     table = load_visemes(net.controls, viseme_path)
     measured = track.points_mm - rest_offset_mm(net, track.rest_mm)
     # (a) per-frame dynamic fit
-    fa = fit_dynamic(net, measured, fps=track.fps, valid=track.valid, options=options)
+    if reused is None:
+        fa = fit_dynamic(net, measured, fps=track.fps, valid=track.valid, options=options)
+        per_frame, fit_seconds, fit_frames = np.array(fa.postures), float(fa.seconds.sum()), int(fa.fitted.sum())
+    else:
+        per_frame, fit_seconds, fit_frames = reused
+        if np.shape(per_frame) != measured.shape:
+            raise InputError(f"reused per-frame fit of {uid} has shape {np.shape(per_frame)}; "
+                             f"expected {measured.shape} (the utterance's frames)")
     # (b) one vector per phoneme, switched at the onsets, through the dynamics
     post = simulate(net, schedule_from_timeline(timeline, table), track.times_s)
     pb = np.array([net.landmarks(X) for X in post.positions_mm])
@@ -657,20 +854,31 @@ def run_utterance(args) -> UtteranceResult:
     # (d) the same vectors through the default coarticulation (dominance blend, activation rise)
     post = simulate(net, coarticulation.control_schedule(timeline, table), track.times_s)
     pd = np.array([net.landmarks(X) for X in post.positions_mm])
-    return UtteranceResult(uid, np.array(track.times_s), np.array(track.valid), measured, np.array(fa.postures),
-                           pb, pc, float(fa.seconds.sum()), int(fa.fitted.sum()), pd)
+    return UtteranceResult(uid, np.array(track.times_s), np.array(track.valid), measured, np.asarray(per_frame),
+                           pb, pc, float(fit_seconds), int(fit_frames), pd)
 
 
 def heldout_experiment(grid_dir: str | os.PathLike, viseme_path: str | os.PathLike | None, *,
                        split: Split | None = None, phones_dir: str | os.PathLike | None = None,
                        options: SearchOptions = HELDOUT_SEARCH, workers: int | None = 2,
+                       reuse: Mapping[str, tuple] | None = None,
                        progress: Progress | None = None) -> list[UtteranceResult]:
-    """Run (a), (b), (c) on every held-out utterance (see the module notes)."""
+    """Run (a), (b), (c), (d) on every held-out utterance (see the module notes).
+
+    ``reuse`` maps utterance ids to an earlier run's (a), ``(per_frame (F, 7, 2), fit_seconds,
+    fit_frames)``: the per-frame fits do not depend on the viseme table, and take 45 minutes.
+    Every held-out id must be there."""
     grid_dir = Path(grid_dir)
     phones_dir = Path(phones_dir) if phones_dir is not None else DEFAULT_PHONES_DIR
     if split is None:
         split = split_ids(grid_ids(grid_dir))
-    jobs = [(str(grid_dir), str(phones_dir), uid, viseme_path, options) for uid in split.heldout]
+    if reuse is not None:
+        missing = [uid for uid in split.heldout if uid not in reuse]
+        if missing:
+            raise InputError(f"reused per-frame fits lack {len(missing)} held-out utterances ({', '.join(missing[:3])}"
+                             f"{', ...' if len(missing) > 3 else ''}); expected all {len(split.heldout)}")
+    jobs = [(str(grid_dir), str(phones_dir), uid, viseme_path, options, None if reuse is None else reuse[uid])
+            for uid in split.heldout]
     results = []
     if workers is not None and workers > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:

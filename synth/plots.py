@@ -213,7 +213,7 @@ def make_figures(grid_dir: str | os.PathLike | None, out_dir: str | os.PathLike,
     grid = Path(grid_dir) if grid_dir is not None else DEFAULT_GRID_DIR
     split = split_ids(grid_ids(grid))
     uid = uid if uid is not None else split.heldout[0]
-    result = run_utterance((str(grid), str(DEFAULT_PHONES_DIR), uid, viseme_path, HELDOUT_SEARCH))
+    result = run_utterance((str(grid), str(DEFAULT_PHONES_DIR), uid, viseme_path, HELDOUT_SEARCH, None))
     track, _ = _load(grid, DEFAULT_PHONES_DIR, uid)
     net = network_for_track(track.rest_mm)
     paths = displacement_figures(result, net.landmarks(net.rest_positions_mm), out_dir)

@@ -52,12 +52,17 @@ class VisemeTable:
         One vector per phoneme of :data:`PHONEMES`.
     meta : dict of str -> dict
         Per-phoneme provenance (``source``, and for fitted tables ``tokens``, ``residual_mm``).
+    boundary_shifts_s : dict of (str, str) -> float
+        Where the lips' phone boundary lies after the acoustic one (seconds, negative: before),
+        per (left phone's class, right phone's class) (:mod:`synth.articulation`); empty for a
+        table without articulatory timing.
     """
 
     names: tuple[str, ...]
     vectors: dict = field(repr=False)
     meta: dict = field(default_factory=dict, repr=False)
     source: str = ""
+    boundary_shifts_s: dict = field(default_factory=dict, repr=False)
 
     def vector(self, phoneme: str) -> np.ndarray:
         try:
@@ -72,7 +77,7 @@ def load_visemes(controls: ControlSpace, path: str | Path | None = None) -> Vise
     doc = load_yaml(res, source=str(path) if path is not None else "visemes/visemes.yaml")
     c = Checker(doc)
     c.mapping((), allowed=("format", "version", "generated_by", "generated_on", "visemes", "notes", "split",
-                           "alignments", "fit"))
+                           "alignments", "fit", "boundary_shifts"))
     if c.get(("format",), default=None) != "musclemouth-visemes":
         raise doc.error(("format",), "expected format: musclemouth-visemes")
     entries = c.mapping(("visemes",))
@@ -97,7 +102,31 @@ def load_visemes(controls: ControlSpace, path: str | Path | None = None) -> Vise
     missing = [p for p in PHONEMES if p not in vectors]
     if missing:
         raise doc.error(("visemes",), f"missing phonemes {', '.join(missing)}; every ARPAbet phoneme and sil is required")
-    return VisemeTable(names=tuple(controls.names), vectors=vectors, meta=meta, source=doc.source)
+    return VisemeTable(names=tuple(controls.names), vectors=vectors, meta=meta, source=doc.source,
+                       boundary_shifts_s=_boundary_shifts(doc, c))
+
+
+#: The classes a boundary shift may name (synth.articulation.boundary_class).
+BOUNDARY_CLASSES = tuple(VISEME_CLASSES) + tuple(p for p in PHONEMES if p not in PHONEME_CLASS)
+#: Shifts beyond a quarter second are not articulation but a broken alignment.
+MAX_BOUNDARY_SHIFT_S = 0.25
+
+
+def _boundary_shifts(doc, c: Checker) -> dict:
+    """``boundary_shifts: {method: ..., pairs: {"LEFT RIGHT": {shift_s: S, tokens: N}}}``."""
+    if c.get(("boundary_shifts",), default=None) is None:
+        return {}
+    c.mapping(("boundary_shifts",), allowed=("method", "generated_by", "pairs"))
+    out = {}
+    for key in c.mapping(("boundary_shifts", "pairs")):
+        where = ("boundary_shifts", "pairs", key)
+        sides = str(key).split()
+        if len(sides) != 2 or any(s not in BOUNDARY_CLASSES for s in sides):
+            raise doc.error(where, f"boundary {key!r}; expected 'LEFT RIGHT', two of {', '.join(BOUNDARY_CLASSES)}")
+        c.mapping(where, allowed=("shift_s", "tokens"))
+        out[tuple(sides)] = c.number(where + ("shift_s",), lo=-MAX_BOUNDARY_SHIFT_S, hi=MAX_BOUNDARY_SHIFT_S)
+        c.number(where + ("tokens",), lo=1, integer=True, default=1)
+    return out
 
 
 def phone_vectors(timeline: Timeline, table: VisemeTable) -> np.ndarray:
