@@ -249,6 +249,9 @@ def fit_parser() -> argparse.ArgumentParser:
                    "proportional = words split by espeak-ng's durations")
     p.add_argument("--out", help="output folder (--build-visemes: visemes/; --write-alignments: the .lab folder)")
     p.add_argument("--phones", help="--build-visemes: folder of <id>.lab alignments (default data/grid_s1/phones)")
+    p.add_argument("--acoustic-timing", action="store_true",
+                   help="--build-visemes: no articulatory timing (boundary shifts): keys on the alignments' "
+                   "boundaries as they are")
     p.add_argument("--workers", type=_ranged(int, 1, 64, "workers"), default=2, help="processes (default 2)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("-v", "--verbose", action="store_true", help="log progress messages")
@@ -275,7 +278,8 @@ def fit_main(argv: list[str] | None = None) -> int:
             t0 = time.perf_counter()
             command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
             doc = build_visemes(args.build_visemes, args.out, phones_dir=args.phones, workers=args.workers,
-                                command=command, progress=_ProgressBar(not args.quiet, "fitting", "utterances"))
+                                command=command, boundary_shifts=not args.acoustic_timing,
+                                progress=_ProgressBar(not args.quiet, "fitting", "steps"))
             fitted = sum(1 for e in doc["visemes"].values() if str(e.get("source", "")).startswith("fitted"))
             print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
                   f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")

@@ -11,10 +11,11 @@ import yaml
 import cli
 from synth.errors import InputError
 from synth.experiment import (
-    BORROWED, DEFAULT_GRID_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
+    BORROWED, DEFAULT_GRID_DIR, DEFAULT_PHONES_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
     split_ids, target_frame, write_split,
 )
 from synth.geometry import POINT_NAMES, build_network
+from synth.timing import read_timing
 from synth.tracks import inner_aperture_mm
 from synth.visemes import PHONEMES, load_visemes
 
@@ -138,6 +139,11 @@ def test_build_visemes_on_two_utterances_writes_a_loadable_table(tmp_path):
         assert table.meta[ph]["source"] != "fitted: GRID s1 fitting set"
     np.testing.assert_array_equal(table.vector("sil"), 0.0)
     assert doc["visemes"].keys() == raw["visemes"].keys()
+    # the articulatory timing fitted on the same two utterances, one entry per boundary pair seen
+    pairs = raw["boundary_shifts"]["pairs"]
+    assert pairs and table.boundary_shifts_s.keys() == {tuple(k.split()) for k in pairs}
+    n_boundaries = sum(len(read_timing(DEFAULT_PHONES_DIR / f"{u}.lab").phones) - 1 for u in s.fitting[:2])
+    assert sum(e["tokens"] for e in pairs.values()) == n_boundaries
 
 
 # ---- CLI -----------------------------------------------------------------------------------
