@@ -26,6 +26,11 @@ Three models, selected with ``say --coarticulation``:
     equilibrium of its vector) at the phone's midpoint, postures linearly interpolated in
     between, no dynamics.
 
+Both dynamic models first move the phone boundaries from where the sound changes to where
+the lips do (:func:`synth.articulation.articulatory_timeline`, with the viseme table's
+``boundary_shifts``); "onset" and "end" below are those of the moved phones.  The keyframe
+baseline keeps the acoustic timing.
+
 The parameters (:class:`Params`) were fitted on the GRID s1 fitting set (see
 ``bench/fidelity.py`` and README); :data:`DEFAULT` holds them.
 """

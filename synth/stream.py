@@ -296,9 +296,12 @@ class Animator:
     Parameters
     ----------
     source : Timeline, ControlSchedule or None
-        A whole timeline (converted with the scene's viseme table, exactly as
-        :func:`synth.pipeline.animate` does), a control schedule, or None to start empty and
-        take phones with :meth:`append` / :meth:`append_phones` (or to be driven by :meth:`step`).
+        A whole timeline (converted with the scene's viseme table by the stream's rule,
+        :func:`synth.visemes.schedule_from_timeline`: each vector switched on at its phone's
+        onset), a control schedule, or None to start empty and take phones with :meth:`append` /
+        :meth:`append_phones` (or to be driven by :meth:`step`).  ``say`` blends the vectors
+        instead (:func:`synth.pipeline.control_schedule`, the dominance model), whose look-ahead
+        is not bounded; for ``say``'s postures of a whole timeline pass that schedule.
     scene : synth.pipeline.Scene, optional
         A prebuilt scene (network, viseme table, renderer); needed by ``frames(render=True)``.
     net : Network, optional

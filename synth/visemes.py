@@ -116,7 +116,7 @@ def _boundary_shifts(doc, c: Checker) -> dict:
     """``boundary_shifts: {method: ..., pairs: {"LEFT RIGHT": {shift_s: S, tokens: N}}}``."""
     if c.get(("boundary_shifts",), default=None) is None:
         return {}
-    c.mapping(("boundary_shifts",), allowed=("method", "generated_by", "pairs"))
+    c.mapping(("boundary_shifts",), allowed=("method", "pairs"))
     out = {}
     for key in c.mapping(("boundary_shifts", "pairs")):
         where = ("boundary_shifts", "pairs", key)
