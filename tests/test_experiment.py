@@ -12,7 +12,7 @@ import cli
 from synth.errors import InputError
 from synth.experiment import (
     BORROWED, DEFAULT_GRID_DIR, DEFAULT_PHONES_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
-    split_ids, target_frame, write_split,
+    heldout_experiment, split_ids, target_frame, write_split,
 )
 from synth.geometry import POINT_NAMES, build_network
 from synth.timing import read_timing
@@ -118,6 +118,13 @@ def test_rmse_is_root_mean_square_point_distance():
     assert rmse_mm(A, B, valid)[1] == pytest.approx(5.0)
     with pytest.raises(InputError):
         rmse_mm(A[:, :6], B)
+
+
+def test_reused_per_frame_fits_must_cover_the_held_out_set(tmp_path):
+    # (a) taken from an earlier run (bench/experiment.py --reuse-fits) must name every utterance
+    with pytest.raises(InputError, match="lack 1 held-out utterances"):
+        heldout_experiment(tmp_path, None, split=Split(("f",), ("h1", "h2")), workers=1,
+                           reuse={"h1": (np.zeros((3, 7, 2)), 0.0, 0)})
 
 
 # ---- build on a tiny subset ----------------------------------------------------------------
