@@ -60,7 +60,7 @@ from fidelity import GRID, MEASURES, PHONES, measures, split_ids  # noqa: E402
 from synth import coarticulation  # noqa: E402
 from synth.articulation import articulatory_timeline, with_boundaries  # noqa: E402
 from synth.experiment import (RESPONSE_LAG_S, blend_lip_measures, lip_fitted_boundaries,  # noqa: E402
-                              lip_measure_keys)
+                              lip_measure_keys, phone_onehot)
 from synth.geometry import build_network  # noqa: E402
 from synth.visemes import load_visemes  # noqa: E402
 from synth.timing import read_timing  # noqa: E402
@@ -86,10 +86,7 @@ def keyframe_weights(times: np.ndarray, timeline) -> np.ndarray:
 
 
 def onehot(timeline, phonemes: list[str]) -> np.ndarray:
-    P = np.zeros((len(timeline.phones), len(phonemes)))
-    for i, p in enumerate(timeline.phones):
-        P[i, phonemes.index(p.phoneme)] = 1.0
-    return P
+    return phone_onehot(timeline, {p: j for j, p in enumerate(phonemes)})
 
 
 def r_per_measure(pred: np.ndarray, meas: np.ndarray) -> list[float]:

@@ -272,7 +272,8 @@ def lip_measures(points_mm: np.ndarray) -> np.ndarray:
     return np.stack([P[..., up, 1] - P[..., low, 1], P[..., low, 1]], axis=-1)
 
 
-def _onehot(timeline: Timeline, col: dict) -> np.ndarray:
+def phone_onehot(timeline: Timeline, col: dict) -> np.ndarray:
+    """(n_phones, len(col)): row i is 1 in column ``col[phoneme of phone i]``."""
     P = np.zeros((len(timeline.phones), len(col)))
     for i, p in enumerate(timeline.phones):
         P[i, col[p.phoneme]] = 1.0
@@ -285,7 +286,7 @@ def blend_lip_measures(timeline: Timeline, times_s: np.ndarray, keys: np.ndarray
     the outer aperture through the lip weights, the lower-lip height through the jaw weights
     (:func:`synth.coarticulation.dominance_weights`)."""
     lips, jaw = coarticulation.dominance_weights(timeline, times_s, params=params)
-    P = _onehot(timeline, col)
+    P = phone_onehot(timeline, col)
     return np.stack([lips @ P @ keys[:, 0], jaw @ P @ keys[:, 1]], axis=1)
 
 
@@ -294,7 +295,7 @@ def lip_measure_keys(utterances: Sequence[tuple], col: dict, params: coarticulat
     (:func:`blend_lip_measures`) over ``utterances``, (times_s, measured (F, 2), Timeline)."""
     keys = np.empty((len(col), 2))
     for k in range(2):
-        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=params)[k] @ _onehot(tl, col)
+        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=params)[k] @ phone_onehot(tl, col)
                             for t, _, tl in utterances])
         y = np.concatenate([m[:, k] for _, m, _ in utterances])
         keys[:, k] = np.linalg.lstsq(A, y, rcond=None)[0]
