@@ -59,7 +59,7 @@ sys.path.insert(0, str(REPO / "bench"))
 from fidelity import GRID, MEASURES, PHONES, measures, split_ids  # noqa: E402
 from synth import coarticulation  # noqa: E402
 from synth.articulation import articulatory_timeline, with_boundaries  # noqa: E402
-from synth.experiment import (RESPONSE_LAG_S, blend_lip_measures, lip_fitted_boundaries,  # noqa: E402
+from synth.experiment import (blend_lip_measures, lagged_params, lip_fitted_boundaries,  # noqa: E402
                               lip_measure_keys, phone_onehot)
 from synth.geometry import build_network  # noqa: E402
 from synth.visemes import load_visemes  # noqa: E402
@@ -227,8 +227,7 @@ def main() -> int:
     H = [load(u, args.phones) for u in held]
     phonemes = sorted({p.phoneme for _, _, tl in F + H for p in tl.phones})
     params = coarticulation.DEFAULT
-    lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
-                     jaw_lead_s=params.jaw_lead_s - RESPONSE_LAG_S)
+    lagged = lagged_params(params)
     if args.fit_blend:
         fit_blend(F[:120], phonemes, lagged)
     print(f"held-out utterances: {len(H)}, {sum(t.size for t, _, _ in H)} frames; fitted on {len(F)}")

@@ -16,7 +16,8 @@ Three models, selected with ``say --coarticulation``:
     the control vector at each instant is the dominance-weighted mean of the targets.
     Critical phones (P B M F V) own the lips and the jaw outright from shortly before their
     onset to shortly before their end: a closure that is only dominant is pulled open by
-    the vowels around it.  Low
+    the vowels around it.  A bilabial presses harder (``Params.bilabial_press``) only while it
+    owns the lips, not in its dominance tails.  Low
     dominance of alveolars and velars over the lip controls is what lets the rounding of a
     following /u/ spread back over the /t/ of "too".  The blended schedule (sampled every
     10 ms) then drives the same dynamics.
@@ -83,12 +84,25 @@ class Params:
     #: (tests/test_fidelity.py), so the lips keep 40 ms.
     lips_lead_s: float = 0.04
     jaw_lead_s: float = 0.04
-    #: critical bilabials: extra lead, and added pressing (``press_controls``)
+    #: critical bilabials: extra lead, and added pressing (``press_controls``): in the
+    #: inertia schedule for the whole phone, in the dominance schedule while the bilabial
+    #: owns the lips (:func:`critical_holds`)
     bilabial_extra_lead_s: float = 0.05
-    bilabial_press: float = 0.35
+    bilabial_press: float = 0.3
     press_controls: tuple = ("orbicularis_marginalis",)
-    #: the phone after a bilabial takes over this long before the bilabial's acoustic end
-    release_lead_s: float = 0.01
+    #: the phone after a critical phone takes over this long before the critical phone's end,
+    #: but no more than ``release_share`` of its duration (:func:`release_s`).  Lips in contact
+    #: stick (synth.dynamics), so they part some time after the command to open; the release
+    #: is commanded that much earlier.  Chosen with the press on 67 GRID s1 fitting utterances
+    #: (every third; bench/fidelity.py's evaluate, dominance, outer-aperture r), with every
+    #: bilabial closing there and in tests/test_fidelity.py at 1.5x the normal rate:
+    #: (press, release lead) 0.35 / 10 ms 0.834, 0.2 / 20 ms 0.843, 0.2 / 30 ms 0.848,
+    #: 0.1 / 30 ms 0.850, 0.1 / 60 ms 0.857 (0.859 uncapped, but then the 20 ms B of "bob"
+    #: at 1.5x does not close); 0.1 / 80 ms and 0 / 50 ms left 2 and 26 of 86 bilabials open.
+    #: The press is 0.3, not 0.1 (0.853 against 0.857): with a 0.6 smile the lips of "bob
+    #: bought a map" stay 1.4 / 0.5 / 0 mm apart at 0.1 / 0.2 / 0.3.
+    release_lead_s: float = 0.06
+    release_share: float = 0.5
     #: dominance: alpha per (group, control group), and the anticipatory / carry-over rates (1/s)
     alpha_lips: dict = field(default_factory=lambda: {
         "bilabial": 1.0, "labiodental": 1.0, "rounded": 0.8, "vowel": 0.5, "lingual": 0.05, "silence": 0.3})
@@ -102,6 +116,10 @@ class Params:
     theta_carryover_per_s: float = 22.0
     exponent: float = 0.75
     sample_s: float = 0.01
+    #: :func:`dominance_weights` are evaluated this long behind real time.  0 for the
+    #: schedules; the viseme build predicts the measured lips from the weights
+    #: ``synth.experiment.RESPONSE_LAG_S`` behind, as the dynamics will show them.
+    response_lag_s: float = 0.0
     #: activation time constants of the muscles and of the jaw (synth.controls.activation_rise),
     #: both dynamic models.  Raw steps of activation make the lips overshoot: on steps between
     #: the fitted visemes (tests/test_dynamics.py) the worst node passed its target by 2.1x the
@@ -149,14 +167,13 @@ def inertia_schedule(timeline: Timeline, table: VisemeTable, *, params: Params =
     rest = table.vector(SILENCE)
     starts = np.array([p.start_s for p in timeline.phones])
     extra = np.array([params.bilabial_extra_lead_s if p.phoneme in CRITICAL else 0.0 for p in timeline.phones])
-    ends = np.array([p.end_s for p in timeline.phones])
     lip_t = np.maximum(starts - params.lips_lead_s - extra, 0.0)
     jaw_t = np.maximum(starts - params.jaw_lead_s - extra, 0.0)
     # a critical phone (P B M F V) holds until its release: the next phone may not take over
     # the lips (or the jaw) before the critical phone's acoustic end minus the release lead
     after_bilabial = np.array([i > 0 and timeline.phones[i - 1].phoneme in CRITICAL
                                for i in range(len(timeline.phones))])
-    hold = np.concatenate([[0.0], ends[:-1] - params.release_lead_s])
+    hold = np.concatenate([[0.0], [p.end_s - release_s(p, params) for p in timeline.phones[:-1]]])
     lip_t = np.where(after_bilabial, np.maximum(lip_t, hold), lip_t)
     jaw_t = np.where(after_bilabial, np.maximum(jaw_t, hold), jaw_t)
     # switches stay in phone order: an earlier phone's late switch pushes later ones back
@@ -179,7 +196,8 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
     """Normalised blending weights of every phone at every time, for the lip and the jaw controls.
 
     Each phone's dominance ``alpha * exp(-theta |tau|^c)`` (``tau`` = time from the phone's
-    centre, minus the control group's lead), divided by the sum over phones.  Critical phones
+    centre, minus the control group's lead; the times less ``params.response_lag_s``),
+    divided by the sum over phones.  Critical phones
     (:data:`CRITICAL`) own the lip and the jaw controls outright from their onset minus
     ``bilabial_extra_lead_s`` (and the group's lead) to their acoustic end minus
     ``release_lead_s``: a closure that is only dominant would be pulled open by its vowels.
@@ -191,7 +209,7 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
         ``jaw @ targets`` (jaw); the viseme build fits its key postures through the same
         weights (:func:`synth.experiment.build_visemes`).
     """
-    t = np.asarray(times_s, float)[:, None]
+    t = np.asarray(times_s, float)[:, None] - params.response_lag_s
     centres = np.array([0.5 * (p.start_s + p.end_s) for p in timeline.phones])[None, :]
     groups = [phoneme_group(p.phoneme) for p in timeline.phones]
 
@@ -201,34 +219,66 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
         d = np.array([alpha[g] for g in groups])[None, :] * np.exp(-rate * np.abs(tau) ** params.exponent)
         return d / np.maximum(d.sum(axis=1, keepdims=True), 1e-300)
 
+    lips = blend(params.lips_lead_s, params.alpha_lips)
+    jaw = blend(params.jaw_lead_s, params.alpha_jaw)
+    for w, lead_s in ((lips, params.lips_lead_s), (jaw, params.jaw_lead_s)):
+        own = critical_holds(timeline, t[:, 0], lead_s=lead_s, params=params)
+        held = own.any(axis=1)
+        w[held] = own[held].astype(float)
+    return lips, jaw
+
+
+def release_s(phone, params: Params = DEFAULT) -> float:
+    """How long before a critical phone's end the next phone takes the lips (and the jaw):
+    ``params.release_lead_s``, at most ``params.release_share`` of the phone's duration, so a
+    short closure at a fast rate is still held over its own interval."""
+    return min(params.release_lead_s, params.release_share * (phone.end_s - phone.start_s))
+
+
+def critical_holds(timeline: Timeline, times_s: np.ndarray, *, lead_s: float, params: Params = DEFAULT) -> np.ndarray:
+    """Where each critical phone (:data:`CRITICAL`) owns its control group outright.
+
+    The inertia schedule's rule, in real time: from the phone's onset less
+    ``params.bilabial_extra_lead_s`` and the group's ``lead_s`` to :func:`release_s` before
+    its end; a critical phone right after another (M F of "with M four") waits for
+    that one's release.
+
+    Returns
+    -------
+    ndarray of bool, shape (F, n_phones)
+        At most one True per row; False in every column of a non-critical phone.
+    """
+    t = np.asarray(times_s, float)
     phones = timeline.phones
-
-    def hold_critical(w: np.ndarray, lead_s: float) -> np.ndarray:
-        # the inertia schedule's rule, in real time: on at the onset less the extra and the
-        # group's lead, held until 10 ms before the acoustic end; a critical phone right after
-        # another (M F of "with M four") waits for that one's release
-        for i, p in enumerate(phones):
-            if p.phoneme in CRITICAL:
-                on = p.start_s - params.bilabial_extra_lead_s - lead_s
-                if i > 0 and phones[i - 1].phoneme in CRITICAL:
-                    on = max(on, phones[i - 1].end_s - params.release_lead_s)
-                own = (t[:, 0] >= on) & (t[:, 0] < p.end_s - params.release_lead_s)
-                w[own] = 0.0
-                w[own, i] = 1.0
-        return w
-
-    return (hold_critical(blend(params.lips_lead_s, params.alpha_lips), params.lips_lead_s),
-            hold_critical(blend(params.jaw_lead_s, params.alpha_jaw), params.jaw_lead_s))
+    own = np.zeros((t.size, len(phones)), bool)
+    for i, p in enumerate(phones):
+        if p.phoneme in CRITICAL:
+            on = p.start_s - params.bilabial_extra_lead_s - lead_s
+            if i > 0 and phones[i - 1].phoneme in CRITICAL:
+                on = max(on, phones[i - 1].end_s - release_s(phones[i - 1], params))
+            window = (t >= on) & (t < p.end_s - release_s(p, params))
+            own[window] = False
+            own[window, i] = True
+    return own
 
 
 def dominance_schedule(timeline: Timeline, table: VisemeTable, *, params: Params = DEFAULT) -> ControlSchedule:
-    """Cohen-Massaro blending of the targets, sampled every ``params.sample_s``."""
+    """Cohen-Massaro blending of the viseme vectors, sampled every ``params.sample_s``; while a
+    bilabial owns the lips (:func:`critical_holds`), its pressed vector (:func:`target_vectors`)."""
     names = table.names
     jaw = np.array([n == JAW for n in names])
-    vecs = target_vectors(timeline, table, params=params)
     times = np.arange(0.0, timeline.duration_s + params.sample_s, params.sample_s)
     d_lips, d_jaw = dominance_weights(timeline, times, params=params)
-    values = np.where(jaw[None, :], d_jaw @ vecs, d_lips @ vecs)
+    # The bilabials press harder only while they own the lips: the press blended into the
+    # vowels' share around a closure would close them too (the equilibrium of the blend,
+    # no dynamics, on the 40 held-out GRID utterances: outer-aperture r 0.824 with the
+    # pressed targets blended, 0.837 with none; the P<->vowel transitions carried 70 % of
+    # the difference).
+    plain = phone_vectors(timeline, table)
+    values = np.where(jaw[None, :], d_jaw @ plain, d_lips @ plain)
+    owned = critical_holds(timeline, times, lead_s=params.lips_lead_s, params=params)
+    pressing = owned[:, [i for i, p in enumerate(timeline.phones) if p.phoneme in BILABIALS]].any(axis=1)
+    values[pressing] = np.where(jaw[None, :], values[pressing], d_lips[pressing] @ target_vectors(timeline, table, params=params))
     labels = tuple(timeline.phonemes_at(times))
     return ControlSchedule(times, values, names, labels)
 

@@ -111,6 +111,15 @@ TRAJECTORY_RIDGE = 2.0
 #: predicts the points at ``t`` from the blend at ``t - RESPONSE_LAG_S``, as the dynamics
 #: will show them.
 RESPONSE_LAG_S = 0.041
+
+
+def lagged_params(params: coarticulation.Params = coarticulation.DEFAULT) -> coarticulation.Params:
+    """``params`` with the dominance weights :data:`RESPONSE_LAG_S` behind real time: the
+    blend as the model's lips show it.  The whole blend lags, the critical phones' releases
+    included (lagging the leads alone left the releases early, which the viseme build's
+    boundary shifts then undid: the release happened 27 ms later in the model than in the
+    build, median over 27 GRID fitting bilabials)."""
+    return replace(params, response_lag_s=RESPONSE_LAG_S)
 AGGREGATE_TEXT = {
     "median": "per-point median over tokens of the target frames' motion from each utterance's rest",
     "trajectory": ("the key motions from rest that best reproduce every valid frame of the fitting set "
@@ -593,8 +602,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     if not (max_tokens is None or (isinstance(max_tokens, int) and max_tokens >= 1)):
         raise InputError(f"max_tokens = {max_tokens!r}; expected an integer >= 1 or None (every token)")
     chosen = _choose_tokens(phones_dir, split.fitting, max_tokens)
-    lagged = replace(params, lips_lead_s=params.lips_lead_s - RESPONSE_LAG_S,
-                     jaw_lead_s=params.jaw_lead_s - RESPONSE_LAG_S)
+    lagged = lagged_params(params)
     uids = [uid for uid in split.fitting if chosen.get(uid)]
     n_steps = (len(uids) if boundary_shifts else 0) + len(uids) + 1
     shifts_s: dict = {}

@@ -91,7 +91,8 @@ def test_fit_recovers_known_lip_timing():
     keys_true = {"sil": (0.0, 0.0), "P": (0.0, 1.0), "M": (0.0, 1.0), "AA": (12.0, -8.0), "IY": (6.0, -3.0)}
     col = {p: j for j, p in enumerate(sorted(keys_true))}
     keys = np.array([keys_true[p] for p in sorted(keys_true)])
-    params = replace(co.DEFAULT, bilabial_extra_lead_s=0.0)
+    # the synthetic speaker's blend, fixed here rather than following the defaults
+    params = replace(co.DEFAULT, bilabial_extra_lead_s=0.0, release_lead_s=0.01)
     data = []
     for _ in range(30):
         seq = [("sil", 0.3)]

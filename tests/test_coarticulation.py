@@ -30,12 +30,24 @@ def test_dominance_weights_are_a_partition_and_critical_phones_own_their_window(
     for w, lead in zip(co.dominance_weights(tl, t, params=p), (p.lips_lead_s, p.jaw_lead_s)):
         np.testing.assert_allclose(w.sum(axis=1), 1.0)
         m, f = tl.phones[2], tl.phones[3]
-        # M owns from its onset less the extra lead and the group lead until 10 ms before its end
-        own_m = (t >= m.start_s - p.bilabial_extra_lead_s - lead) & (t < m.end_s - p.release_lead_s)
+        # M owns from its onset less the extra lead and the group lead until its release
+        own_m = (t >= m.start_s - p.bilabial_extra_lead_s - lead) & (t < m.end_s - co.release_s(m, p))
         assert np.all(w[own_m, 2] == 1.0)
         # F, right after M, waits for M's release instead of taking the lips 50 ms early
-        own_f = (t >= m.end_s - p.release_lead_s) & (t < f.end_s - p.release_lead_s)
+        own_f = (t >= m.end_s - co.release_s(m, p)) & (t < f.end_s - co.release_s(f, p))
         assert np.all(w[own_f, 3] == 1.0)
+
+
+@pytest.mark.parametrize("duration_s, lead_s, share, expected_s", [
+    (0.14, 0.06, 0.5, 0.06),   # a long closure: the full lead
+    (0.08, 0.06, 0.5, 0.04),   # capped at half the phone
+    (0.02, 0.06, 0.5, 0.01),   # a fast-rate closure keeps half its interval
+    (0.02, 0.01, 0.5, 0.01),
+    (0.05, 0.06, 0.0, 0.00),   # share 0: released at the end
+])
+def test_release_lead_is_capped_by_a_share_of_the_phone(duration_s, lead_s, share, expected_s):
+    params = co.Params(release_lead_s=lead_s, release_share=share)
+    assert co.release_s(Phone("P", 1.0, 1.0 + duration_s), params) == pytest.approx(expected_s)
 
 
 def test_lingual_consonants_take_the_rounding_of_the_next_vowel():
@@ -44,6 +56,33 @@ def test_lingual_consonants_take_the_rounding_of_the_next_vowel():
     t_mid = np.array([0.14])
     lips, _ = co.dominance_weights(tl, t_mid)
     assert lips[0, 2] > lips[0, 1]
+
+
+
+def test_bilabial_press_acts_only_while_the_bilabial_owns_the_lips():
+    """The press (params.bilabial_press) closes the P; blended into the vowels' share around
+    it, it would close them too.  Inside P's hold the schedule is P's pressed vector, outside
+    it the dominance blend of the plain vectors."""
+    from synth.visemes import VisemeTable
+
+    vectors = {"sil": np.zeros(3), "EH": np.array([0.1, 0.05, 8.0]), "P": np.array([0.2, 0.4, 5.0])}
+    table = VisemeTable(names=NAMES, vectors=vectors)
+    tl = _timeline(("sil", 0.1), ("EH", 0.12), ("P", 0.08), ("EH", 0.12), ("sil", 0.1))
+    p = co.DEFAULT
+    sched = co.dominance_schedule(tl, table, params=p)
+    lips, jaw = co.dominance_weights(tl, sched.times_s, params=p)
+    plain = np.array([vectors[ph.phoneme] for ph in tl.phones])
+    own = co.critical_holds(tl, sched.times_s, lead_s=p.lips_lead_s, params=p)
+    assert own[:, 2].any() and not own[:, [0, 1, 3, 4]].any()
+    held = own[:, 2]
+    marg = NAMES.index("orbicularis_marginalis")
+    np.testing.assert_allclose(sched.values[held, marg], min(0.4 + p.bilabial_press, 1.0))
+    np.testing.assert_allclose(sched.values[~held, marg], (lips @ plain)[~held, marg])
+    # the press touches only its controls: the others and the jaw are the plain blend
+    np.testing.assert_allclose(sched.values[:, 0], (lips @ plain)[:, 0])
+    np.testing.assert_allclose(sched.values[:, 2], (jaw @ plain)[:, 2])
+    # next to the hold the vowel's share is not pressed: less than the P's own plain value
+    assert 0.05 < sched.values[~held, marg].max() < 0.4
 
 
 @pytest.mark.parametrize("rise_s, jaw_rise_s", [(0.03, 0.0), (0.03, 0.01), (0.05, 0.02)])
