@@ -185,13 +185,11 @@ def _class_representatives():
     return [members[0] for members in VISEME_CLASSES.values()]
 
 
-# The hand-set table meets the allowance.  The fitted default passes it on all but one of the
-# 210 steps; the worst is IH -> S at 1.18x (CH -> S at 1.17x, upper inner lip 0.35 mm past, on
-# the build before the speaker-HMM alignments; there a muscle time constant of 25 / 30 / 35 ms
-# gave 1.22 / 1.16 / 1.13x, a jaw one of 15 ms 1.20x: scratch runs of step_overshoot over all
-# class pairs).  Its bound records that, and is not the paper's: an open problem (README, the
-# closing note).
-@pytest.mark.parametrize("which, bound", [("hand_set", 1.0), ("table", 1.25)])
+# Both tables meet the allowance.  The fitted table's worst step is P -> UW at 0.74x.  The builds
+# before session 6's (bilabial release 10 ms, releases not lagged in the build) missed it:
+# IH -> S passed by 1.16-1.18x, and the bound was 1.25x; a muscle time constant of
+# 25 / 30 / 35 ms gave 1.22 / 1.16 / 1.13x there.
+@pytest.mark.parametrize("which, bound", [("hand_set", 1.0), ("table", 1.0)])
 def test_no_overshoot_between_visemes(net, request, which, bound):
     """Section 4 / issue: on a step between any two visemes no node passes its final
     position by more than max(0.3 mm, 5 % of its step).  One phoneme per viseme class.
