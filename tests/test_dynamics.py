@@ -186,7 +186,7 @@ def _class_representatives():
 
 
 # Both tables meet the allowance.  The fitted table's worst step is P -> UW at 0.74x.  The builds
-# before session 6's (bilabial release 10 ms, releases not lagged in the build) missed it:
+# with the bilabial release at 10 ms (and releases not lagged in the build) missed it:
 # IH -> S passed by 1.16-1.18x, and the bound was 1.25x; a muscle time constant of
 # 25 / 30 / 35 ms gave 1.22 / 1.16 / 1.13x there.
 @pytest.mark.parametrize("which, bound", [("hand_set", 1.0), ("table", 1.0)])
