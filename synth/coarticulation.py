@@ -198,9 +198,9 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
     Each phone's dominance ``alpha * exp(-theta |tau|^c)`` (``tau`` = time from the phone's
     centre, minus the control group's lead; the times less ``params.response_lag_s``),
     divided by the sum over phones.  Critical phones
-    (:data:`CRITICAL`) own the lip and the jaw controls outright from their onset minus
-    ``bilabial_extra_lead_s`` (and the group's lead) to their acoustic end minus
-    ``release_lead_s``: a closure that is only dominant would be pulled open by its vowels.
+    (:data:`CRITICAL`) own the lip and the jaw controls outright (:func:`critical_holds`) from
+    their onset minus ``bilabial_extra_lead_s`` (and the group's lead) to their end minus
+    :func:`release_s`: a closure that is only dominant would be pulled open by its vowels.
 
     Returns
     -------

@@ -116,10 +116,12 @@ RESPONSE_LAG_S = 0.041
 def lagged_params(params: coarticulation.Params = coarticulation.DEFAULT) -> coarticulation.Params:
     """``params`` with the dominance weights :data:`RESPONSE_LAG_S` behind real time: the
     blend as the model's lips show it.  The whole blend lags, the critical phones' releases
-    included (lagging the leads alone left the releases early, which the viseme build's
-    boundary shifts then undid: the release happened 27 ms later in the model than in the
-    build, median over 27 GRID fitting bilabials)."""
+    included.  Lagging the leads alone left the releases early: the build's boundary shifts
+    then moved the bilabials' ends later, while the model's lips, in contact, part some
+    27 ms after the command to open (median over 27 GRID fitting bilabials)."""
     return replace(params, response_lag_s=RESPONSE_LAG_S)
+
+
 AGGREGATE_TEXT = {
     "median": "per-point median over tokens of the target frames' motion from each utterance's rest",
     "trajectory": ("the key motions from rest that best reproduce every valid frame of the fitting set "
@@ -718,6 +720,8 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
                                  "theta_carryover_per_s": params.theta_carryover_per_s,
                                  "exponent": params.exponent, "lips_lead_s": params.lips_lead_s,
                                  "jaw_lead_s": params.jaw_lead_s, "response_lag_s": RESPONSE_LAG_S,
+                                 "bilabial_extra_lead_s": params.bilabial_extra_lead_s,
+                                 "release_lead_s": params.release_lead_s, "release_share": params.release_share,
                                  "ridge": TRAJECTORY_RIDGE,
                                  "fixed": "P B M F V keep their target-frame medians (the constriction)"}}
                       if aggregate == "trajectory" else {}),

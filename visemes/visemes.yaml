@@ -21,6 +21,9 @@ fit:
     lips_lead_s: 0.04
     jaw_lead_s: 0.04
     response_lag_s: 0.041
+    bilabial_extra_lead_s: 0.05
+    release_lead_s: 0.06
+    release_share: 0.5
     ridge: 2.0
     fixed: P B M F V keep their target-frame medians (the constriction)
   residual_mm: mean point distance of the fitted posture from that target
