@@ -44,7 +44,7 @@ from .geometry import POINT_NAMES, ModelSpec
 from .timeline import SILENCE, VOWELS, Timeline
 from .timing import read_timing
 from .tracks import LipTrack, inner_aperture_mm, read_track
-from .visemes import PHONEME_CLASS, PHONEMES, phone_vectors, schedule_from_timeline
+from .visemes import PHONEME_CLASS, PHONEMES, VisemeTable, phone_vectors, schedule_from_timeline
 
 log = logging.getLogger(__name__)
 
@@ -432,6 +432,24 @@ def _tokens_of(args) -> tuple[np.ndarray, list[tuple[str, np.ndarray]], tuple]:
     return track.rest_mm, rows, trajectory
 
 
+def _model_residual(args) -> tuple:
+    """One utterance's trajectory of the model's error: ``(phonemes, lip weights, jaw weights,
+    measured - synthesized points (F, 7, 2))`` over its valid frames, the model driven by
+    ``vectors`` through the default coarticulation (as ``say`` drives it, and as
+    bench/fidelity.py scores it), the weights lagged as in :func:`_tokens_of`."""
+    grid_dir, phones_dir, uid, names, vectors, shifts_s, params, lagged, spec = args
+    track, timeline = _load(Path(grid_dir), Path(phones_dir), uid)
+    net = network_for_track(track.rest_mm, spec=spec)
+    table = VisemeTable(names=tuple(names), vectors=vectors, boundary_shifts_s=shifts_s)
+    ok = track.valid
+    times = track.times_s[ok]
+    schedule = coarticulation.control_schedule(timeline, table, params=params)
+    model = net.landmarks(simulate(net, schedule, times).positions_mm) + rest_offset_mm(net, track.rest_mm)
+    moved = articulatory_timeline(timeline, shifts_s)
+    lips, jaw = coarticulation.dominance_weights(moved, times, params=lagged)
+    return tuple(p.phoneme for p in moved.phones), lips, jaw, track.points_mm[ok] - model
+
+
 def _trajectory_targets(trajectories: Sequence[tuple], phonemes: Sequence[str],
                         prior: np.ndarray, *, ridge: float = TRAJECTORY_RIDGE,
                         fixed: frozenset = coarticulation.CRITICAL) -> np.ndarray:
@@ -511,6 +529,51 @@ def _fit_key(args):
                       point_weights=CONTACT_POINT_WEIGHTS if target[4, 1] == target[5, 1] else None)
 
 
+def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list:
+    """The build's key fits after one round of analysis by synthesis (``build_visemes``'s
+    ``synthesis_correction``).
+
+    On GRID s1 (40 held-out utterances, bench/fidelity.py) one round raised the default
+    model's outer-aperture r from 0.832 to 0.842 and its lower lip's from 0.839 to 0.846; a
+    second round (0.840 / 0.844) gained nothing (scratch runs, corrections from 100 of the
+    fitting utterances).
+    """
+    names = tuple(net.controls.names)
+    vectors = {p: net.controls.rest() for p in PHONEMES}
+    vectors.update({p: fit.controls[0] for p, fit in zip(phonemes, fits)})
+    jobs = [(str(run["grid_dir"]), str(run["phones_dir"]), uid, names, vectors, run["shifts_s"], run["params"],
+             run["lagged"], run["spec"]) for uid in run["uids"]]
+    residuals = []
+    workers, report = run["workers"], run["progress"]
+
+    def collect(results):
+        for k, r in enumerate(results, start=1):
+            residuals.append(r)
+            if report is not None:
+                report(k)
+
+    if workers is not None and workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            collect(pool.map(_model_residual, jobs))
+    else:
+        collect(map(_model_residual, jobs))
+    corrections = _trajectory_targets(residuals, phonemes, np.zeros((len(phonemes), 7, 2)))
+    rest_points = net.landmarks(net.rest_positions_mm)
+    out = list(fits)
+    redo = [j for j, p in enumerate(phonemes) if p not in coarticulation.CRITICAL]
+    targets = [_contact(rest_points, net.landmarks(equilibrium(net, fits[j].controls[0])) - rest_points + corrections[j])
+               for j in redo]
+    jobs = [(net, t) for t in targets]
+    if workers is not None and workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            refits = list(pool.map(_fit_key, jobs))
+    else:
+        refits = [_fit_key(job) for job in jobs]
+    for j, fit in zip(redo, refits):
+        out[j] = fit
+    return out
+
+
 def _choose_tokens(phones_dir: Path, ids: Sequence[str], max_tokens: int | None) -> dict[str, set[int]]:
     """Per utterance, the phone indices to use: up to ``max_tokens`` per phoneme (not sil).
 
@@ -539,7 +602,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, command: str = "say-fit --build-visemes",
                   spec: ModelSpec | None = None, aggregate: str = "trajectory",
                   params: coarticulation.Params = coarticulation.DEFAULT, boundary_shifts: bool = True,
-                  progress: Progress | None = None) -> dict:
+                  synthesis_correction: bool = True, progress: Progress | None = None) -> dict:
     """Fit the viseme table to GRID s1's fitting set and write it as YAML.
 
     Per phone token (phones from the ``.lab`` alignments, sil skipped) the target frame
@@ -584,6 +647,13 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         (:func:`fit_boundary_shifts`), record them in the table (``boundary_shifts``) and take
         every token and trajectory on the moved boundaries
         (:func:`synth.articulation.articulatory_timeline`), as the coarticulation will time them.
+    synthesis_correction : bool
+        With ``"trajectory"``: then drive the model with the fitted vectors through the default
+        coarticulation over every fitting utterance, fit per-phoneme corrections of the key
+        postures to the model's error through the lagged blend (:func:`_model_residual`,
+        :func:`_trajectory_targets` with a zero prior; P B M F V unchanged), and fit the vectors
+        once more to the fitted postures plus the corrections: analysis by synthesis through
+        the model itself, which the linear blend of postures only approximates.
     progress : callable, optional
         ``progress(done, total)``: utterances timed, utterances read, then one step for the fits.
 
@@ -606,7 +676,8 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     chosen = _choose_tokens(phones_dir, split.fitting, max_tokens)
     lagged = lagged_params(params)
     uids = [uid for uid in split.fitting if chosen.get(uid)]
-    n_steps = (len(uids) if boundary_shifts else 0) + len(uids) + 1
+    correct = synthesis_correction and aggregate == "trajectory"
+    n_steps = (len(uids) if boundary_shifts else 0) + len(uids) * (2 if correct else 1) + 1
     shifts_s: dict = {}
     shift_tokens: dict = {}
     if boundary_shifts and uids:
@@ -671,6 +742,11 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
             fits = list(pool.map(_fit_key, fit_jobs))
     else:
         fits = [_fit_key(job) for job in fit_jobs]
+    if correct:
+        fits = _corrected_fits(fits, net, fitted_phonemes, dict(
+            grid_dir=grid_dir, phones_dir=phones_dir, uids=uids, shifts_s=shifts_s, params=params,
+            lagged=lagged, spec=spec, workers=workers,
+            progress=None if progress is None else (lambda d: progress(n_steps - 1 - len(uids) + d, n_steps))))
     if progress is not None:
         progress(n_steps, n_steps)
 
@@ -725,6 +801,12 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
                                  "ridge": TRAJECTORY_RIDGE,
                                  "fixed": "P B M F V keep their target-frame medians (the constriction)"}}
                       if aggregate == "trajectory" else {}),
+                   **({"synthesis_correction": (
+                       "then one round of analysis by synthesis: the model driven by the fitted vectors through "
+                       "the default coarticulation over the fitting set, per-phoneme corrections of the key "
+                       "postures fitted to its error through the blend (P B M F V unchanged), and the vectors "
+                       "fitted again to their postures plus the corrections; residual_mm is to that target")}
+                      if correct else {}),
                    "residual_mm": "mean point distance of the fitted posture from that target",
                    "token_spread_mm": "median over tokens of their mean point distance from the median target",
                    "max_tokens_per_phoneme": max_tokens},

@@ -153,6 +153,35 @@ def test_build_visemes_on_two_utterances_writes_a_loadable_table(tmp_path):
     assert sum(e["tokens"] for e in pairs.values()) == n_boundaries
 
 
+
+@needs_grid
+def test_synthesis_correction_lowers_the_models_error_where_it_was_fitted(tmp_path):
+    """One round of analysis by synthesis: the model driven by the corrected table misses the
+    fitting utterances' points by less than driven by the uncorrected one, and the critical
+    phonemes keep their vectors."""
+    from synth import coarticulation as co
+    from synth.experiment import _model_residual, lagged_params
+
+    s = split_ids(grid_ids(DEFAULT_GRID_DIR))
+    split = Split(s.fitting[:2], s.heldout[:1])
+    tables = {}
+    for on in (False, True):
+        out = tmp_path / f"v{on}.yaml"
+        doc = build_visemes(DEFAULT_GRID_DIR, out, split=split, workers=1, max_tokens=2, command="test",
+                            boundary_shifts=False, synthesis_correction=on)
+        assert ("synthesis_correction" in doc["fit"]) == on
+        tables[on] = load_visemes(build_network().controls, out)
+    sse = {}
+    for on, table in tables.items():
+        sse[on] = 0.0
+        for uid in split.fitting:
+            *_, error = _model_residual((str(DEFAULT_GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
+                                         table.vectors, table.boundary_shifts_s, co.DEFAULT, lagged_params(), None))
+            sse[on] += float(np.sum(error ** 2))
+    assert sse[True] < sse[False]  # by a few per cent on two utterances: the corrections are ridge-bound
+    for p in co.CRITICAL:
+        np.testing.assert_array_equal(tables[True].vector(p), tables[False].vector(p))
+
 # ---- CLI -----------------------------------------------------------------------------------
 def test_say_fit_recovers_a_synthesized_track(tmp_path, capsys):
     from synth.pipeline import Options, say

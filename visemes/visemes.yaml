@@ -26,6 +26,9 @@ fit:
     release_share: 0.5
     ridge: 2.0
     fixed: P B M F V keep their target-frame medians (the constriction)
+  synthesis_correction: 'then one round of analysis by synthesis: the model driven by the fitted vectors through the default
+    coarticulation over the fitting set, per-phoneme corrections of the key postures fitted to its error through the blend
+    (P B M F V unchanged), and the vectors fitted again to their postures plus the corrections; residual_mm is to that target'
   residual_mm: mean point distance of the fitted posture from that target
   token_spread_mm: median over tokens of their mean point distance from the median target
   max_tokens_per_phoneme: null
@@ -454,84 +457,82 @@ visemes:
   AA:
     source: 'fitted: GRID s1 fitting set'
     tokens: 9
-    residual_mm: 2.6215
+    residual_mm: 2.2856
     token_spread_mm: 1.0005
     class: aa
     u:
-      levator_labii_superioris: 0.4549
-      zygomaticus_major: 0.0289
-      risorius: 0.1639
-      depressor_anguli_oris: 0.1025
+      levator_labii_superioris: 0.5695
+      zygomaticus_major: 0.0507
+      risorius: 0.1768
+      depressor_anguli_oris: 0.093
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.009
-      jaw_mm: 13.0051
+      orbicularis_oris: 0.013
+      jaw_mm: 13.6406
   AE:
     source: 'fitted: GRID s1 fitting set'
     tokens: 53
-    residual_mm: 0.5202
+    residual_mm: 0.5
     token_spread_mm: 1.3554
     class: aa
     u:
-      zygomaticus_major: 0.0173
-      risorius: 0.1657
-      depressor_anguli_oris: 0.0897
+      zygomaticus_major: 0.0205
+      risorius: 0.1661
+      depressor_anguli_oris: 0.0874
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.2264
-      orbicularis_marginalis: 0.0247
-      jaw_mm: 6.6956
+      orbicularis_oris: 0.2529
+      orbicularis_marginalis: 0.0549
+      jaw_mm: 6.5102
   AH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 90
-    residual_mm: 0.7647
+    residual_mm: 0.8444
     token_spread_mm: 1.5172
     class: aa
     u:
-      levator_labii_superioris: 0.7825
-      zygomaticus_major: 0.1171
-      levator_anguli_oris: 0.0006
-      risorius: 0.0278
-      depressor_labii_inferioris: 0.8082
-      orbicularis_oris: 0.1319
-      jaw_mm: 5.5205
+      levator_labii_superioris: 0.8203
+      zygomaticus_major: 0.0941
+      risorius: 0.0021
+      depressor_labii_inferioris: 0.9282
+      orbicularis_oris: 0.0777
+      jaw_mm: 6.4435
   AO:
     source: 'fitted: GRID s1 fitting set'
     tokens: 22
-    residual_mm: 2.1138
+    residual_mm: 2.1314
     token_spread_mm: 1.3083
     class: oh
     u:
-      levator_labii_superioris: 0.5069
-      depressor_anguli_oris: 0.0562
-      depressor_labii_inferioris: 0.9833
-      orbicularis_oris: 0.2268
-      jaw_mm: 6.8013
+      levator_labii_superioris: 0.3405
+      depressor_anguli_oris: 0.1789
+      depressor_labii_inferioris: 0.9221
+      orbicularis_oris: 0.2793
+      jaw_mm: 9.3247
   AW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 57
-    residual_mm: 0.564
+    residual_mm: 0.5544
     token_spread_mm: 1.3836
     class: aa
     u:
-      levator_labii_superioris: 0.8061
-      zygomaticus_major: 0.1941
-      risorius: 0.1378
-      depressor_labii_inferioris: 0.7912
-      orbicularis_oris: 0.0355
-      jaw_mm: 6.0148
+      levator_labii_superioris: 0.8092
+      zygomaticus_major: 0.1807
+      risorius: 0.1562
+      depressor_labii_inferioris: 0.7602
+      orbicularis_oris: 0.0469
+      jaw_mm: 6.038
   AY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 152
-    residual_mm: 0.9411
+    residual_mm: 1.0907
     token_spread_mm: 1.439
     class: aa
     u:
-      levator_labii_superioris: 0.6114
-      zygomaticus_major: 0.0001
-      risorius: 0.2384
-      depressor_anguli_oris: 0.0806
+      levator_labii_superioris: 0.6984
+      risorius: 0.2378
+      depressor_anguli_oris: 0.0635
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0347
-      jaw_mm: 11.5755
+      orbicularis_oris: 0.0002
+      jaw_mm: 13.2138
   B:
     source: 'fitted: GRID s1 fitting set'
     tokens: 151
@@ -548,75 +549,72 @@ visemes:
   CH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 6
-    residual_mm: 1.3519
+    residual_mm: 1.023
     token_spread_mm: 1.0994
     class: CH
     u:
-      levator_labii_superioris: 0.9267
-      zygomaticus_major: 0.0469
-      risorius: 0.1612
-      depressor_labii_inferioris: 0.8366
-      orbicularis_oris: 0.0142
-      jaw_mm: 5.6262
+      levator_labii_superioris: 0.9673
+      risorius: 0.2383
+      depressor_labii_inferioris: 0.7944
+      jaw_mm: 6.1516
   D:
     source: 'fitted: GRID s1 fitting set'
     tokens: 58
-    residual_mm: 0.4182
+    residual_mm: 0.3762
     token_spread_mm: 1.7839
     class: DD
     u:
-      levator_labii_superioris: 0.0311
-      risorius: 0.199
-      depressor_anguli_oris: 0.2896
-      depressor_labii_inferioris: 0.7536
-      orbicularis_oris: 0.1384
-      jaw_mm: 4.4379
+      risorius: 0.1675
+      depressor_anguli_oris: 0.489
+      depressor_labii_inferioris: 0.8273
+      orbicularis_oris: 0.0518
+      orbicularis_marginalis: 0.0315
+      jaw_mm: 4.1822
   DH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 46
-    residual_mm: 1.2464
+    residual_mm: 1.8867
     token_spread_mm: 1.1015
     class: TH
     u:
-      levator_labii_superioris: 0.7503
-      mentalis: 0.7207
-      orbicularis_oris: 0.2415
-      orbicularis_marginalis: 0.0459
+      levator_labii_superioris: 0.7655
+      mentalis: 0.4756
+      orbicularis_oris: 0.351
+      orbicularis_marginalis: 0.0568
   EH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 218
-    residual_mm: 0.7787
+    residual_mm: 0.8929
     token_spread_mm: 1.5656
     class: E
     u:
-      levator_labii_superioris: 0.7413
-      zygomaticus_major: 0.0578
-      risorius: 0.1637
+      levator_labii_superioris: 0.7297
+      zygomaticus_major: 0.0602
+      risorius: 0.1712
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0186
-      jaw_mm: 7.573
+      orbicularis_oris: 0.0195
+      jaw_mm: 8.6797
   ER:
     source: class RR from R
     class: RR
     u:
-      risorius: 0.038
-      depressor_anguli_oris: 0.07
-      depressor_labii_inferioris: 0.9668
-      orbicularis_oris: 0.3192
-      orbicularis_marginalis: 0.2868
-      jaw_mm: 3.4146
+      depressor_anguli_oris: 0.1147
+      depressor_labii_inferioris: 0.7336
+      orbicularis_oris: 0.2502
+      orbicularis_marginalis: 0.2412
+      jaw_mm: 2.909
   EY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 153
-    residual_mm: 1.8766
+    residual_mm: 2.0231
     token_spread_mm: 1.2835
     class: E
     u:
-      levator_labii_superioris: 0.6119
-      zygomaticus_major: 0.4052
-      risorius: 0.1582
-      depressor_labii_inferioris: 0.8246
-      jaw_mm: 10.9846
+      levator_labii_superioris: 0.5755
+      zygomaticus_major: 0.4157
+      risorius: 0.1846
+      depressor_labii_inferioris: 0.8243
+      jaw_mm: 12.518
   F:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
@@ -633,88 +631,85 @@ visemes:
   G:
     source: 'fitted: GRID s1 fitting set'
     tokens: 101
-    residual_mm: 0.3218
+    residual_mm: 0.2837
     token_spread_mm: 1.6977
     class: kk
     u:
-      levator_labii_superioris: 0.3917
-      levator_anguli_oris: 0.2025
-      mentalis: 0.0983
-      orbicularis_marginalis: 0.0346
-      jaw_mm: 2.0182
+      levator_labii_superioris: 0.3898
+      levator_anguli_oris: 0.2682
+      depressor_labii_inferioris: 0.3932
+      mentalis: 0.2847
+      orbicularis_oris: 0.0102
+      jaw_mm: 1.4313
   HH:
     source: next vowel (resolved in the control schedule)
     u:
-      levator_labii_superioris: 0.7825
-      zygomaticus_major: 0.1171
-      levator_anguli_oris: 0.0006
-      risorius: 0.0278
-      depressor_labii_inferioris: 0.8082
-      orbicularis_oris: 0.1319
-      jaw_mm: 5.5205
+      levator_labii_superioris: 0.8203
+      zygomaticus_major: 0.0941
+      risorius: 0.0021
+      depressor_labii_inferioris: 0.9282
+      orbicularis_oris: 0.0777
+      jaw_mm: 6.4435
   IH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 188
-    residual_mm: 0.784
+    residual_mm: 1.0678
     token_spread_mm: 1.568
     class: ih
     u:
-      levator_labii_superioris: 0.8196
-      risorius: 0.2109
-      depressor_anguli_oris: 0.0333
-      depressor_labii_inferioris: 0.895
-      orbicularis_oris: 0.0205
-      jaw_mm: 6.3623
+      levator_labii_superioris: 0.8303
+      risorius: 0.2208
+      depressor_anguli_oris: 0.0165
+      depressor_labii_inferioris: 0.9324
+      jaw_mm: 8.0942
   IY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 192
-    residual_mm: 1.0032
+    residual_mm: 1.22
     token_spread_mm: 1.2042
     class: ih
     u:
-      levator_labii_superioris: 0.7958
-      zygomaticus_major: 0.0797
-      risorius: 0.2515
-      depressor_labii_inferioris: 0.873
-      jaw_mm: 6.1992
+      levator_labii_superioris: 0.7676
+      zygomaticus_major: 0.1165
+      risorius: 0.254
+      depressor_labii_inferioris: 0.8619
+      jaw_mm: 7.5429
   JH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
-    residual_mm: 1.0683
+    residual_mm: 0.9056
     token_spread_mm: 0.8796
     class: CH
     u:
-      levator_labii_superioris: 0.6211
-      risorius: 0.0078
-      depressor_anguli_oris: 0.3249
-      depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0231
-      jaw_mm: 5.2345
+      levator_labii_superioris: 0.615
+      depressor_anguli_oris: 0.3132
+      depressor_labii_inferioris: 0.9995
+      orbicularis_oris: 0.0361
+      jaw_mm: 4.578
   K:
     source: 'fitted: GRID s1 fitting set'
     tokens: 44
-    residual_mm: 1.6942
+    residual_mm: 1.3445
     token_spread_mm: 1.1197
     class: kk
     u:
-      levator_labii_superioris: 0.83
-      zygomaticus_major: 0.356
-      risorius: 0.0411
-      depressor_labii_inferioris: 0.7729
-      jaw_mm: 5.241
+      levator_labii_superioris: 0.6873
+      zygomaticus_major: 0.5205
+      levator_anguli_oris: 0.2314
+      depressor_labii_inferioris: 0.5607
+      jaw_mm: 5.2178
   L:
     source: 'fitted: GRID s1 fitting set'
     tokens: 203
-    residual_mm: 1.1439
+    residual_mm: 1.9452
     token_spread_mm: 1.6154
     class: nn
     u:
-      levator_labii_superioris: 0.0004
-      depressor_anguli_oris: 0.0772
-      mentalis: 0.5029
-      orbicularis_oris: 0.679
-      orbicularis_marginalis: 0.0615
-      jaw_mm: 2.405
+      depressor_anguli_oris: 0.2888
+      depressor_labii_inferioris: 0.1642
+      orbicularis_oris: 0.7671
+      orbicularis_marginalis: 0.0127
+      jaw_mm: 4.936
   M:
     source: 'fitted: GRID s1 fitting set'
     tokens: 7
@@ -732,52 +727,52 @@ visemes:
   N:
     source: 'fitted: GRID s1 fitting set'
     tokens: 394
-    residual_mm: 0.2927
+    residual_mm: 0.2863
     token_spread_mm: 1.6954
     class: nn
     u:
-      levator_labii_superioris: 0.0979
-      zygomaticus_major: 0.1017
-      levator_anguli_oris: 0.002
-      risorius: 0.1408
-      buccinator: 0.0004
+      levator_labii_superioris: 0.2042
+      zygomaticus_major: 0.0722
+      levator_anguli_oris: 0.0195
+      risorius: 0.0848
+      buccinator: 0.0058
       depressor_anguli_oris: 0.0002
-      depressor_labii_inferioris: 0.8556
-      orbicularis_oris: 0.2806
-      orbicularis_marginalis: 0.2402
-      jaw_mm: 3.4695
+      depressor_labii_inferioris: 0.5627
+      orbicularis_oris: 0.1558
+      orbicularis_marginalis: 0.2668
+      jaw_mm: 3.3406
   NG:
     source: class kk from K
     class: kk
     u:
-      levator_labii_superioris: 0.83
-      zygomaticus_major: 0.356
-      risorius: 0.0411
-      depressor_labii_inferioris: 0.7729
-      jaw_mm: 5.241
+      levator_labii_superioris: 0.6873
+      zygomaticus_major: 0.5205
+      levator_anguli_oris: 0.2314
+      depressor_labii_inferioris: 0.5607
+      jaw_mm: 5.2178
   OW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 24
-    residual_mm: 0.6604
+    residual_mm: 0.6366
     token_spread_mm: 1.1775
     class: oh
     u:
-      levator_labii_superioris: 0.5528
-      risorius: 0.0347
-      depressor_anguli_oris: 0.3645
-      depressor_labii_inferioris: 0.3994
-      orbicularis_oris: 0.0526
-      jaw_mm: 5.0727
+      levator_labii_superioris: 0.5681
+      risorius: 0.0728
+      depressor_anguli_oris: 0.2887
+      depressor_labii_inferioris: 0.5242
+      orbicularis_oris: 0.1058
+      jaw_mm: 5.2725
   OY:
     source: class oh from OW
     class: oh
     u:
-      levator_labii_superioris: 0.5528
-      risorius: 0.0347
-      depressor_anguli_oris: 0.3645
-      depressor_labii_inferioris: 0.3994
-      orbicularis_oris: 0.0526
-      jaw_mm: 5.0727
+      levator_labii_superioris: 0.5681
+      risorius: 0.0728
+      depressor_anguli_oris: 0.2887
+      depressor_labii_inferioris: 0.5242
+      orbicularis_oris: 0.1058
+      jaw_mm: 5.2725
   P:
     source: 'fitted: GRID s1 fitting set'
     tokens: 106
@@ -795,84 +790,85 @@ visemes:
   R:
     source: 'fitted: GRID s1 fitting set'
     tokens: 168
-    residual_mm: 0.7731
+    residual_mm: 0.7922
     token_spread_mm: 1.3573
     class: RR
     u:
-      risorius: 0.038
-      depressor_anguli_oris: 0.07
-      depressor_labii_inferioris: 0.9668
-      orbicularis_oris: 0.3192
-      orbicularis_marginalis: 0.2868
-      jaw_mm: 3.4146
+      depressor_anguli_oris: 0.1147
+      depressor_labii_inferioris: 0.7336
+      orbicularis_oris: 0.2502
+      orbicularis_marginalis: 0.2412
+      jaw_mm: 2.909
   S:
     source: 'fitted: GRID s1 fitting set'
     tokens: 240
-    residual_mm: 3.0737
+    residual_mm: 1.3611
     token_spread_mm: 1.4835
     class: SS
     u:
-      levator_labii_superioris: 0.8142
-      zygomaticus_major: 0.4728
-      levator_anguli_oris: 0.0001
-      mentalis: 0.656
-      orbicularis_marginalis: 0.057
+      levator_labii_superioris: 0.9843
+      zygomaticus_major: 0.2355
+      levator_anguli_oris: 0.0083
+      depressor_labii_inferioris: 0.1751
+      mentalis: 0.2351
+      orbicularis_oris: 0.1808
+      jaw_mm: 0.6041
   SH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.9267
-      zygomaticus_major: 0.0469
-      risorius: 0.1612
-      depressor_labii_inferioris: 0.8366
-      orbicularis_oris: 0.0142
-      jaw_mm: 5.6262
+      levator_labii_superioris: 0.9673
+      risorius: 0.2383
+      depressor_labii_inferioris: 0.7944
+      jaw_mm: 6.1516
   T:
     source: 'fitted: GRID s1 fitting set'
     tokens: 206
-    residual_mm: 1.5991
+    residual_mm: 0.8502
     token_spread_mm: 1.8607
     class: DD
     u:
-      levator_labii_superioris: 0.7482
-      risorius: 0.3371
-      depressor_anguli_oris: 0.0247
-      depressor_labii_inferioris: 0.89
-      jaw_mm: 8.8903
+      levator_labii_superioris: 0.9997
+      zygomaticus_major: 0.0864
+      risorius: 0.4033
+      buccinator: 0.0006
+      depressor_anguli_oris: 0.0001
+      depressor_labii_inferioris: 0.3022
+      mentalis: 0.0848
+      orbicularis_oris: 0.0615
+      jaw_mm: 5.0051
   TH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 17
-    residual_mm: 1.0946
+    residual_mm: 1.9859
     token_spread_mm: 0.7457
     class: TH
     u:
-      levator_labii_superioris: 1.0
-      zygomaticus_major: 0.3769
-      levator_anguli_oris: 0.0014
-      mentalis: 0.3577
-      orbicularis_oris: 0.0898
-      orbicularis_marginalis: 0.0844
+      levator_labii_superioris: 0.8505
+      zygomaticus_major: 0.4816
+      mentalis: 0.6058
+      orbicularis_marginalis: 0.0622
   UH:
     source: class ou from UW
     class: ou
     u:
-      levator_labii_superioris: 0.1766
-      depressor_anguli_oris: 0.0244
-      depressor_labii_inferioris: 0.6821
-      orbicularis_oris: 0.205
-      jaw_mm: 3.14
+      levator_labii_superioris: 0.1864
+      depressor_anguli_oris: 0.043
+      depressor_labii_inferioris: 0.8038
+      orbicularis_oris: 0.232
+      jaw_mm: 2.9775
   UW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 130
-    residual_mm: 0.9859
+    residual_mm: 0.9969
     token_spread_mm: 1.3574
     class: ou
     u:
-      levator_labii_superioris: 0.1766
-      depressor_anguli_oris: 0.0244
-      depressor_labii_inferioris: 0.6821
-      orbicularis_oris: 0.205
-      jaw_mm: 3.14
+      levator_labii_superioris: 0.1864
+      depressor_anguli_oris: 0.043
+      depressor_labii_inferioris: 0.8038
+      orbicularis_oris: 0.232
+      jaw_mm: 2.9775
   V:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
@@ -890,49 +886,50 @@ visemes:
   W:
     source: 'fitted: GRID s1 fitting set'
     tokens: 124
-    residual_mm: 1.1403
+    residual_mm: 1.0797
     token_spread_mm: 1.2243
     class: ou
     u:
-      depressor_anguli_oris: 0.0477
+      levator_anguli_oris: 0.0005
+      depressor_anguli_oris: 0.0264
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.2501
-      orbicularis_marginalis: 0.2419
-      jaw_mm: 2.7558
+      mentalis: 0.1417
+      orbicularis_oris: 0.2488
+      orbicularis_marginalis: 0.1829
+      jaw_mm: 1.0373
   Y:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
-    residual_mm: 0.5837
+    residual_mm: 0.6057
     token_spread_mm: 0.8781
     class: ih
     u:
-      levator_labii_superioris: 0.219
-      risorius: 0.0797
-      depressor_anguli_oris: 0.4788
-      depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0461
-      jaw_mm: 4.569
+      levator_labii_superioris: 0.2417
+      risorius: 0.0526
+      depressor_anguli_oris: 0.4764
+      depressor_labii_inferioris: 0.6128
+      jaw_mm: 4.2485
   Z:
     source: 'fitted: GRID s1 fitting set'
     tokens: 74
-    residual_mm: 0.5066
+    residual_mm: 0.4953
     token_spread_mm: 1.2843
     class: SS
     u:
-      levator_labii_superioris: 0.7396
-      risorius: 0.0198
-      depressor_anguli_oris: 0.0259
-      jaw_mm: 1.9926
+      levator_labii_superioris: 0.7748
+      risorius: 0.0067
+      depressor_anguli_oris: 0.0055
+      orbicularis_oris: 0.0128
+      orbicularis_marginalis: 0.0581
+      jaw_mm: 1.9554
   ZH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.9267
-      zygomaticus_major: 0.0469
-      risorius: 0.1612
-      depressor_labii_inferioris: 0.8366
-      orbicularis_oris: 0.0142
-      jaw_mm: 5.6262
+      levator_labii_superioris: 0.9673
+      risorius: 0.2383
+      depressor_labii_inferioris: 0.7944
+      jaw_mm: 6.1516
   sil:
     source: 'rest (zero vector: the model''s rest shape is fitted to each utterance''s rest frames)'
     class: sil
