@@ -534,9 +534,9 @@ def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list
     ``synthesis_correction``).
 
     On GRID s1 (40 held-out utterances, bench/fidelity.py) one round raised the default
-    model's outer-aperture r from 0.832 to 0.842 and its lower lip's from 0.839 to 0.846; a
-    second round (0.840 / 0.844) gained nothing (scratch runs, corrections from 100 of the
-    fitting utterances).
+    model's outer-aperture r from 0.832 to 0.839 and its lower lip's from 0.839 to 0.844.  A
+    second round gained nothing (scratch runs with corrections from 100 of the fitting
+    utterances: 0.842 after one round, 0.840 after two).
     """
     names = tuple(net.controls.names)
     vectors = {p: net.controls.rest() for p in PHONEMES}
@@ -655,7 +655,8 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         once more to the fitted postures plus the corrections: analysis by synthesis through
         the model itself, which the linear blend of postures only approximates.
     progress : callable, optional
-        ``progress(done, total)``: utterances timed, utterances read, then one step for the fits.
+        ``progress(done, total)``: utterances timed, utterances read, utterances simulated for
+        the synthesis correction, then one step for the fits.
 
     Returns
     -------
@@ -696,7 +697,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     tokens: dict[str, list[np.ndarray]] = {}
     rests = []
     trajectories = []
-    done = n_steps - 1 - len(jobs)
+    done = n_steps - 1 - len(jobs) - (len(uids) if correct else 0)
 
     def collect(result):
         nonlocal done
