@@ -529,6 +529,16 @@ def _fit_key(args):
                       point_weights=CONTACT_POINT_WEIGHTS if target[4, 1] == target[5, 1] else None)
 
 
+def _fit_keys(net, targets: Sequence[np.ndarray], workers: int | None) -> list:
+    """:func:`_fit_key` of every target posture (7, 2), each from rest (no warm start from the
+    previous phoneme of the list), in ``workers`` processes."""
+    jobs = [(net, t) for t in targets]
+    if workers is not None and workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            return list(pool.map(_fit_key, jobs))
+    return [_fit_key(job) for job in jobs]
+
+
 def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list:
     """The build's key fits after one round of analysis by synthesis (``build_visemes``'s
     ``synthesis_correction``).
@@ -563,13 +573,7 @@ def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list
     redo = [j for j, p in enumerate(phonemes) if p not in coarticulation.CRITICAL]
     targets = [_contact(rest_points, net.landmarks(equilibrium(net, fits[j].controls[0])) - rest_points + corrections[j])
                for j in redo]
-    jobs = [(net, t) for t in targets]
-    if workers is not None and workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            refits = list(pool.map(_fit_key, jobs))
-    else:
-        refits = [_fit_key(job) for job in jobs]
-    for j, fit in zip(redo, refits):
+    for j, fit in zip(redo, _fit_keys(net, targets, workers)):
         out[j] = fit
     return out
 
@@ -736,13 +740,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     else:
         keys = _trajectory_targets(trajectories, fitted_phonemes, medians - rest_points[None])
         targets = np.array([_contact(rest_points, k) for k in keys])
-    # each phoneme from rest (no warm start from the previous phoneme of the list)
-    fit_jobs = [(net, t) for t in targets]
-    if workers is not None and workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            fits = list(pool.map(_fit_key, fit_jobs))
-    else:
-        fits = [_fit_key(job) for job in fit_jobs]
+    fits = _fit_keys(net, targets, workers)
     if correct:
         fits = _corrected_fits(fits, net, fitted_phonemes, dict(
             grid_dir=grid_dir, phones_dir=phones_dir, uids=uids, shifts_s=shifts_s, params=params,
