@@ -44,7 +44,8 @@ from .geometry import POINT_NAMES, ModelSpec
 from .timeline import SILENCE, VOWELS, Timeline
 from .timing import read_timing
 from .tracks import LipTrack, inner_aperture_mm, read_track
-from .visemes import PHONEME_CLASS, PHONEMES, VisemeTable, phone_vectors, schedule_from_timeline
+from .visemes import (MAX_BOUNDARY_SHIFT_S, PHONEME_CLASS, PHONEMES, VisemeTable, phone_vectors,
+                      schedule_from_timeline)
 
 log = logging.getLogger(__name__)
 
@@ -260,6 +261,15 @@ BOUNDARY_SHRINK_TOKENS = 2
 #: Rounds of :func:`fit_boundary_shifts`: keys refitted on the moved boundaries, boundaries
 #: fitted again from there.
 BOUNDARY_ROUNDS = 2
+#: Moves of a boundary that the build's shift correction tries through the model
+#: (:func:`_boundary_probes`), and its rounds: each round can move a pair by one probe.
+SHIFT_PROBES_S = (-0.04, -0.02, 0.02, 0.04)
+SHIFT_CORRECTION_ROUNDS = 1
+#: Pairs seen less often keep the blend's shift: a move that lowers the error of a few
+#: boundaries is mostly fitting those tokens' noise.
+SHIFT_CORRECTION_MIN_TOKENS = 5
+#: A probe moves a boundary by at most this share of the phone it moves into.
+PROBE_MAX_FRACTION = 0.35
 #: Shorter phones than this are not made by :func:`lip_fitted_boundaries` (seconds).
 MIN_PHONE_S = 0.01
 
@@ -432,19 +442,35 @@ def _tokens_of(args) -> tuple[np.ndarray, list[tuple[str, np.ndarray]], tuple]:
     return track.rest_mm, rows, trajectory
 
 
+def _utterance_drive(grid_dir, phones_dir, uid: str, names, vectors: dict, shifts_s: dict,
+                     params: coarticulation.Params, spec) -> tuple[LipTrack, Timeline, Callable]:
+    """One fitting utterance's track and timeline, and ``drive(timeline)``: the model for its
+    rest shape driven by ``vectors`` (and ``shifts_s``) through the default coarticulation, as
+    ``say`` drives it: the points (F, 7, 2) at its valid frames, plus the face's fixed
+    asymmetry (:func:`synth.fit.rest_offset_mm`), as bench/fidelity.py scores them."""
+    track, timeline = _load(Path(grid_dir), Path(phones_dir), uid)
+    net = network_for_track(track.rest_mm, spec=spec)
+    table = VisemeTable(names=tuple(names), vectors=vectors, boundary_shifts_s=shifts_s)
+    times = track.times_s[track.valid]
+    offset = rest_offset_mm(net, track.rest_mm)
+
+    def drive(tl: Timeline) -> np.ndarray:
+        schedule = coarticulation.control_schedule(tl, table, params=params)
+        return net.landmarks(simulate(net, schedule, times).positions_mm) + offset
+
+    return track, timeline, drive
+
+
 def _model_residual(args) -> tuple:
     """One utterance's trajectory of the model's error: ``(phonemes, lip weights, jaw weights,
     measured - synthesized points (F, 7, 2))`` over its valid frames, the model driven by
     ``vectors`` through the default coarticulation (as ``say`` drives it, and as
     bench/fidelity.py scores it), the weights lagged as in :func:`_tokens_of`."""
     grid_dir, phones_dir, uid, names, vectors, shifts_s, params, lagged, spec = args
-    track, timeline = _load(Path(grid_dir), Path(phones_dir), uid)
-    net = network_for_track(track.rest_mm, spec=spec)
-    table = VisemeTable(names=tuple(names), vectors=vectors, boundary_shifts_s=shifts_s)
+    track, timeline, drive = _utterance_drive(grid_dir, phones_dir, uid, names, vectors, shifts_s, params, spec)
     ok = track.valid
     times = track.times_s[ok]
-    schedule = coarticulation.control_schedule(timeline, table, params=params)
-    model = net.landmarks(simulate(net, schedule, times).positions_mm) + rest_offset_mm(net, track.rest_mm)
+    model = drive(timeline)
     moved = articulatory_timeline(timeline, shifts_s)
     lips, jaw = coarticulation.dominance_weights(moved, times, params=lagged)
     return tuple(p.phoneme for p in moved.phones), lips, jaw, track.points_mm[ok] - model
@@ -497,6 +523,91 @@ def _trajectory_targets(trajectories: Sequence[tuple], phonemes: Sequence[str],
     return out.reshape(n, 7, 2)
 
 
+def _boundary_probes(args) -> list[tuple[tuple[str, str], float, float]]:
+    """How the model's error near each boundary of one utterance changes when the boundary
+    moves: ``[((left class, right class), move_s, change of the squared error)]``.
+
+    The model is driven by ``vectors`` through the default coarticulation (as ``say`` drives
+    it).  Each move in ``moves_s`` is tried on every other boundary at once (the even ones,
+    then the odd ones; at most :data:`PROBE_MAX_FRACTION` of the phone it moves into), so
+    the boundaries tried together are a phone apart.  A boundary's change is the squared
+    error of the lip measures (:func:`lip_measures`) summed over the two phones it separates
+    (from the start of the one before it to the end of the one after it, as aligned),
+    ``RESPONSE_LAG_S`` later, as the lips show them: the two phones whose durations and
+    centres the move changes.  Boundaries of the same parity have disjoint windows.
+
+    Windows from the centre of the phone before to the centre of the phone after, which miss
+    half of what a move changes, corrected the table less well: on every third fitting
+    utterance (bench/fidelity.py's outer-aperture r, dominance; 0.860 before the correction)
+    0.866 with those windows on the aligned phones and 0.861 on the articulatory ones, against
+    0.868 with the two phones (0.867 articulatory).
+    """
+    grid_dir, phones_dir, uid, names, vectors, shifts_s, params, moves_s, spec = args
+    track, timeline, drive = _utterance_drive(grid_dir, phones_dir, uid, names, vectors, shifts_s, params, spec)
+    measured = lip_measures(track.points_mm[track.valid])
+    times = track.times_s[track.valid]
+
+    def sq_error(tl: Timeline) -> np.ndarray:
+        return ((lip_measures(drive(tl)) - measured) ** 2).sum(axis=1)
+
+    base = sq_error(timeline)
+    bounds = np.array([timeline.phones[0].start_s] + [p.end_s for p in timeline.phones])
+    durations = np.diff(bounds)
+    keys = boundary_keys(timeline)
+    out = []
+    for move in moves_s:
+        for parity in (0, 1):
+            inner = range(parity, len(keys), 2)
+            b = bounds.copy()
+            for k in inner:
+                room = PROBE_MAX_FRACTION * (durations[k + 1] if move > 0 else durations[k])
+                b[k + 1] += float(np.clip(move, -room, room))
+            change = sq_error(with_boundaries(timeline, b)) - base
+            for k in inner:
+                near = (times >= bounds[k] + RESPONSE_LAG_S) & (times < bounds[k + 2] + RESPONSE_LAG_S)
+                out.append((keys[k], float(move), float(change[near].sum())))
+    return out
+
+
+def _corrected_shifts(shifts_s: dict, vectors: dict, names: tuple, run: dict) -> tuple[dict, dict]:
+    """The boundary shifts after analysis by synthesis (``build_visemes``'s
+    ``shift_correction``): :data:`SHIFT_CORRECTION_ROUNDS` rounds of :func:`_boundary_probes`
+    over the fitting utterances; each class pair seen at least
+    :data:`SHIFT_CORRECTION_MIN_TOKENS` times moves by the probe (or none) that lowers the
+    model's summed error near its boundaries most.
+
+    Returns
+    -------
+    shifts_s, corrections_s : dict of (str, str) -> float
+        The corrected shifts, and what each round added in total.
+    """
+    shifts = dict(shifts_s)
+    corrections = {key: 0.0 for key in shifts}
+    done = 0
+    for _ in range(SHIFT_CORRECTION_ROUNDS):
+        jobs = [(str(run["grid_dir"]), str(run["phones_dir"]), uid, names, vectors, shifts, run["params"],
+                 SHIFT_PROBES_S, run["spec"]) for uid in run["uids"]]
+        change: dict[tuple[str, str], dict[float, float]] = {}
+        seen: dict[tuple[str, str], int] = {}
+        report = None if run["progress"] is None else (lambda k, start=done: run["progress"](start + k))
+        for rows in _run_jobs(_boundary_probes, jobs, run["workers"], report):
+            for key, move, delta in rows:
+                change.setdefault(key, {}).setdefault(move, 0.0)
+                change[key][move] += delta
+                if move == SHIFT_PROBES_S[0]:
+                    seen[key] = seen.get(key, 0) + 1
+        done += len(jobs)
+        for key, by_move in change.items():
+            if seen.get(key, 0) < SHIFT_CORRECTION_MIN_TOKENS:
+                continue
+            move, delta = min(by_move.items(), key=lambda kv: kv[1])
+            if delta < 0.0:
+                new = float(np.clip(shifts.get(key, 0.0) + move, -MAX_BOUNDARY_SHIFT_S, MAX_BOUNDARY_SHIFT_S))
+                corrections[key] = corrections.get(key, 0.0) + new - shifts.get(key, 0.0)
+                shifts[key] = new
+    return shifts, corrections
+
+
 def _median_target(rest_points: np.ndarray, motions: np.ndarray) -> np.ndarray:
     """A phoneme's target points (7, 2): rest plus the per-point median motion of its tokens
     (shape (n, 7, 2)), with the inner lips put in contact (:func:`_contact`) when the tokens'
@@ -539,6 +650,33 @@ def _fit_keys(net, targets: Sequence[np.ndarray], workers: int | None) -> list:
     return [_fit_key(job) for job in jobs]
 
 
+def _run_jobs(fn: Callable, jobs: Sequence, workers: int | None, progress: Callable[[int], None] | None = None) -> list:
+    """``[fn(job) for job in jobs]``, in ``workers`` processes (1 or None: in this one), calling
+    ``progress(k)`` as the k-th result arrives."""
+    out = []
+
+    def collect(results):
+        for k, r in enumerate(results, start=1):
+            out.append(r)
+            if progress is not None:
+                progress(k)
+
+    if workers is not None and workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            collect(pool.map(fn, jobs))
+    else:
+        collect(map(fn, jobs))
+    return out
+
+
+def _vector_map(net, phonemes: Sequence[str], fits: list) -> dict:
+    """Every phoneme's vector for driving the model during the build: the fitted ones, rest
+    for the others (GRID s1 has none of the borrowing phonemes)."""
+    vectors = {p: net.controls.rest() for p in PHONEMES}
+    vectors.update({p: fit.controls[0] for p, fit in zip(phonemes, fits)})
+    return vectors
+
+
 def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list:
     """The build's key fits after one round of analysis by synthesis (``build_visemes``'s
     ``synthesis_correction``).
@@ -549,31 +687,17 @@ def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list
     utterances: 0.842 after one round, 0.840 after two).
     """
     names = tuple(net.controls.names)
-    vectors = {p: net.controls.rest() for p in PHONEMES}
-    vectors.update({p: fit.controls[0] for p, fit in zip(phonemes, fits)})
+    vectors = _vector_map(net, phonemes, fits)
     jobs = [(str(run["grid_dir"]), str(run["phones_dir"]), uid, names, vectors, run["shifts_s"], run["params"],
              run["lagged"], run["spec"]) for uid in run["uids"]]
-    residuals = []
-    workers, report = run["workers"], run["progress"]
-
-    def collect(results):
-        for k, r in enumerate(results, start=1):
-            residuals.append(r)
-            if report is not None:
-                report(k)
-
-    if workers is not None and workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            collect(pool.map(_model_residual, jobs))
-    else:
-        collect(map(_model_residual, jobs))
+    residuals = _run_jobs(_model_residual, jobs, run["workers"], run["progress"])
     corrections = _trajectory_targets(residuals, phonemes, np.zeros((len(phonemes), 7, 2)))
     rest_points = net.landmarks(net.rest_positions_mm)
     out = list(fits)
     redo = [j for j, p in enumerate(phonemes) if p not in coarticulation.CRITICAL]
     targets = [_contact(rest_points, net.landmarks(equilibrium(net, fits[j].controls[0])) - rest_points + corrections[j])
                for j in redo]
-    for j, fit in zip(redo, _fit_keys(net, targets, workers)):
+    for j, fit in zip(redo, _fit_keys(net, targets, run["workers"])):
         out[j] = fit
     return out
 
@@ -606,7 +730,8 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
                   max_tokens: int | None = DEFAULT_MAX_TOKENS, command: str = "say-fit --build-visemes",
                   spec: ModelSpec | None = None, aggregate: str = "trajectory",
                   params: coarticulation.Params = coarticulation.DEFAULT, boundary_shifts: bool = True,
-                  synthesis_correction: bool = True, progress: Progress | None = None) -> dict:
+                  synthesis_correction: bool = True, shift_correction: bool = True,
+                  progress: Progress | None = None) -> dict:
     """Fit the viseme table to GRID s1's fitting set and write it as YAML.
 
     Per phone token (phones from the ``.lab`` alignments, sil skipped) the target frame
@@ -658,9 +783,16 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         :func:`_trajectory_targets` with a zero prior; P B M F V unchanged), and fit the vectors
         once more to the fitted postures plus the corrections: analysis by synthesis through
         the model itself, which the linear blend of postures only approximates.
+    shift_correction : bool
+        With ``boundary_shifts`` and ``synthesis_correction``: last, correct the boundary shifts
+        the same way (:func:`_corrected_shifts`): move each class pair's shift by the probe
+        that lowers the model's own error near its boundaries most.  The shifts were fitted
+        through the lagged blend; the model's lips, which start from a rest and stick in
+        contact, do not follow it exactly.  Each pair records its ``model_correction_s``.
     progress : callable, optional
         ``progress(done, total)``: utterances timed, utterances read, utterances simulated for
-        the synthesis correction, then one step for the fits.
+        the synthesis correction and for each round of the shift correction, then one step
+        for the fits.
 
     Returns
     -------
@@ -682,7 +814,9 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     lagged = lagged_params(params)
     uids = [uid for uid in split.fitting if chosen.get(uid)]
     correct = synthesis_correction and aggregate == "trajectory"
-    n_steps = (len(uids) if boundary_shifts else 0) + len(uids) * (2 if correct else 1) + 1
+    correct_shifts = correct and shift_correction and boundary_shifts
+    n_steps = ((len(uids) if boundary_shifts else 0) + len(uids) * (2 if correct else 1)
+               + ((SHIFT_CORRECTION_ROUNDS + 1) * len(uids) if correct_shifts else 0) + 1)
     shifts_s: dict = {}
     shift_tokens: dict = {}
     if boundary_shifts and uids:
@@ -701,7 +835,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     tokens: dict[str, list[np.ndarray]] = {}
     rests = []
     trajectories = []
-    done = n_steps - 1 - len(jobs) - (len(uids) if correct else 0)
+    done = (len(uids) if boundary_shifts else 0)
 
     def collect(result):
         nonlocal done
@@ -741,11 +875,24 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
         keys = _trajectory_targets(trajectories, fitted_phonemes, medians - rest_points[None])
         targets = np.array([_contact(rest_points, k) for k in keys])
     fits = _fit_keys(net, targets, workers)
+    run = dict(grid_dir=grid_dir, phones_dir=phones_dir, uids=uids, params=params, lagged=lagged, spec=spec,
+               workers=workers)
+
+    def counted(steps: int) -> dict:
+        """``run`` with a progress callback that counts ``steps`` more utterances."""
+        nonlocal done
+        start, done = done, done + steps
+        return {**run, "progress": None if progress is None else (lambda d: progress(start + d, n_steps))}
+
     if correct:
-        fits = _corrected_fits(fits, net, fitted_phonemes, dict(
-            grid_dir=grid_dir, phones_dir=phones_dir, uids=uids, shifts_s=shifts_s, params=params,
-            lagged=lagged, spec=spec, workers=workers,
-            progress=None if progress is None else (lambda d: progress(n_steps - 1 - len(uids) + d, n_steps))))
+        fits = _corrected_fits(fits, net, fitted_phonemes, {**counted(len(uids)), "shifts_s": shifts_s})
+    shift_corrections: dict = {}
+    if correct_shifts:
+        shifts_s, shift_corrections = _corrected_shifts(shifts_s, _vector_map(net, fitted_phonemes, fits), names,
+                                                        counted(SHIFT_CORRECTION_ROUNDS * len(uids)))
+        # the keys once more, on the corrected boundaries (on the held-out set: outer-aperture
+        # r 0.845 with the shifts corrected, 0.846 with the keys then corrected again)
+        fits = _corrected_fits(fits, net, fitted_phonemes, {**counted(len(uids)), "shifts_s": shifts_s})
     if progress is not None:
         progress(n_steps, n_steps)
 
@@ -813,7 +960,18 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
                "method": ("per (left, right) viseme class: the mean over the fitting set's boundaries of the "
                           f"lip-fitted boundary minus the acoustic one, over tokens + {BOUNDARY_SHRINK_TOKENS} "
                           "(synth.experiment.fit_boundary_shifts; applied by synth.articulation)"),
-               "pairs": {f"{a} {b}": {"shift_s": round(v, 4), "tokens": shift_tokens[(a, b)]}
+               **({"model_correction": (
+                   "then analysis by synthesis (after the vectors' synthesis correction): the model driven by "
+                   "the vectors over the fitting set with every other boundary moved by "
+                   f"{', '.join(f'{m * 1000:+.0f}' for m in SHIFT_PROBES_S)} ms; each pair with at least "
+                   f"{SHIFT_CORRECTION_MIN_TOKENS} tokens moves by the probe that lowers the model's error "
+                   "near its boundaries most, if any, in each of "
+                   f"{SHIFT_CORRECTION_ROUNDS} round(s) (synth.experiment._corrected_shifts); model_correction_s "
+                   "is the total; the vectors' synthesis correction is then repeated on these shifts")}
+                  if correct_shifts else {}),
+               "pairs": {f"{a} {b}": {"shift_s": round(v, 4), "tokens": shift_tokens[(a, b)],
+                                      **({"model_correction_s": round(shift_corrections.get((a, b), 0.0), 4)}
+                                         if correct_shifts else {})}
                          for (a, b), v in shifts_s.items()}}} if boundary_shifts else {}),
            "visemes": {p: visemes[p] for p in PHONEMES}}
     header = ("# Viseme table fitted to GRID s1 lip tracks (issue 3); regenerate with the command in\n"

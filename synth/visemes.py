@@ -113,19 +113,21 @@ MAX_BOUNDARY_SHIFT_S = 0.25
 
 
 def _boundary_shifts(doc, c: Checker) -> dict:
-    """``boundary_shifts: {method: ..., pairs: {"LEFT RIGHT": {shift_s: S, tokens: N}}}``."""
+    """``boundary_shifts: {method: ..., model_correction: ..., pairs: {"LEFT RIGHT": {shift_s: S,
+    tokens: N, model_correction_s: C}}}`` (``model_correction*`` optional: provenance only)."""
     if c.get(("boundary_shifts",), default=None) is None:
         return {}
-    c.mapping(("boundary_shifts",), allowed=("method", "pairs"))
+    c.mapping(("boundary_shifts",), allowed=("method", "model_correction", "pairs"))
     out = {}
     for key in c.mapping(("boundary_shifts", "pairs")):
         where = ("boundary_shifts", "pairs", key)
         sides = str(key).split()
         if len(sides) != 2 or any(s not in BOUNDARY_CLASSES for s in sides):
             raise doc.error(where, f"boundary {key!r}; expected 'LEFT RIGHT', two of {', '.join(BOUNDARY_CLASSES)}")
-        c.mapping(where, allowed=("shift_s", "tokens"))
+        c.mapping(where, allowed=("shift_s", "tokens", "model_correction_s"))
         out[tuple(sides)] = c.number(where + ("shift_s",), lo=-MAX_BOUNDARY_SHIFT_S, hi=MAX_BOUNDARY_SHIFT_S)
         c.number(where + ("tokens",), lo=1, integer=True, default=1)
+        c.number(where + ("model_correction_s",), lo=-2 * MAX_BOUNDARY_SHIFT_S, hi=2 * MAX_BOUNDARY_SHIFT_S, default=0.0)
     return out
 
 

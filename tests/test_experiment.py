@@ -155,30 +155,42 @@ def test_build_visemes_on_two_utterances_writes_a_loadable_table(tmp_path):
 
 
 @needs_grid
-def test_synthesis_correction_lowers_the_models_error_where_it_was_fitted(tmp_path):
-    """One round of analysis by synthesis: the model driven by the corrected table misses the
-    fitting utterances' points by less than driven by the uncorrected one, and the critical
-    phonemes keep their vectors."""
+def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp_path, monkeypatch):
+    """Analysis by synthesis of the keys and of the boundary shifts: the model driven by the
+    corrected table misses the fitting utterances' points by less than driven by the
+    uncorrected one; the corrected shifts alone lower its error (same vectors, the corrections
+    taken back out); the critical phonemes keep their vectors."""
     from synth import coarticulation as co
+    from synth import experiment
     from synth.experiment import _model_residual, lagged_params
 
+    # two utterances see each class pair once or twice: let every pair be corrected
+    monkeypatch.setattr(experiment, "SHIFT_CORRECTION_MIN_TOKENS", 1)
     s = split_ids(grid_ids(DEFAULT_GRID_DIR))
     split = Split(s.fitting[:2], s.heldout[:1])
-    tables = {}
+    tables, docs = {}, {}
     for on in (False, True):
         out = tmp_path / f"v{on}.yaml"
-        doc = build_visemes(DEFAULT_GRID_DIR, out, split=split, workers=1, max_tokens=2, command="test",
-                            boundary_shifts=False, synthesis_correction=on)
-        assert ("synthesis_correction" in doc["fit"]) == on
+        docs[on] = build_visemes(DEFAULT_GRID_DIR, out, split=split, workers=1, max_tokens=2, command="test",
+                                 synthesis_correction=on, shift_correction=on)
+        assert ("synthesis_correction" in docs[on]["fit"]) == on
+        assert ("model_correction" in docs[on]["boundary_shifts"]) == on
         tables[on] = load_visemes(build_network().controls, out)
-    sse = {}
-    for on, table in tables.items():
-        sse[on] = 0.0
+
+    def sse(table, shifts):
+        total = 0.0
         for uid in split.fitting:
             *_, error = _model_residual((str(DEFAULT_GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
-                                         table.vectors, table.boundary_shifts_s, co.DEFAULT, lagged_params(), None))
-            sse[on] += float(np.sum(error ** 2))
-    assert sse[True] < sse[False]  # by a few per cent on two utterances: the corrections are ridge-bound
+                                         table.vectors, shifts, co.DEFAULT, lagged_params(), None))
+            total += float(np.sum(error ** 2))
+        return total
+
+    assert sse(tables[True], tables[True].boundary_shifts_s) < sse(tables[False], tables[False].boundary_shifts_s)
+    pairs = docs[True]["boundary_shifts"]["pairs"]
+    moved = {tuple(k.split()): e["model_correction_s"] for k, e in pairs.items() if e["model_correction_s"]}
+    assert moved  # some pair moved, or the comparison below tests nothing
+    uncorrected = {k: v - moved.get(k, 0.0) for k, v in tables[True].boundary_shifts_s.items()}
+    assert sse(tables[True], tables[True].boundary_shifts_s) < sse(tables[True], uncorrected)
     for p in co.CRITICAL:
         np.testing.assert_array_equal(tables[True].vector(p), tables[False].vector(p))
 

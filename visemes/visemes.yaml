@@ -3,7 +3,7 @@
 format: musclemouth-visemes
 version: 2
 generated_by: say-fit --build-visemes ../shared/data/grid_s1 --out visemes/ --workers 2
-generated_on: '2026-12-17'
+generated_on: '2026-12-18'
 split:
   rule: ids sorted; index i (0-based) held out when i % 6 == 0, fitted otherwise
   n_fitting: 200
@@ -35,504 +35,649 @@ fit:
 boundary_shifts:
   method: 'per (left, right) viseme class: the mean over the fitting set''s boundaries of the lip-fitted boundary minus the
     acoustic one, over tokens + 2 (synth.experiment.fit_boundary_shifts; applied by synth.articulation)'
+  model_correction: 'then analysis by synthesis (after the vectors'' synthesis correction): the model driven by the vectors
+    over the fitting set with every other boundary moved by -40, -20, +20, +40 ms; each pair with at least 5 tokens moves
+    by the probe that lowers the model''s error near its boundaries most, if any, in each of 1 round(s) (synth.experiment._corrected_shifts);
+    model_correction_s is the total; the vectors'' synthesis correction is then repeated on these shifts'
   pairs:
     CH E:
       shift_s: 0.0362
       tokens: 9
+      model_correction_s: 0.0
     CH FF:
       shift_s: 0.0
       tokens: 2
+      model_correction_s: 0.0
     CH SS:
       shift_s: 0.0011
       tokens: 1
+      model_correction_s: 0.0
     CH TH:
       shift_s: 0.0
       tokens: 1
+      model_correction_s: 0.0
     CH ih:
-      shift_s: 0.0393
+      shift_s: -0.0007
       tokens: 6
+      model_correction_s: -0.04
     CH ou:
       shift_s: -0.02
       tokens: 2
+      model_correction_s: 0.0
     DD CH:
       shift_s: 0.0508
       tokens: 3
+      model_correction_s: 0.0
     DD DD:
-      shift_s: 0.0137
+      shift_s: -0.0263
       tokens: 5
+      model_correction_s: -0.04
     DD E:
-      shift_s: 0.018
+      shift_s: 0.038
       tokens: 18
+      model_correction_s: 0.02
     DD FF:
       shift_s: 0.01
       tokens: 2
+      model_correction_s: 0.0
     DD PP:
-      shift_s: 0.0328
+      shift_s: 0.0128
       tokens: 45
+      model_correction_s: -0.02
     DD RR:
       shift_s: 0.0003
       tokens: 12
+      model_correction_s: 0.0
     DD SS:
       shift_s: -0.0153
       tokens: 6
+      model_correction_s: 0.0
     DD aa:
-      shift_s: 0.0575
+      shift_s: 0.0375
       tokens: 31
+      model_correction_s: -0.02
     DD ih:
-      shift_s: 0.0339
+      shift_s: 0.0139
       tokens: 47
+      model_correction_s: -0.02
     DD kk:
-      shift_s: 0.0472
+      shift_s: 0.0872
       tokens: 19
+      model_correction_s: 0.04
     DD nn:
-      shift_s: 0.0073
+      shift_s: 0.0473
       tokens: 14
+      model_correction_s: 0.04
     DD oh:
       shift_s: -0.0025
       tokens: 2
+      model_correction_s: 0.0
     DD ou:
-      shift_s: 0.0243
+      shift_s: 0.0043
       tokens: 59
+      model_correction_s: -0.02
     DD sil:
       shift_s: 0.0178
       tokens: 1
+      model_correction_s: 0.0
     E CH:
       shift_s: 0.0009
       tokens: 6
+      model_correction_s: 0.0
     E DD:
-      shift_s: 0.0433
+      shift_s: 0.0833
       tokens: 125
+      model_correction_s: 0.04
     E E:
       shift_s: 0.0311
       tokens: 1
+      model_correction_s: 0.0
     E FF:
-      shift_s: 0.0393
+      shift_s: 0.0193
       tokens: 35
+      model_correction_s: -0.02
     E PP:
-      shift_s: 0.0378
+      shift_s: 0.0578
       tokens: 19
+      model_correction_s: 0.02
     E RR:
-      shift_s: -0.0009
+      shift_s: -0.0409
       tokens: 13
+      model_correction_s: -0.04
     E SS:
-      shift_s: 0.0467
+      shift_s: 0.0667
       tokens: 69
+      model_correction_s: 0.02
     E TH:
       shift_s: 0.0075
       tokens: 2
+      model_correction_s: 0.0
     E kk:
-      shift_s: 0.0346
+      shift_s: 0.0746
       tokens: 18
+      model_correction_s: 0.04
     E nn:
-      shift_s: -0.0045
+      shift_s: 0.0355
       tokens: 68
+      model_correction_s: 0.04
     E ou:
-      shift_s: -0.0204
+      shift_s: -0.0604
       tokens: 15
+      model_correction_s: -0.04
     FF DD:
       shift_s: 0.0378
       tokens: 1
+      model_correction_s: 0.0
     FF E:
       shift_s: 0.01
       tokens: 1
+      model_correction_s: 0.0
     FF FF:
       shift_s: 0.0338
       tokens: 2
+      model_correction_s: 0.0
     FF SS:
-      shift_s: 0.0563
+      shift_s: 0.0163
       tokens: 13
+      model_correction_s: -0.04
     FF TH:
       shift_s: 0.0344
       tokens: 1
+      model_correction_s: 0.0
     FF aa:
-      shift_s: 0.0194
+      shift_s: -0.0206
       tokens: 54
+      model_correction_s: -0.04
     FF ih:
-      shift_s: 0.0064
+      shift_s: -0.0136
       tokens: 8
+      model_correction_s: -0.02
     FF oh:
-      shift_s: 0.0486
+      shift_s: 0.0086
       tokens: 22
+      model_correction_s: -0.04
     PP DD:
       shift_s: 0.0267
       tokens: 1
+      model_correction_s: 0.0
     PP FF:
       shift_s: 0.0037
       tokens: 2
+      model_correction_s: 0.0
     PP SS:
       shift_s: 0.0363
       tokens: 2
+      model_correction_s: 0.0
     PP aa:
-      shift_s: 0.0193
+      shift_s: -0.0207
       tokens: 47
+      model_correction_s: -0.04
     PP ih:
-      shift_s: 0.0056
+      shift_s: -0.0344
       tokens: 66
+      model_correction_s: -0.04
     PP nn:
-      shift_s: 0.0137
+      shift_s: -0.0263
       tokens: 144
+      model_correction_s: -0.04
     PP ou:
       shift_s: 0.0012
       tokens: 2
+      model_correction_s: 0.0
     RR DD:
       shift_s: -0.0044
       tokens: 1
+      model_correction_s: 0.0
     RR E:
       shift_s: -0.006
       tokens: 49
+      model_correction_s: 0.0
     RR FF:
       shift_s: 0.015
       tokens: 2
+      model_correction_s: 0.0
     RR PP:
-      shift_s: 0.0229
+      shift_s: 0.0029
       tokens: 10
+      model_correction_s: -0.02
     RR SS:
       shift_s: 0.0
       tokens: 1
+      model_correction_s: 0.0
     RR ih:
-      shift_s: 0.02
+      shift_s: -0.02
       tokens: 70
+      model_correction_s: -0.04
     RR nn:
-      shift_s: -0.0247
+      shift_s: -0.0647
       tokens: 15
+      model_correction_s: -0.04
     RR oh:
-      shift_s: 0.0679
+      shift_s: 0.0479
       tokens: 18
+      model_correction_s: -0.02
     RR ou:
       shift_s: 0.0363
       tokens: 2
+      model_correction_s: 0.0
     SS DD:
       shift_s: 0.0556
       tokens: 1
+      model_correction_s: 0.0
     SS E:
-      shift_s: 0.0275
+      shift_s: 0.0675
       tokens: 76
+      model_correction_s: 0.04
     SS FF:
       shift_s: 0.0436
       tokens: 3
+      model_correction_s: 0.0
     SS PP:
-      shift_s: 0.0573
+      shift_s: 0.0173
       tokens: 20
+      model_correction_s: -0.04
     SS RR:
-      shift_s: -0.0038
+      shift_s: -0.0238
       tokens: 13
+      model_correction_s: -0.02
     SS SS:
       shift_s: 0.0272
       tokens: 3
+      model_correction_s: 0.0
     SS TH:
       shift_s: 0.02
       tokens: 1
+      model_correction_s: 0.0
     SS ih:
-      shift_s: 0.0032
+      shift_s: -0.0168
       tokens: 58
+      model_correction_s: -0.02
     SS kk:
-      shift_s: 0.0516
+      shift_s: 0.0916
       tokens: 13
+      model_correction_s: 0.04
     SS nn:
-      shift_s: 0.0009
+      shift_s: -0.0191
       tokens: 16
+      model_correction_s: -0.02
     SS ou:
       shift_s: -0.0218
       tokens: 64
+      model_correction_s: 0.0
     SS sil:
-      shift_s: 0.0739
+      shift_s: 0.1139
       tokens: 46
+      model_correction_s: 0.04
     TH CH:
       shift_s: 0.0414
       tokens: 4
+      model_correction_s: 0.0
     TH DD:
       shift_s: 0.0172
       tokens: 4
+      model_correction_s: 0.0
     TH E:
-      shift_s: 0.0204
+      shift_s: 0.0604
       tokens: 14
+      model_correction_s: 0.04
     TH FF:
       shift_s: 0.0
       tokens: 1
+      model_correction_s: 0.0
     TH PP:
       shift_s: 0.0276
       tokens: 5
+      model_correction_s: 0.0
     TH RR:
-      shift_s: 0.0365
+      shift_s: 0.0565
       tokens: 17
+      model_correction_s: 0.02
     TH SS:
       shift_s: 0.002
       tokens: 3
+      model_correction_s: 0.0
     TH aa:
       shift_s: 0.0163
       tokens: 2
+      model_correction_s: 0.0
     TH ih:
-      shift_s: 0.0242
+      shift_s: 0.0642
       tokens: 5
+      model_correction_s: 0.04
     TH kk:
       shift_s: 0.0344
       tokens: 4
+      model_correction_s: 0.0
     TH oh:
       shift_s: -0.0075
       tokens: 2
+      model_correction_s: 0.0
     TH ou:
       shift_s: 0.0238
       tokens: 2
+      model_correction_s: 0.0
     aa CH:
       shift_s: 0.0096
       tokens: 3
+      model_correction_s: 0.0
     aa DD:
       shift_s: 0.0233
       tokens: 108
+      model_correction_s: 0.0
     aa E:
-      shift_s: 0.0757
+      shift_s: 0.0957
       tokens: 17
+      model_correction_s: 0.02
     aa FF:
       shift_s: 0.0359
       tokens: 24
+      model_correction_s: 0.0
     aa PP:
       shift_s: 0.0184
       tokens: 6
+      model_correction_s: 0.0
     aa RR:
-      shift_s: 0.0129
+      shift_s: 0.0329
       tokens: 9
+      model_correction_s: 0.02
     aa SS:
       shift_s: -0.0097
       tokens: 10
+      model_correction_s: 0.0
     aa TH:
       shift_s: -0.0028
       tokens: 4
+      model_correction_s: 0.0
     aa aa:
-      shift_s: 0.1254
+      shift_s: 0.1654
       tokens: 6
+      model_correction_s: 0.04
     aa ih:
       shift_s: 0.0552
       tokens: 4
+      model_correction_s: 0.0
     aa kk:
-      shift_s: 0.0161
+      shift_s: -0.0039
       tokens: 50
+      model_correction_s: -0.02
     aa nn:
-      shift_s: 0.0152
+      shift_s: 0.0552
       tokens: 60
+      model_correction_s: 0.04
     aa ou:
       shift_s: 0.0032
       tokens: 3
+      model_correction_s: 0.0
     aa sil:
-      shift_s: -0.1335
+      shift_s: -0.1735
       tokens: 57
+      model_correction_s: -0.04
     ih DD:
-      shift_s: -0.0144
+      shift_s: 0.0256
       tokens: 8
+      model_correction_s: 0.04
     ih E:
-      shift_s: 0.045
+      shift_s: 0.065
       tokens: 9
+      model_correction_s: 0.02
     ih FF:
       shift_s: 0.0217
       tokens: 14
+      model_correction_s: 0.0
     ih RR:
-      shift_s: 0.0237
+      shift_s: 0.0037
       tokens: 18
+      model_correction_s: -0.02
     ih SS:
-      shift_s: 0.0061
+      shift_s: 0.0261
       tokens: 81
+      model_correction_s: 0.02
     ih TH:
       shift_s: 0.0126
       tokens: 53
+      model_correction_s: 0.0
     ih aa:
-      shift_s: 0.0477
+      shift_s: 0.0277
       tokens: 8
+      model_correction_s: -0.02
     ih kk:
-      shift_s: 0.0512
+      shift_s: 0.0712
       tokens: 22
+      model_correction_s: 0.02
     ih nn:
       shift_s: 0.0261
       tokens: 161
+      model_correction_s: 0.0
     ih ou:
-      shift_s: 0.0123
+      shift_s: -0.0077
       tokens: 21
+      model_correction_s: -0.02
     kk E:
       shift_s: 0.0195
       tokens: 56
+      model_correction_s: 0.0
     kk RR:
-      shift_s: 0.0128
+      shift_s: -0.0272
       tokens: 53
+      model_correction_s: -0.04
     kk SS:
-      shift_s: 0.0118
+      shift_s: 0.0318
       tokens: 28
+      model_correction_s: 0.02
     kk ih:
       shift_s: 0.0376
       tokens: 8
+      model_correction_s: 0.0
     nn CH:
-      shift_s: 0.0198
+      shift_s: -0.0202
       tokens: 5
+      model_correction_s: -0.04
     nn DD:
-      shift_s: 0.0625
+      shift_s: 0.0225
       tokens: 9
+      model_correction_s: -0.04
     nn E:
       shift_s: 0.0108
       tokens: 118
+      model_correction_s: 0.0
     nn FF:
-      shift_s: 0.0034
+      shift_s: -0.0166
       tokens: 8
+      model_correction_s: -0.02
     nn PP:
-      shift_s: -0.0385
+      shift_s: -0.0785
       tokens: 26
+      model_correction_s: -0.04
     nn RR:
-      shift_s: -0.0403
+      shift_s: -0.0803
       tokens: 11
+      model_correction_s: -0.04
     nn SS:
       shift_s: 0.0422
       tokens: 40
+      model_correction_s: 0.0
     nn aa:
-      shift_s: -0.0104
+      shift_s: -0.0504
       tokens: 124
+      model_correction_s: -0.04
     nn ih:
-      shift_s: 0.0071
+      shift_s: -0.0129
       tokens: 62
+      model_correction_s: -0.02
     nn kk:
-      shift_s: 0.0314
+      shift_s: 0.0714
       tokens: 19
+      model_correction_s: 0.04
     nn nn:
       shift_s: 0.019
       tokens: 1
+      model_correction_s: 0.0
     nn oh:
       shift_s: -0.01
       tokens: 2
+      model_correction_s: 0.0
     nn ou:
-      shift_s: 0.0284
+      shift_s: -0.0116
       tokens: 75
+      model_correction_s: -0.04
     nn sil:
-      shift_s: 0.0726
+      shift_s: 0.1126
       tokens: 97
+      model_correction_s: 0.04
     oh FF:
       shift_s: 0.0156
       tokens: 3
+      model_correction_s: 0.0
     oh PP:
       shift_s: 0.0236
       tokens: 9
+      model_correction_s: 0.0
     oh RR:
       shift_s: -0.0064
       tokens: 22
+      model_correction_s: 0.0
     oh SS:
       shift_s: -0.0212
       tokens: 3
+      model_correction_s: 0.0
     oh nn:
-      shift_s: -0.0198
+      shift_s: -0.0598
       tokens: 9
+      model_correction_s: -0.04
     ou DD:
       shift_s: 0.0511
       tokens: 1
+      model_correction_s: 0.0
     ou E:
       shift_s: -0.0012
       tokens: 3
+      model_correction_s: 0.0
     ou FF:
       shift_s: 0.0167
       tokens: 4
+      model_correction_s: 0.0
     ou PP:
       shift_s: 0.0403
       tokens: 24
+      model_correction_s: 0.0
     ou SS:
       shift_s: 0.0156
       tokens: 3
+      model_correction_s: 0.0
     ou TH:
       shift_s: 0.0133
       tokens: 1
+      model_correction_s: 0.0
     ou aa:
-      shift_s: 0.0022
+      shift_s: -0.0178
       tokens: 89
+      model_correction_s: -0.02
     ou ih:
       shift_s: 0.0268
       tokens: 61
+      model_correction_s: 0.0
     ou nn:
-      shift_s: -0.0148
+      shift_s: 0.0252
       tokens: 59
+      model_correction_s: 0.04
     ou ou:
-      shift_s: 0.022
+      shift_s: 0.002
       tokens: 9
+      model_correction_s: -0.02
     sil PP:
-      shift_s: -0.1053
+      shift_s: -0.0653
       tokens: 100
+      model_correction_s: 0.04
     sil SS:
       shift_s: -0.0143
       tokens: 51
+      model_correction_s: 0.0
     sil nn:
-      shift_s: 0.0691
+      shift_s: 0.1091
       tokens: 50
+      model_correction_s: 0.04
 visemes:
   AA:
     source: 'fitted: GRID s1 fitting set'
     tokens: 9
-    residual_mm: 2.2856
+    residual_mm: 2.2329
     token_spread_mm: 1.0005
     class: aa
     u:
-      levator_labii_superioris: 0.5695
-      zygomaticus_major: 0.0507
-      risorius: 0.1768
-      depressor_anguli_oris: 0.093
+      levator_labii_superioris: 0.5394
+      zygomaticus_major: 0.0524
+      risorius: 0.1857
+      depressor_anguli_oris: 0.0998
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.013
-      jaw_mm: 13.6406
+      orbicularis_oris: 0.0016
+      jaw_mm: 13.7552
   AE:
     source: 'fitted: GRID s1 fitting set'
     tokens: 53
-    residual_mm: 0.5
+    residual_mm: 0.5934
     token_spread_mm: 1.3554
     class: aa
     u:
-      zygomaticus_major: 0.0205
-      risorius: 0.1661
-      depressor_anguli_oris: 0.0874
+      zygomaticus_major: 0.001
+      risorius: 0.1546
+      depressor_anguli_oris: 0.0992
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.2529
-      orbicularis_marginalis: 0.0549
-      jaw_mm: 6.5102
+      orbicularis_oris: 0.2521
+      orbicularis_marginalis: 0.0618
+      jaw_mm: 6.8512
   AH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 90
-    residual_mm: 0.8444
+    residual_mm: 0.7516
     token_spread_mm: 1.5172
     class: aa
     u:
-      levator_labii_superioris: 0.8203
-      zygomaticus_major: 0.0941
-      risorius: 0.0021
-      depressor_labii_inferioris: 0.9282
-      orbicularis_oris: 0.0777
-      jaw_mm: 6.4435
+      levator_labii_superioris: 0.7155
+      zygomaticus_major: 0.072
+      levator_anguli_oris: 0.0005
+      risorius: 0.0148
+      depressor_labii_inferioris: 0.9806
+      orbicularis_oris: 0.1082
+      jaw_mm: 6.3215
   AO:
     source: 'fitted: GRID s1 fitting set'
     tokens: 22
-    residual_mm: 2.1314
+    residual_mm: 1.7812
     token_spread_mm: 1.3083
     class: oh
     u:
-      levator_labii_superioris: 0.3405
-      depressor_anguli_oris: 0.1789
-      depressor_labii_inferioris: 0.9221
-      orbicularis_oris: 0.2793
-      jaw_mm: 9.3247
+      levator_labii_superioris: 0.378
+      depressor_anguli_oris: 0.1688
+      depressor_labii_inferioris: 0.8952
+      orbicularis_oris: 0.279
+      jaw_mm: 9.2374
   AW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 57
-    residual_mm: 0.5544
+    residual_mm: 0.5576
     token_spread_mm: 1.3836
     class: aa
     u:
-      levator_labii_superioris: 0.8092
-      zygomaticus_major: 0.1807
-      risorius: 0.1562
-      depressor_labii_inferioris: 0.7602
-      orbicularis_oris: 0.0469
-      jaw_mm: 6.038
+      levator_labii_superioris: 0.8246
+      zygomaticus_major: 0.1781
+      risorius: 0.1548
+      depressor_labii_inferioris: 0.7576
+      orbicularis_oris: 0.0424
+      jaw_mm: 6.225
   AY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 152
-    residual_mm: 1.0907
+    residual_mm: 0.9722
     token_spread_mm: 1.439
     class: aa
     u:
-      levator_labii_superioris: 0.6984
-      risorius: 0.2378
-      depressor_anguli_oris: 0.0635
+      levator_labii_superioris: 0.5755
+      zygomaticus_major: 0.0391
+      risorius: 0.184
+      depressor_anguli_oris: 0.1104
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0002
-      jaw_mm: 13.2138
+      orbicularis_oris: 0.0335
+      jaw_mm: 12.8119
   B:
     source: 'fitted: GRID s1 fitting set'
     tokens: 151
@@ -549,72 +694,73 @@ visemes:
   CH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 6
-    residual_mm: 1.023
+    residual_mm: 1.0461
     token_spread_mm: 1.0994
     class: CH
     u:
-      levator_labii_superioris: 0.9673
-      risorius: 0.2383
-      depressor_labii_inferioris: 0.7944
-      jaw_mm: 6.1516
+      levator_labii_superioris: 0.9409
+      risorius: 0.2619
+      depressor_labii_inferioris: 0.7853
+      orbicularis_oris: 0.0059
+      jaw_mm: 6.4691
   D:
     source: 'fitted: GRID s1 fitting set'
     tokens: 58
-    residual_mm: 0.3762
+    residual_mm: 0.3829
     token_spread_mm: 1.7839
     class: DD
     u:
-      risorius: 0.1675
-      depressor_anguli_oris: 0.489
-      depressor_labii_inferioris: 0.8273
-      orbicularis_oris: 0.0518
-      orbicularis_marginalis: 0.0315
-      jaw_mm: 4.1822
+      risorius: 0.2042
+      depressor_anguli_oris: 0.6356
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0384
+      orbicularis_marginalis: 0.0832
+      jaw_mm: 4.9532
   DH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 46
-    residual_mm: 1.8867
+    residual_mm: 1.8715
     token_spread_mm: 1.1015
     class: TH
     u:
-      levator_labii_superioris: 0.7655
-      mentalis: 0.4756
-      orbicularis_oris: 0.351
-      orbicularis_marginalis: 0.0568
+      levator_labii_superioris: 0.7315
+      mentalis: 0.338
+      orbicularis_oris: 0.4356
+      orbicularis_marginalis: 0.0593
   EH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 218
-    residual_mm: 0.8929
+    residual_mm: 0.8812
     token_spread_mm: 1.5656
     class: E
     u:
-      levator_labii_superioris: 0.7297
-      zygomaticus_major: 0.0602
-      risorius: 0.1712
+      levator_labii_superioris: 0.7351
+      zygomaticus_major: 0.0561
+      risorius: 0.1703
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0195
-      jaw_mm: 8.6797
+      orbicularis_oris: 0.0192
+      jaw_mm: 8.6451
   ER:
     source: class RR from R
     class: RR
     u:
-      depressor_anguli_oris: 0.1147
-      depressor_labii_inferioris: 0.7336
-      orbicularis_oris: 0.2502
-      orbicularis_marginalis: 0.2412
-      jaw_mm: 2.909
+      depressor_anguli_oris: 0.1077
+      depressor_labii_inferioris: 0.6521
+      orbicularis_oris: 0.2406
+      orbicularis_marginalis: 0.2345
+      jaw_mm: 2.489
   EY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 153
-    residual_mm: 2.0231
+    residual_mm: 1.994
     token_spread_mm: 1.2835
     class: E
     u:
-      levator_labii_superioris: 0.5755
-      zygomaticus_major: 0.4157
-      risorius: 0.1846
-      depressor_labii_inferioris: 0.8243
-      jaw_mm: 12.518
+      levator_labii_superioris: 0.5677
+      zygomaticus_major: 0.4338
+      risorius: 0.1804
+      depressor_labii_inferioris: 0.8181
+      jaw_mm: 12.3719
   F:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
@@ -631,85 +777,89 @@ visemes:
   G:
     source: 'fitted: GRID s1 fitting set'
     tokens: 101
-    residual_mm: 0.2837
+    residual_mm: 0.7732
     token_spread_mm: 1.6977
     class: kk
     u:
-      levator_labii_superioris: 0.3898
-      levator_anguli_oris: 0.2682
-      depressor_labii_inferioris: 0.3932
-      mentalis: 0.2847
-      orbicularis_oris: 0.0102
-      jaw_mm: 1.4313
+      levator_labii_superioris: 0.7304
+      zygomaticus_major: 0.1858
+      levator_anguli_oris: 0.0006
+      risorius: 0.0094
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0368
+      jaw_mm: 1.9816
   HH:
     source: next vowel (resolved in the control schedule)
     u:
-      levator_labii_superioris: 0.8203
-      zygomaticus_major: 0.0941
-      risorius: 0.0021
-      depressor_labii_inferioris: 0.9282
-      orbicularis_oris: 0.0777
-      jaw_mm: 6.4435
+      levator_labii_superioris: 0.7155
+      zygomaticus_major: 0.072
+      levator_anguli_oris: 0.0005
+      risorius: 0.0148
+      depressor_labii_inferioris: 0.9806
+      orbicularis_oris: 0.1082
+      jaw_mm: 6.3215
   IH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 188
-    residual_mm: 1.0678
+    residual_mm: 0.9404
     token_spread_mm: 1.568
     class: ih
     u:
-      levator_labii_superioris: 0.8303
-      risorius: 0.2208
-      depressor_anguli_oris: 0.0165
-      depressor_labii_inferioris: 0.9324
-      jaw_mm: 8.0942
+      levator_labii_superioris: 0.8289
+      risorius: 0.1964
+      depressor_anguli_oris: 0.0363
+      depressor_labii_inferioris: 0.9348
+      orbicularis_oris: 0.0018
+      jaw_mm: 8.0275
   IY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 192
-    residual_mm: 1.22
+    residual_mm: 1.0898
     token_spread_mm: 1.2042
     class: ih
     u:
-      levator_labii_superioris: 0.7676
-      zygomaticus_major: 0.1165
-      risorius: 0.254
-      depressor_labii_inferioris: 0.8619
-      jaw_mm: 7.5429
+      levator_labii_superioris: 0.7707
+      zygomaticus_major: 0.1029
+      risorius: 0.2427
+      depressor_labii_inferioris: 0.8836
+      jaw_mm: 7.3611
   JH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
-    residual_mm: 0.9056
+    residual_mm: 0.8253
     token_spread_mm: 0.8796
     class: CH
     u:
-      levator_labii_superioris: 0.615
-      depressor_anguli_oris: 0.3132
-      depressor_labii_inferioris: 0.9995
-      orbicularis_oris: 0.0361
-      jaw_mm: 4.578
+      levator_labii_superioris: 0.5927
+      risorius: 0.0006
+      depressor_anguli_oris: 0.3103
+      depressor_labii_inferioris: 0.9982
+      orbicularis_oris: 0.0491
+      jaw_mm: 3.9498
   K:
     source: 'fitted: GRID s1 fitting set'
     tokens: 44
-    residual_mm: 1.3445
+    residual_mm: 1.633
     token_spread_mm: 1.1197
     class: kk
     u:
-      levator_labii_superioris: 0.6873
-      zygomaticus_major: 0.5205
-      levator_anguli_oris: 0.2314
-      depressor_labii_inferioris: 0.5607
-      jaw_mm: 5.2178
+      levator_labii_superioris: 0.571
+      zygomaticus_major: 0.5969
+      levator_anguli_oris: 0.3388
+      depressor_labii_inferioris: 0.4933
+      jaw_mm: 5.5578
   L:
     source: 'fitted: GRID s1 fitting set'
     tokens: 203
-    residual_mm: 1.9452
+    residual_mm: 2.2998
     token_spread_mm: 1.6154
     class: nn
     u:
-      depressor_anguli_oris: 0.2888
-      depressor_labii_inferioris: 0.1642
-      orbicularis_oris: 0.7671
-      orbicularis_marginalis: 0.0127
-      jaw_mm: 4.936
+      depressor_anguli_oris: 0.0925
+      depressor_labii_inferioris: 0.1974
+      orbicularis_oris: 0.6764
+      orbicularis_marginalis: 0.3574
+      jaw_mm: 7.2897
   M:
     source: 'fitted: GRID s1 fitting set'
     tokens: 7
@@ -727,52 +877,48 @@ visemes:
   N:
     source: 'fitted: GRID s1 fitting set'
     tokens: 394
-    residual_mm: 0.2863
+    residual_mm: 0.2689
     token_spread_mm: 1.6954
     class: nn
     u:
-      levator_labii_superioris: 0.2042
-      zygomaticus_major: 0.0722
-      levator_anguli_oris: 0.0195
-      risorius: 0.0848
-      buccinator: 0.0058
-      depressor_anguli_oris: 0.0002
-      depressor_labii_inferioris: 0.5627
-      orbicularis_oris: 0.1558
-      orbicularis_marginalis: 0.2668
-      jaw_mm: 3.3406
+      zygomaticus_major: 0.0078
+      levator_anguli_oris: 0.0565
+      depressor_anguli_oris: 0.0001
+      depressor_labii_inferioris: 0.0023
+      orbicularis_marginalis: 0.144
+      jaw_mm: 2.9978
   NG:
     source: class kk from K
     class: kk
     u:
-      levator_labii_superioris: 0.6873
-      zygomaticus_major: 0.5205
-      levator_anguli_oris: 0.2314
-      depressor_labii_inferioris: 0.5607
-      jaw_mm: 5.2178
+      levator_labii_superioris: 0.571
+      zygomaticus_major: 0.5969
+      levator_anguli_oris: 0.3388
+      depressor_labii_inferioris: 0.4933
+      jaw_mm: 5.5578
   OW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 24
-    residual_mm: 0.6366
+    residual_mm: 0.6578
     token_spread_mm: 1.1775
     class: oh
     u:
-      levator_labii_superioris: 0.5681
-      risorius: 0.0728
-      depressor_anguli_oris: 0.2887
-      depressor_labii_inferioris: 0.5242
-      orbicularis_oris: 0.1058
-      jaw_mm: 5.2725
+      levator_labii_superioris: 0.6802
+      risorius: 0.1183
+      depressor_anguli_oris: 0.2763
+      depressor_labii_inferioris: 0.5947
+      orbicularis_oris: 0.1653
+      jaw_mm: 5.382
   OY:
     source: class oh from OW
     class: oh
     u:
-      levator_labii_superioris: 0.5681
-      risorius: 0.0728
-      depressor_anguli_oris: 0.2887
-      depressor_labii_inferioris: 0.5242
-      orbicularis_oris: 0.1058
-      jaw_mm: 5.2725
+      levator_labii_superioris: 0.6802
+      risorius: 0.1183
+      depressor_anguli_oris: 0.2763
+      depressor_labii_inferioris: 0.5947
+      orbicularis_oris: 0.1653
+      jaw_mm: 5.382
   P:
     source: 'fitted: GRID s1 fitting set'
     tokens: 106
@@ -790,85 +936,82 @@ visemes:
   R:
     source: 'fitted: GRID s1 fitting set'
     tokens: 168
-    residual_mm: 0.7922
+    residual_mm: 0.7668
     token_spread_mm: 1.3573
     class: RR
     u:
-      depressor_anguli_oris: 0.1147
-      depressor_labii_inferioris: 0.7336
-      orbicularis_oris: 0.2502
-      orbicularis_marginalis: 0.2412
-      jaw_mm: 2.909
+      depressor_anguli_oris: 0.1077
+      depressor_labii_inferioris: 0.6521
+      orbicularis_oris: 0.2406
+      orbicularis_marginalis: 0.2345
+      jaw_mm: 2.489
   S:
     source: 'fitted: GRID s1 fitting set'
     tokens: 240
-    residual_mm: 1.3611
+    residual_mm: 1.6104
     token_spread_mm: 1.4835
     class: SS
     u:
-      levator_labii_superioris: 0.9843
-      zygomaticus_major: 0.2355
-      levator_anguli_oris: 0.0083
-      depressor_labii_inferioris: 0.1751
-      mentalis: 0.2351
-      orbicularis_oris: 0.1808
-      jaw_mm: 0.6041
+      levator_labii_superioris: 1.0
+      zygomaticus_major: 0.2232
+      risorius: 0.0008
+      depressor_labii_inferioris: 0.2768
+      mentalis: 0.2534
+      orbicularis_oris: 0.1229
+      jaw_mm: 0.831
   SH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.9673
-      risorius: 0.2383
-      depressor_labii_inferioris: 0.7944
-      jaw_mm: 6.1516
+      levator_labii_superioris: 0.9409
+      risorius: 0.2619
+      depressor_labii_inferioris: 0.7853
+      orbicularis_oris: 0.0059
+      jaw_mm: 6.4691
   T:
     source: 'fitted: GRID s1 fitting set'
     tokens: 206
-    residual_mm: 0.8502
+    residual_mm: 1.635
     token_spread_mm: 1.8607
     class: DD
     u:
-      levator_labii_superioris: 0.9997
-      zygomaticus_major: 0.0864
-      risorius: 0.4033
-      buccinator: 0.0006
-      depressor_anguli_oris: 0.0001
-      depressor_labii_inferioris: 0.3022
-      mentalis: 0.0848
-      orbicularis_oris: 0.0615
-      jaw_mm: 5.0051
+      levator_labii_superioris: 0.7063
+      zygomaticus_major: 0.0064
+      risorius: 0.4349
+      depressor_labii_inferioris: 0.8524
+      jaw_mm: 9.0991
   TH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 17
-    residual_mm: 1.9859
+    residual_mm: 1.8825
     token_spread_mm: 0.7457
     class: TH
     u:
-      levator_labii_superioris: 0.8505
-      zygomaticus_major: 0.4816
-      mentalis: 0.6058
-      orbicularis_marginalis: 0.0622
+      levator_labii_superioris: 0.7855
+      zygomaticus_major: 0.5948
+      mentalis: 0.5604
+      orbicularis_marginalis: 0.0593
   UH:
     source: class ou from UW
     class: ou
     u:
-      levator_labii_superioris: 0.1864
-      depressor_anguli_oris: 0.043
-      depressor_labii_inferioris: 0.8038
-      orbicularis_oris: 0.232
-      jaw_mm: 2.9775
+      levator_labii_superioris: 0.1204
+      depressor_anguli_oris: 0.0173
+      depressor_labii_inferioris: 0.6847
+      orbicularis_oris: 0.2255
+      jaw_mm: 2.9524
   UW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 130
-    residual_mm: 0.9969
+    residual_mm: 0.9795
     token_spread_mm: 1.3574
     class: ou
     u:
-      levator_labii_superioris: 0.1864
-      depressor_anguli_oris: 0.043
-      depressor_labii_inferioris: 0.8038
-      orbicularis_oris: 0.232
-      jaw_mm: 2.9775
+      levator_labii_superioris: 0.1204
+      depressor_anguli_oris: 0.0173
+      depressor_labii_inferioris: 0.6847
+      orbicularis_oris: 0.2255
+      jaw_mm: 2.9524
   V:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
@@ -886,50 +1029,51 @@ visemes:
   W:
     source: 'fitted: GRID s1 fitting set'
     tokens: 124
-    residual_mm: 1.0797
+    residual_mm: 0.9626
     token_spread_mm: 1.2243
     class: ou
     u:
-      levator_anguli_oris: 0.0005
-      depressor_anguli_oris: 0.0264
-      depressor_labii_inferioris: 1.0
-      mentalis: 0.1417
-      orbicularis_oris: 0.2488
-      orbicularis_marginalis: 0.1829
-      jaw_mm: 1.0373
+      levator_anguli_oris: 0.01
+      depressor_anguli_oris: 0.0002
+      depressor_labii_inferioris: 0.8617
+      mentalis: 0.2661
+      orbicularis_oris: 0.2018
+      orbicularis_marginalis: 0.1134
+      jaw_mm: 0.1926
   Y:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
-    residual_mm: 0.6057
+    residual_mm: 0.6717
     token_spread_mm: 0.8781
     class: ih
     u:
-      levator_labii_superioris: 0.2417
-      risorius: 0.0526
-      depressor_anguli_oris: 0.4764
-      depressor_labii_inferioris: 0.6128
-      jaw_mm: 4.2485
+      levator_labii_superioris: 0.329
+      risorius: 0.0623
+      depressor_anguli_oris: 0.5431
+      depressor_labii_inferioris: 0.693
+      jaw_mm: 4.4716
   Z:
     source: 'fitted: GRID s1 fitting set'
     tokens: 74
-    residual_mm: 0.4953
+    residual_mm: 0.4241
     token_spread_mm: 1.2843
     class: SS
     u:
-      levator_labii_superioris: 0.7748
-      risorius: 0.0067
-      depressor_anguli_oris: 0.0055
-      orbicularis_oris: 0.0128
-      orbicularis_marginalis: 0.0581
-      jaw_mm: 1.9554
+      levator_labii_superioris: 0.7404
+      zygomaticus_major: 0.0057
+      levator_anguli_oris: 0.0022
+      risorius: 0.0042
+      orbicularis_marginalis: 0.0787
+      jaw_mm: 1.8517
   ZH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.9673
-      risorius: 0.2383
-      depressor_labii_inferioris: 0.7944
-      jaw_mm: 6.1516
+      levator_labii_superioris: 0.9409
+      risorius: 0.2619
+      depressor_labii_inferioris: 0.7853
+      orbicularis_oris: 0.0059
+      jaw_mm: 6.4691
   sil:
     source: 'rest (zero vector: the model''s rest shape is fitted to each utterance''s rest frames)'
     class: sil
