@@ -262,7 +262,9 @@ BOUNDARY_SHRINK_TOKENS = 2
 #: fitted again from there.
 BOUNDARY_ROUNDS = 2
 #: Moves of a boundary that the build's shift correction tries through the model
-#: (:func:`_boundary_probes`), and its rounds: each round can move a pair by one probe.
+#: (:func:`_boundary_probes`), and its rounds: each round can move a pair by one probe.  A
+#: second round (about 12 more minutes of build) raised the held-out outer-aperture r by
+#: 0.0006 in a scratch run, so there is one.
 SHIFT_PROBES_S = (-0.04, -0.02, 0.02, 0.04)
 SHIFT_CORRECTION_ROUNDS = 1
 #: Pairs seen less often keep the blend's shift: a move that lowers the error of a few
@@ -890,8 +892,9 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     if correct_shifts:
         shifts_s, shift_corrections = _corrected_shifts(shifts_s, _vector_map(net, fitted_phonemes, fits), names,
                                                         counted(SHIFT_CORRECTION_ROUNDS * len(uids)))
-        # the keys once more, on the corrected boundaries (on the held-out set: outer-aperture
-        # r 0.845 with the shifts corrected, 0.846 with the keys then corrected again)
+        # the keys once more, on the corrected boundaries (a scratch run with the earlier
+        # centre-to-centre probe windows, held out: outer-aperture r 0.845 with the shifts
+        # corrected, 0.846 with the keys then corrected again; the built table scores 0.849)
         fits = _corrected_fits(fits, net, fitted_phonemes, {**counted(len(uids)), "shifts_s": shifts_s})
     if progress is not None:
         progress(n_steps, n_steps)
