@@ -369,7 +369,10 @@ def test_killed_run_resumes_and_loses_nothing(tmp_path, kill_clean, sig):
     spec, clean_rows = kill_clean
     out = tmp_path / "out"
     code = f"from synth.stimuli import run; run({str(spec)!r}, {str(out)!r}, jobs=1)"
-    proc = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, stderr=subprocess.DEVNULL)
+    # A shell starts background jobs with SIGINT ignored, and Python then installs no handler
+    # for it: the child would finish the run (seen with `.ci/run &`).  Give it the default back.
+    proc = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, stderr=subprocess.DEVNULL,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     n_before = 0
     while time.monotonic() < deadline and proc.poll() is None:

@@ -101,9 +101,15 @@ def test_postures_on_the_grid_are_the_pipeline_postures(scene, timeline, fps):
 def test_off_grid_postures_differ_from_the_pipeline_by_step_size_error_only(scene, timeline, batch30):
     times, postures = batch30
     schedule = schedule_from_timeline(timeline, scene.visemes)
-    ref = [X.copy() for _, _, X in pipeline.postures(scene.net, schedule, times)]
-    err = max(float(np.abs(p.positions_mm - X).max()) for p, X in zip(postures, ref))
-    # measured 0.02 mm (10 ms grid + fork against 33 ms frames); a wrong fork start is mm off
+    # The reference is the pipeline at 8x the frame rate, sampled at the frames: at 30 fps
+    # itself the pipeline's own step error is the larger one (0.33 mm 4 ms after the raw L ->
+    # sil step of this timeline with the fitted table of 2026-12-18, where the Animator and a
+    # 300 fps pipeline agree to 0.006 mm).
+    fine = pipeline.frame_times(timeline.duration_s, fps=240)
+    np.testing.assert_allclose(fine[::8][:len(times)], times, atol=1e-9)
+    ref = [X.copy() for _, _, X in pipeline.postures(scene.net, schedule, fine)][::8]
+    err = max(float(np.abs(p.positions_mm - X).max()) for p, X in zip(postures, ref, strict=True))
+    # measured 0.021 mm (10 ms grid + fork); a wrong fork start is mm off
     assert 0 < err < 0.05
 
 
