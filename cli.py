@@ -154,7 +154,8 @@ def say_parser() -> argparse.ArgumentParser:
     from synth.expressions import EXPRESSIONS
     listing = "; ".join(f"{n}: " + ", ".join(f"{m} {v:g}" for m, v in c.items()) for n, c in EXPRESSIONS.items())
     face.add_argument("--expression", metavar="NAME=W,...", default="",
-                      help="add expressions to the speech, weights 0-1, e.g. smile=0.4,frown=0.2; they sum with "
+                      help="add expressions to the speech, weights 0-1 summing to at most 1, e.g. smile=0.4,frown=0.2; "
+                           "the bilabials press harder to close through them; they sum with "
                            f"the speech controls through the same muscle forces.  Expressions: {listing}")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("-v", "--verbose", action="store_true", help="log what each stage does")

@@ -42,7 +42,11 @@ Prints Pearson r per measure (held-out set, pooled frames), and the same least-s
 optimum for the seven points themselves (motion from each utterance's rest; lip weights for
 the lip points, jaw weights for the chin, as the viseme build): its RMSE in mm on the held-out
 frames is the floor of the paper's experiment's drive (d) for one key per phoneme
-(bench/experiment.py; the measured points there also carry the face's asymmetry).
+(bench/experiment.py; the measured points there also carry the face's asymmetry).  With
+``--diagnostics`` also for the context keys, and for one key per phone *token* fitted to each
+held-out utterance's own points (the blend's reach when every token may differ; it uses the
+answer), and for the paper's drive (b): keys switched at the phone onsets, through a first-order
+lag of 0 to 80 ms standing in for the dynamics.
 """
 from __future__ import annotations
 
@@ -130,6 +134,14 @@ def context_design(tl, phonemes) -> np.ndarray:
     return M
 
 
+def context_ridge(n_columns: int, n_phonemes: int) -> np.ndarray:
+    """The ridge of the context keys: 5 frames' worth towards 0 on the context offsets, none
+    on the phonemes' own keys."""
+    ridge = np.full(n_columns, 5.0)
+    ridge[:n_phonemes] = 1e-9
+    return ridge
+
+
 def run_diagnostics(F, H, phonemes, lagged, Y_fit, Y_held) -> None:
     measured = [MEASURES.index("outer_aperture"), MEASURES.index("lower_lip_y")]
     which = {MEASURES.index("outer_aperture"): 0, MEASURES.index("lower_lip_y"): 1}
@@ -138,9 +150,7 @@ def run_diagnostics(F, H, phonemes, lagged, Y_fit, Y_held) -> None:
     for k, w in which.items():
         A = np.concatenate([coarticulation.dominance_weights(tl, t, params=lagged)[w] @ context_design(tl, phonemes)
                             for t, _, tl in F])
-        ridge = np.full(A.shape[1], 5.0)
-        ridge[:len(phonemes)] = 1e-9
-        keys = np.linalg.solve(A.T @ A + np.diag(ridge), A.T @ Y_fit[:, k])
+        keys = np.linalg.solve(A.T @ A + np.diag(context_ridge(A.shape[1], len(phonemes))), A.T @ Y_fit[:, k])
         pred[k] = np.concatenate([coarticulation.dominance_weights(tl, t, params=lagged)[w]
                                   @ context_design(tl, phonemes) for t, _, tl in H]) @ keys
     print(f"{'+ context keys':16s} " + " ".join(
@@ -158,6 +168,31 @@ def run_diagnostics(F, H, phonemes, lagged, Y_fit, Y_held) -> None:
     print(f"{'lip-fitted times':16s} " + " ".join(
         f"{np.corrcoef(np.concatenate(out[k]), Y_held[:, k])[0, 1]:15.3f}" if k in out else f"{'':15s}"
         for k in range(len(MEASURES))))
+
+
+def switched_weights(times: np.ndarray, timeline, lag_s: float, *, step_s: float = 0.005) -> np.ndarray:
+    """(F, n_phones): each phone's indicator from its onset to the next onset, passed through a
+    first-order lag of time constant ``lag_s`` (0: none), at ``times``."""
+    from scipy.signal import lfilter
+
+    onsets = np.array([p.start_s for p in timeline.phones])
+    grid = np.arange(0.0, times.max() + step_s, step_s)
+    which = np.clip(np.searchsorted(onsets, grid, side="right") - 1, 0, onsets.size - 1)
+    W = np.zeros((grid.size, onsets.size))
+    W[np.arange(grid.size), which] = 1.0
+    if lag_s > 0:
+        a = step_s / lag_s
+        W = lfilter([a], [1.0, a - 1.0], W, axis=0, zi=(1 - a) * W[:1])[0]
+    return np.stack([np.interp(times, grid, W[:, k]) for k in range(onsets.size)], axis=1)
+
+
+def seven_switched(F, H, Z_fit, Z_held, phonemes, lag_s: float) -> float:
+    """RMSE (mm) on the held-out frames of the seven points' least-squares keys switched at the
+    phone onsets (:func:`switched_weights`)."""
+    A = np.concatenate([switched_weights(t, tl, lag_s) @ onehot(tl, phonemes) for t, _, tl in F])
+    B = np.concatenate([switched_weights(t, tl, lag_s) @ onehot(tl, phonemes) for t, _, tl in H])
+    pred = B @ np.linalg.lstsq(A, Z_fit, rcond=None)[0]
+    return float(np.sqrt(((pred - Z_held) ** 2).reshape(-1, 7, 2).sum(axis=2).mean()))
 
 
 def report(F, H, fitting, held, phonemes, lagged, *, diagnostics: bool) -> None:
@@ -201,17 +236,49 @@ def report(F, H, fitting, held, phonemes, lagged, *, diagnostics: bool) -> None:
         track = read_track(GRID / "tracks" / f"{uid}.csv")
         return (track.points_mm - track.rest_mm)[track.valid].reshape(-1, 14)
 
-    dF, dH = design(F, "dominance"), design(H, "dominance")
     Z_fit = np.concatenate([motion(u) for u in fitting])
     Z_held = np.concatenate([motion(u) for u in held])
-    pred = np.empty_like(Z_held)
-    for k in range(14):
-        which = 1 if k >= 12 else 0  # the chin (point 6) follows the jaw weights
-        keys = np.linalg.lstsq(np.concatenate([d[which] for d in dF]), Z_fit[:, k], rcond=None)[0]
-        pred[:, k] = np.concatenate([d[which] for d in dH]) @ keys
-    d2 = ((pred - Z_held) ** 2).reshape(-1, 7, 2).sum(axis=2)
-    print(f"seven points, LS dominance keys: RMSE {np.sqrt(d2.mean()):.3f} mm over the held-out frames "
-          f"(rest only: {np.sqrt((Z_held ** 2).reshape(-1, 7, 2).sum(axis=2).mean()):.3f} mm)")
+
+    def seven_points(per_utterance, ridge=None) -> float:
+        """RMSE (mm) on the held-out frames of the seven points' least-squares keys for the
+        design ``per_utterance((t, m, tl)) -> matrix``, blended by the lip weights (the jaw's
+        for the chin, point 6, as the viseme build)."""
+        pred = np.empty_like(Z_held)
+        for w in (0, 1):
+            A = np.concatenate([weights[w] @ per_utterance(d) for d, weights in zip(F, wF)])
+            B = np.concatenate([weights[w] @ per_utterance(d) for d, weights in zip(H, wH)])
+            cols = slice(12, 14) if w else slice(0, 12)
+            if ridge is None:
+                keys = np.linalg.lstsq(A, Z_fit[:, cols], rcond=None)[0]
+            else:
+                keys = np.linalg.solve(A.T @ A + np.diag(ridge(A.shape[1])), A.T @ Z_fit[:, cols])
+            pred[:, cols] = B @ keys
+        return float(np.sqrt(((pred - Z_held) ** 2).reshape(-1, 7, 2).sum(axis=2).mean()))
+
+    wF = [coarticulation.dominance_weights(tl, t, params=lagged) for t, _, tl in F]
+    wH = [coarticulation.dominance_weights(tl, t, params=lagged) for t, _, tl in H]
+    rest_only = np.sqrt((Z_held ** 2).reshape(-1, 7, 2).sum(axis=2).mean())
+    print(f"seven points, LS dominance keys: RMSE {seven_points(lambda d: onehot(d[2], phonemes)):.3f} mm "
+          f"over the held-out frames (rest only: {rest_only:.3f} mm)")
+    if diagnostics:
+        context = seven_points(lambda d: context_design(d[2], phonemes), lambda n: context_ridge(n, len(phonemes)))
+        print(f"seven points, + context keys: RMSE {context:.3f} mm")
+        # one key per phone token, fitted to each held-out utterance's own points: the blend's
+        # reach when every token may differ, which uses the answer
+        d2 = []
+        for (t, _, tl), (lips, jaw), u in zip(H, wH, held):
+            Z = motion(u)
+            pred = np.empty_like(Z)
+            pred[:, :12] = lips @ np.linalg.lstsq(lips, Z[:, :12], rcond=None)[0]
+            pred[:, 12:] = jaw @ np.linalg.lstsq(jaw, Z[:, 12:], rcond=None)[0]
+            d2.append(((pred - Z) ** 2).reshape(-1, 7, 2).sum(axis=2).ravel())
+        print(f"seven points, a key per token (fitted to the answer): RMSE "
+              f"{np.sqrt(np.concatenate(d2).mean()):.3f} mm")
+        # the paper's drive (b): one key per phoneme switched at the phone onsets, through a
+        # first-order lag standing in for the dynamics
+        switched = {lag_s: seven_switched(F, H, Z_fit, Z_held, phonemes, lag_s) for lag_s in (0.0, 0.02, 0.04, 0.08)}
+        print("seven points, keys switched at the onsets through a first-order lag: RMSE "
+              + ", ".join(f"{v:.3f} mm ({1000 * k:.0f} ms)" for k, v in switched.items()))
 
 
 def main() -> int:

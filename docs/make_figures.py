@@ -48,12 +48,15 @@ def main() -> None:
     save(OUT / "closure_opening.png", contact_sheet(frames, labels, box=box, columns=2, scale=2.0))
 
     # a neutral P and a smiling P, as say draws them (the P of "what's up doc", with and without
-    # --expression smile=1): the smile's muscles and the closure's add up as forces
+    # --expression smile=1): the smile's muscles and the closure's add up as forces, and the
+    # bilabial presses harder through the smile (synth.coarticulation.for_expression)
     from synth.expressions import expression_full
-    smile = expression_full(net.controls, {"smile": 1.0})
+    smiling = {"smile": 1.0}
     pair, labels = [], []
-    for extra, name in ((None, "P"), (smile, "P, smile=1")):
-        aperture, k, X = _extreme_frame(net, timeline, schedule, times, "P", smallest=True, extra_full=extra)
+    for expression, name in (({}, "P"), (smiling, "P, smile=1")):
+        aperture, k, X = _extreme_frame(
+            net, timeline, pipeline.control_schedule(scene, timeline, pipeline.Options(expression=expression)),
+            times, "P", smallest=True, extra_full=expression_full(net.controls, expression))
         pair.append(pipeline.render_posture(scene, X))
         labels.append(f"{name}: lips {aperture:.1f} mm")
     save(OUT / "smile_pair.png", contact_sheet(pair, labels, box=box, columns=2, scale=2.0))

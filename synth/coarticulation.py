@@ -37,7 +37,7 @@ The parameters (:class:`Params`) were fitted on the GRID s1 fitting set (see
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -103,6 +103,10 @@ class Params:
     #: bought a map" stay 1.4 / 0.5 / 0 mm apart at 0.1 / 0.2 / 0.3.
     release_lead_s: float = 0.06
     release_share: float = 0.5
+    #: speaking through an expression (:func:`for_expression`): the press added at full load,
+    #: and the total expression weight at which the load is full
+    expression_press: float = 0.3
+    expression_saturation: float = 0.3
     #: dominance: alpha per (group, control group), and the anticipatory / carry-over rates (1/s)
     alpha_lips: dict = field(default_factory=lambda: {
         "bilabial": 1.0, "labiodental": 1.0, "rounded": 0.8, "vowel": 0.5, "lingual": 0.05, "silence": 0.3})
@@ -131,6 +135,31 @@ class Params:
 
 
 DEFAULT = Params()
+
+
+def for_expression(total_weight: float, params: Params = DEFAULT) -> Params:
+    """The parameters of a mouth speaking through an expression of this total weight
+    (:mod:`synth.expressions`; 0: ``params`` unchanged).
+
+    An expression's muscles pull the lips apart, so a closing bilabial meets a load the
+    fitted visemes never met.  With the load ``min(1, total_weight /
+    params.expression_saturation)`` the bilabials press harder (``bilabial_press`` plus
+    ``expression_press`` times the load) and hold the lips longer (``release_lead_s`` times
+    one minus the load): the early release waits out the lips' sticking in contact, and a
+    pulling expression unsticks them at once.  Checked on the phrases and rates of
+    tests/test_fidelity.py (46 P, B and M at 1x and 1.5x the normal rate; the check asks
+    <= 0.3 mm at 100 fps): with the defaults unchanged, smile 0.6 / 1, pucker 1, sneer 1 and
+    frown 1 left 4 / 22, 22, 7 and 1 open; pressing harder alone (0.6) left one open under each
+    (the 17 ms B of "blue", released into the smile before its acoustic onset); press and
+    hold with the load in proportion to the weight left one open at smile 0.3; saturating at
+    0.3 closes all of them, also at weights 0.1 to 1 and for pairs summing to 1
+    (:data:`synth.expressions.MAX_TOTAL_WEIGHT`).
+    """
+    if not total_weight > 0.0:
+        return params
+    load = min(1.0, float(total_weight) / params.expression_saturation)
+    return replace(params, bilabial_press=params.bilabial_press + params.expression_press * load,
+                   release_lead_s=params.release_lead_s * (1.0 - load))
 
 
 def _check_model(model: str) -> None:

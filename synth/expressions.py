@@ -7,6 +7,7 @@ network, not by an ad hoc rule: the paper's argument for muscles over parameters
 """
 from __future__ import annotations
 
+import math
 from types import MappingProxyType
 
 import numpy as np
@@ -26,24 +27,59 @@ EXPRESSIONS = MappingProxyType({
 })
 
 
+#: The joint limit of expressions: their weights sum to at most this.  The closing bilabial's
+#: press (synth.coarticulation.for_expression) saturates the orbicularis marginalis at a
+#: total of 0.3 and keeps every P, B and M of tests/test_fidelity.py closing at 1x and 1.5x
+#: the normal rate up to a total of 1 (each expression alone at 1, and pairs summing to 1).
+#: Beyond it the lips are pulled harder than the sphincter can close them: smile=1 with
+#: sneer=1 leaves the fitted B's equilibrium 0.6 mm open with the orbicularis marginalis at 1.
+MAX_TOTAL_WEIGHT = 1.0
+
+
+def check_expression(weights) -> dict[str, float]:
+    """Validated expression weights: known names, each 0 to 1, summing to at most
+    :data:`MAX_TOTAL_WEIGHT`.
+
+    Parameters
+    ----------
+    weights : mapping of str -> float
+
+    Returns
+    -------
+    dict of str -> float
+    """
+    try:
+        items = dict(weights).items()
+    except (TypeError, ValueError) as e:
+        raise InputError(f"expression {weights!r} is not a mapping of names to weights") from e
+    out: dict[str, float] = {}
+    for name, value in items:
+        if name not in EXPRESSIONS:
+            raise InputError(f"expression {name!r} is unknown; expected one of {', '.join(EXPRESSIONS)}")
+        try:
+            weight = float(value)
+        except (TypeError, ValueError) as e:
+            raise InputError(f"expression weight {value!r} for {name} is not a number") from e
+        if not (math.isfinite(weight) and 0.0 <= weight <= 1.0):
+            raise InputError(f"expression weight {name}={weight} is out of range; expected 0 to 1")
+        out[name] = weight
+    total = sum(out.values())
+    if total > MAX_TOTAL_WEIGHT + 1e-9:
+        raise InputError(f"expression weights sum to {total:g} ({', '.join(f'{k}={v:g}' for k, v in out.items())}); "
+                         f"expected at most {MAX_TOTAL_WEIGHT:g}, beyond which the lips cannot close for P, B and M")
+    return out
+
+
 def parse_expression(text: str | None) -> dict[str, float]:
-    """``"smile=0.4,frown=0.2"`` -> ``{"smile": 0.4, "frown": 0.2}`` (weights 0..1)."""
+    """``"smile=0.4,frown=0.2"`` -> ``{"smile": 0.4, "frown": 0.2}`` (weights 0..1, summing to at
+    most :data:`MAX_TOTAL_WEIGHT`; a bare name weighs 1)."""
     if not text:
         return {}
     out: dict[str, float] = {}
     for item in text.split(","):
         name, sep, value = item.strip().partition("=")
-        name = name.strip()
-        if name not in EXPRESSIONS:
-            raise InputError(f"expression {name!r} is unknown; expected one of {', '.join(EXPRESSIONS)}")
-        try:
-            weight = float(value) if sep else 1.0
-        except ValueError:
-            raise InputError(f"expression weight {value!r} for {name} is not a number") from None
-        if not 0.0 <= weight <= 1.0:
-            raise InputError(f"expression weight {name}={weight} is out of range; expected 0 to 1")
-        out[name] = weight
-    return out
+        out[name.strip()] = value.strip() if sep else 1.0
+    return check_expression(out)
 
 
 def expression_full(controls: ControlSpace, weights: dict[str, float]) -> np.ndarray | None:

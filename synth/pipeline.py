@@ -25,7 +25,7 @@ from .render import FaceRenderer
 from .timeline import Timeline
 from .track import TRACK_EXTENSIONS, TrackRecorder
 from .equilibrium import equilibrium
-from .expressions import expression_full
+from .expressions import check_expression, expression_full
 from .visemes import VisemeTable, load_visemes, phone_vectors
 
 log = logging.getLogger(__name__)
@@ -74,9 +74,11 @@ class Options:
     dat_preston_blair : bool
         ``.dat`` cues with Preston Blair shape names (for OpenToonz).
     coarticulation : str
-        ``inertia`` (default), ``dominance`` or ``keyframe`` (see :mod:`synth.coarticulation`).
+        ``dominance`` (default), ``inertia`` or ``keyframe`` (see :mod:`synth.coarticulation`).
     expression : dict of str -> float
-        Expression weights (see :mod:`synth.expressions`), summed with the speech controls.
+        Expression weights (see :mod:`synth.expressions`), summed with the speech controls;
+        the bilabials press harder and hold longer to close through them
+        (:func:`synth.coarticulation.for_expression`).
     """
 
     voice: str = "en-us"
@@ -191,7 +193,8 @@ def control_schedule(scene: Scene, timeline: Timeline, options: Options = Option
     """The control schedule of the chosen coarticulation model (the keyframe model's is the
     plain onset schedule, used only for the controls reported in tracks)."""
     model = "inertia" if options.coarticulation == "keyframe" else options.coarticulation
-    return coarticulation.control_schedule(timeline, scene.visemes, model=model)
+    params = coarticulation.for_expression(sum(check_expression(options.expression).values()))
+    return coarticulation.control_schedule(timeline, scene.visemes, model=model, params=params)
 
 
 def model_postures(scene: Scene, timeline: Timeline, schedule: ControlSchedule, times_s: np.ndarray,
@@ -343,6 +346,7 @@ def _check_extras(options: Options) -> tuple[Path, ...]:
     if options.coarticulation not in coarticulation.MODELS:
         raise InputError(f"coarticulation model {options.coarticulation!r} is unknown; "
                          f"expected one of {', '.join(coarticulation.MODELS)}")
+    check_expression(options.expression)
     if not 1 <= float(options.fps) <= 240:
         raise InputError(f"fps {options.fps!r} is out of range; expected 1 to 240")
     return tuple(paths)

@@ -15,7 +15,7 @@ from pathlib import Path, PurePosixPath
 from . import tts
 from .coarticulation import DEFAULT_MODEL as DEFAULT_COARTICULATION, MODELS as COARTICULATION_MODELS
 from .data import Checker, YamlDoc, load_yaml, parse_yaml
-from .expressions import EXPRESSIONS
+from .expressions import EXPRESSIONS, check_expression
 from .lexicon import parse_phoneme_string
 from .pipeline import parse_quality
 from .errors import InputError
@@ -206,6 +206,10 @@ def _parse_variant(c: Checker, path: tuple, base_dir: Path, index: int) -> Varia
     if "expression" in raw:
         expr = c.mapping(path + ("expression",), allowed=EXPRESSIONS)
         kw["expression"] = tuple(sorted((k, c.number(path + ("expression", k), lo=0, hi=1)) for k in expr))
+        try:
+            check_expression(dict(kw["expression"]))
+        except InputError as e:
+            raise c.doc.error(path + ("expression",), str(e)) from e
     for key in ("face_image", "face_points"):
         if key in raw:
             f = Path(c.string(path + (key,)))

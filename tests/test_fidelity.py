@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from synth import pipeline, tts
+from synth import coarticulation, pipeline, tts
 from synth.equilibrium import equilibrium
 from synth.expressions import expression_full, parse_expression
 from synth.errors import InputError
@@ -94,18 +94,41 @@ def test_lips_round_on_the_t_of_too_not_tee(scene, rounded, spread):
     assert _width_at_t(scene, rounded) <= 0.95 * _width_at_t(scene, spread)
 
 
-def test_bilabials_close_while_smiling(scene):
-    opts = pipeline.Options(expression={"smile": 0.6})
-    for text in ("bob bought a map", "what's up doc"):
-        timeline, times, P = _run(scene, text, NORMAL_WPM, opts)
+@pytest.fixture(scope="module")
+def timelines():
+    """The bilabial phrases at the normal rate and 1.5x, synthesized once for the module."""
+    return {(text, rate): tts.synthesize(text, rate_wpm=rate) for text in TEXTS for rate in (NORMAL_WPM, 1.5 * NORMAL_WPM)}
+
+
+@pytest.mark.parametrize("expression", [
+    {"smile": 0.1}, {"smile": 0.6}, {"smile": 1.0}, {"frown": 1.0}, {"pucker": 1.0}, {"sneer": 1.0},
+    {"smile": 0.4, "frown": 0.2}, {"smile": 0.5, "sneer": 0.5},
+])
+def test_bilabials_close_while_smiling(scene, timelines, expression):
+    """Through any expression up to the joint limit: every P, B, M of the phrases, both rates."""
+    opts = pipeline.Options(expression=expression)
+    for (text, rate), timeline in timelines.items():
+        times = np.arange(0.0, timeline.duration_s, 0.01)
+        P = _points(scene, timeline, times, opts)
         aperture = P[:, 4, 1] - P[:, 5, 1]
         for ph in timeline.phones:
             if ph.phoneme in ("P", "B", "M"):
                 inside = (times >= ph.start_s) & (times < ph.end_s)
-                assert aperture[inside].min() <= 0.3, (text, ph)
-    # and the smile shows: corners higher and wider than without it
+                assert aperture[inside].min() <= 0.3, (text, rate, ph)
+
+
+def test_the_smile_shows(scene):
+    """Corners higher and wider than at rest."""
     rest = scene.net.landmarks(equilibrium(scene.net, u_full=expression_full(scene.net.controls, {"smile": 0.6})))
     assert rest[1, 1] > 0.5 and rest[1, 0] - rest[0, 0] > 50.5
+
+
+def test_speaking_through_an_expression_presses_harder_and_holds_longer():
+    assert coarticulation.for_expression(0.0) == coarticulation.DEFAULT
+    light, full, beyond = (coarticulation.for_expression(w) for w in (0.1, 0.3, 1.0))
+    base = coarticulation.DEFAULT
+    assert base.bilabial_press < light.bilabial_press < full.bilabial_press == beyond.bilabial_press
+    assert base.release_lead_s > light.release_lead_s > full.release_lead_s == beyond.release_lead_s == 0.0
 
 
 @pytest.mark.parametrize("text,expected", [
@@ -115,10 +138,19 @@ def test_parse_expression(text, expected):
     assert parse_expression(text) == expected
 
 
-@pytest.mark.parametrize("text", ["grin=0.3", "smile=2", "smile=lots"])
-def test_parse_expression_errors(text):
-    with pytest.raises(InputError):
+@pytest.mark.parametrize("text,message", [
+    ("grin=0.3", "unknown"), ("smile=2", "out of range"), ("smile=lots", "not a number"), ("smile=nan", "out of range"),
+    ("smile=0.7,sneer=0.5", "sum to 1.2"),
+])
+def test_parse_expression_errors(text, message):
+    with pytest.raises(InputError, match=message):
         parse_expression(text)
+
+
+def test_an_expression_beyond_the_joint_limit_is_refused_by_the_library(tmp_path):
+    with pytest.raises(InputError, match="at most 1"):
+        pipeline.say("up", output=tmp_path / "m.mp4", options=pipeline.Options(expression={"smile": 1.0, "frown": 0.5}))
+    assert not (tmp_path / "m.mp4").exists()
 
 
 @pytest.mark.parametrize("model", ["inertia", "dominance", "keyframe"])
