@@ -86,6 +86,8 @@ BAD_SPECS = [
     (("lists:", "output: {video_dir: ../../elsewhere}\nlists:"), 17, "output.video_dir", "leave the output"),
     (("    snr_db: [0]\n", ""), 14, "conditions.2.noise", "without snr_db"),
     (("modality: [av, a, v]", "modality: [av, x]"), 9, "conditions.0.modality", "not one of"),
+    (("modality: [av, a, v]", "modality: [av, a, v]\n    variants: [{expression: {smile: 0.8, sneer: 0.5}}]"),
+     10, "conditions.0.variants.0.expression", "sum to 1.3"),
 ]
 
 
