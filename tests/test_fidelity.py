@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from synth import coarticulation, pipeline, tts
 from synth.equilibrium import equilibrium
-from synth.expressions import expression_full, parse_expression
+from synth.expressions import EXPRESSIONS, MAX_TOTAL_WEIGHT, expression_full, parse_expression
 from synth.errors import InputError
 from synth.render import UPPER_INCISOR_EDGE_MM
 from synth.timeline import VOWELS
@@ -145,6 +146,17 @@ def test_parse_expression(text, expected):
 def test_parse_expression_errors(text, message):
     with pytest.raises(InputError, match=message):
         parse_expression(text)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.dictionaries(st.sampled_from(sorted(EXPRESSIONS)), st.floats(0.0, 1.0), max_size=len(EXPRESSIONS)))
+def test_parse_expression_round_trips_or_names_the_joint_limit(weights):
+    text = ",".join(f"{k}={v!r}" for k, v in weights.items())
+    if sum(weights.values()) <= MAX_TOTAL_WEIGHT + 1e-9:  # the tolerance check_expression allows
+        assert parse_expression(text) == weights
+    else:
+        with pytest.raises(InputError, match="expected at most"):
+            parse_expression(text)
 
 
 def test_an_expression_beyond_the_joint_limit_is_refused_by_the_library(tmp_path):
