@@ -243,13 +243,20 @@ def fit_parser() -> argparse.ArgumentParser:
                    "fixed asymmetry, synth.fit.rest_offset_mm)")
     p.add_argument("-o", "--output", help="per-frame fit CSV to write (with TRACK)")
     p.add_argument("--build-visemes", metavar="GRID_DIR", help="fit the viseme table to GRID s1's fitting set")
+    p.add_argument("--refine-visemes", metavar="TABLE",
+                   help="experimental: refine a built viseme table in control space through the model over the "
+                   "fitting set (one damped Gauss-Newton step; --out: where to write it; the packaged table is "
+                   "not refined, see README)")
+    p.add_argument("--grid", help="--refine-visemes: GRID s1 folder (default: shared/data/grid_s1 next to the "
+                   "repository)")
     p.add_argument("--write-alignments", metavar="GRID_DIR", help="write <id>.lab phone alignments of GRID")
     p.add_argument("--method", choices=("hmm", "dtw", "proportional"), default="hmm",
                    help="--write-alignments: hmm (default) = the speaker's phone HMMs, trained on the fitting "
                    "set from the dtw alignments; dtw = espeak-ng's rendition warped onto each word; "
                    "proportional = words split by espeak-ng's durations")
     p.add_argument("--out", help="output folder (--build-visemes: visemes/; --write-alignments: the .lab folder)")
-    p.add_argument("--phones", help="--build-visemes: folder of <id>.lab alignments (default data/grid_s1/phones)")
+    p.add_argument("--phones", help="--build-visemes, --refine-visemes: folder of <id>.lab alignments "
+                   "(default data/grid_s1/phones)")
     p.add_argument("--acoustic-timing", action="store_true",
                    help="--build-visemes: no articulatory timing (boundary shifts): keys on the alignments' "
                    "boundaries as they are")
@@ -263,13 +270,14 @@ def fit_main(argv: list[str] | None = None) -> int:
     parser = fit_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
-    modes = [m for m in (args.track, args.build_visemes, args.write_alignments) if m is not None]
+    modes = [m for m in (args.track, args.build_visemes, args.refine_visemes, args.write_alignments) if m is not None]
     if len(modes) != 1:
-        parser.error("give exactly one of TRACK, --build-visemes GRID_DIR, --write-alignments GRID_DIR")
+        parser.error("give exactly one of TRACK, --build-visemes GRID_DIR, --refine-visemes TABLE, "
+                     "--write-alignments GRID_DIR")
     if args.track is not None and args.output is None:
         parser.error("TRACK needs -o OUT.csv")
     if args.track is None and args.out is None:
-        parser.error("--build-visemes and --write-alignments need --out DIR")
+        parser.error("--build-visemes, --refine-visemes and --write-alignments need --out DIR")
 
     from synth.errors import SynthError
     try:
@@ -284,6 +292,17 @@ def fit_main(argv: list[str] | None = None) -> int:
             fitted = sum(1 for e in doc["visemes"].values() if str(e.get("source", "")).startswith("fitted"))
             print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
                   f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")
+        elif args.refine_visemes is not None:
+            import time
+            from synth.experiment import DEFAULT_GRID_DIR, refine_visemes
+            t0 = time.perf_counter()
+            command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
+            doc = refine_visemes(args.grid or DEFAULT_GRID_DIR, args.refine_visemes, args.out, phones_dir=args.phones,
+                                 workers=args.workers, command=command,
+                                 progress=_ProgressBar(not args.quiet, "refining", "utterances"))
+            print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
+                  f"{doc['generated_by'].count('--refine-visemes')} control-space step(s), this one in "
+                  f"{time.perf_counter() - t0:.0f} s")
         elif args.write_alignments is not None:
             from synth.align import write_grid_alignments
             from synth.experiment import grid_ids, split_ids

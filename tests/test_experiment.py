@@ -22,6 +22,7 @@ from synth.visemes import PHONEMES, load_visemes
 HAVE_GRID = (DEFAULT_GRID_DIR / "index.csv").is_file()
 needs_grid = pytest.mark.skipif(not HAVE_GRID, reason=f"GRID s1 not found at {DEFAULT_GRID_DIR}")
 UP, LO = POINT_NAMES.index("upper_inner"), POINT_NAMES.index("lower_inner")
+REPO_TABLE = Path(__file__).resolve().parents[1] / "visemes" / "visemes.yaml"
 
 
 # ---- split ---------------------------------------------------------------------------------
@@ -194,6 +195,84 @@ def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp
     for p in co.CRITICAL:
         np.testing.assert_array_equal(tables[True].vector(p), tables[False].vector(p))
 
+
+# ---- refinement in control space ------------------------------------------------------------
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_bounded_step_is_least_squares_within_its_bounds(seed):
+    from scipy.optimize import lsq_linear
+    from synth.experiment import _bounded_step
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(60, 8)) * rng.uniform(0.1, 10.0, 8)  # badly scaled columns
+    r = rng.normal(size=60)
+    free = _bounded_step(A.T @ A, A.T @ r, np.full(8, -np.inf), np.full(8, np.inf), damping=0.0)
+    np.testing.assert_allclose(free, np.linalg.lstsq(A, r, rcond=None)[0], rtol=1e-5, atol=1e-7)
+    lo, hi = -0.2 * np.abs(free), 0.5 * np.abs(free)
+    got = _bounded_step(A.T @ A, A.T @ r, lo, hi, damping=0.0)
+    want = lsq_linear(A, r, bounds=(lo, hi), tol=1e-12).x
+    assert np.all(got >= lo) and np.all(got <= hi)
+    np.testing.assert_allclose(got, want, atol=1e-5 * np.abs(free).max())
+    # damping shortens the step and keeps it a descent direction
+    damped = _bounded_step(A.T @ A, A.T @ r, np.full(8, -np.inf), np.full(8, np.inf), damping=1.0)
+    assert np.linalg.norm(damped) < np.linalg.norm(free) and damped @ (A.T @ r) > 0
+
+
+def test_objective_rows_are_the_points_then_the_weighted_lip_measures():
+    from synth.experiment import _objective_rows, lip_measures
+    P = np.random.default_rng(3).normal(size=(5, 7, 2))
+    got = P.reshape(5, 14) @ _objective_rows(2.0).T
+    np.testing.assert_allclose(got[:, :14], P.reshape(5, 14))
+    np.testing.assert_allclose(got[:, 14:], np.sqrt(2.0) * lip_measures(P))
+
+
+@needs_grid
+def test_refinement_lowers_the_models_error_where_it_was_fitted(tmp_path, capsys):
+    """One Gauss-Newton step in control space from the packaged table, on two fitting
+    utterances (through the CLI): the model driven by the refined table misses their points
+    and lip measures by less; P B M F V and sil keep their vectors; every vector stays in
+    bounds; the table records the step and both commands."""
+    from synth import coarticulation as co
+    from synth.experiment import REFINE_EVERY, REFINE_MEASURE_WEIGHT, _model_residual, _objective_rows, lagged_params
+    from synth.visemes import load_visemes
+    s = split_ids(grid_ids(DEFAULT_GRID_DIR))
+    uids = s.fitting[:2]
+    grid = tmp_path / "grid"
+    (grid / "tracks").mkdir(parents=True)
+    lines = (DEFAULT_GRID_DIR / "index.csv").read_text().splitlines()
+    (grid / "index.csv").write_text("\n".join([lines[0], *[ln for ln in lines[1:] if ln.split(",")[0] in uids]]) + "\n")
+    for uid in uids:
+        for ext in (".csv", ".align"):
+            if (DEFAULT_GRID_DIR / "tracks" / f"{uid}{ext}").exists():
+                (grid / "tracks" / f"{uid}{ext}").symlink_to(DEFAULT_GRID_DIR / "tracks" / f"{uid}{ext}")
+    out = tmp_path / "refined.yaml"
+    assert cli.fit_main(["--refine-visemes", str(REPO_TABLE), "--grid", str(grid), "--out", str(out), "--workers", "1",
+                         "-q"]) == 0
+    assert "control-space step" in capsys.readouterr().out
+    refined_on = split_ids(grid_ids(grid)).fitting[::REFINE_EVERY]  # as refine_visemes splits that index
+    assert refined_on
+    controls = build_network().controls
+    before, after = load_visemes(controls, REPO_TABLE), load_visemes(controls, out)
+    raw = yaml.safe_load(out.read_text())
+    assert raw["generated_by"].endswith(f"&& say-fit --refine-visemes {REPO_TABLE} --grid {grid} --out {out} "
+                                        "--workers 1 -q")
+    assert "Gauss-Newton" in raw["fit"]["control_refinement"]
+    rows = _objective_rows(REFINE_MEASURE_WEIGHT)
+
+    def error(table):
+        total = 0.0
+        for uid in refined_on:
+            *_, miss = _model_residual((str(DEFAULT_GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
+                                        table.vectors, table.boundary_shifts_s, co.DEFAULT, lagged_params(), None))
+            total += float(np.sum((miss.reshape(-1, 14) @ rows.T) ** 2))
+        return total
+
+    assert error(after) < 0.97 * error(before)
+    for p in co.CRITICAL | {"sil"}:
+        np.testing.assert_array_equal(after.vector(p), before.vector(p))
+    assert any(not np.array_equal(after.vector(p), before.vector(p)) for p in ("AA", "IY", "UW", "T"))
+    for p in PHONEMES:
+        assert np.all(after.vector(p) >= controls.lower) and np.all(after.vector(p) <= controls.upper)
+
+
 # ---- CLI -----------------------------------------------------------------------------------
 def test_say_fit_recovers_a_synthesized_track(tmp_path, capsys):
     from synth.pipeline import Options, say
@@ -218,6 +297,7 @@ def test_say_fit_recovers_a_synthesized_track(tmp_path, capsys):
 @pytest.mark.parametrize("argv, message", [
     (["missing.csv", "-o", "x.csv"], "say-fit: error:"),
     (["--build-visemes", "/nonexistent/grid", "--out", "x"], "say-fit: error:"),
+    (["--refine-visemes", "/nonexistent/visemes.yaml", "--out", "x"], "say-fit: error: cannot read data file"),
 ])
 def test_say_fit_errors_are_one_line_exit_2(tmp_path, capsys, argv, message):
     assert cli.fit_main(argv) == 2
