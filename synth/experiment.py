@@ -1179,11 +1179,11 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
     grid_dir, phones_dir, out = _table_paths(grid_dir, phones_dir, out_path)
     if not (isinstance(every, int) and every >= 1):
         raise InputError(f"every = {every!r}; expected an integer >= 1")
+    controls = build_network(spec).controls
+    table = load_visemes(controls, table_path)  # the table first: a bad TABLE is named as such
+    doc = load_yaml(Path(table_path)).data
     if split is None:
         split = split_ids(grid_ids(grid_dir))
-    controls = build_network(spec).controls
-    table = load_visemes(controls, table_path)
-    doc = load_yaml(Path(table_path)).data
     names = tuple(controls.names)
     phonemes = [p for p in PHONEMES if str(table.meta[p].get("source", "")).startswith("fitted")
                 and p not in coarticulation.CRITICAL]
