@@ -1147,8 +1147,9 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
     the step lowers the points' error but moves some into the outer aperture (RMSE 1.975 mm
     at damping 1, r 0.872); on the measures alone (1, 3) it loses the width (r 0.51 -> 0.0)
     and four or five of 86 bilabial closures; with both, weight 2: 0.874 / 1.930 mm at
-    damping 1 and 0.873 / 1.935 at 3 (:data:`REFINE_DAMPING`), every bilabial closed.  The critical P B M F V (their closure is held by the schedule)
-    and sil (rest) are unchanged; phonemes that borrow a vector copy it again.
+    damping 1 and 0.873 / 1.935 at 3 (:data:`REFINE_DAMPING`), every bilabial closed.  The
+    critical P B M F V (their closure is held by the schedule) and sil (rest) are unchanged;
+    phonemes that borrow a vector copy it again.
 
     Not applied to the packaged table: held out it raises the outer aperture's r from 0.849
     to 0.852 (bench/fidelity.py), but its vectors fail the step-overshoot check of
