@@ -244,9 +244,9 @@ def fit_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="per-frame fit CSV to write (with TRACK)")
     p.add_argument("--build-visemes", metavar="GRID_DIR", help="fit the viseme table to GRID s1's fitting set")
     p.add_argument("--refine-visemes", metavar="TABLE",
-                   help="experimental: refine a built viseme table in control space through the model over the "
-                   "fitting set (one damped Gauss-Newton step; --out: where to write it; the packaged table is "
-                   "not refined, see README)")
+                   help="refine a built viseme table in control space through the model over the fitting set "
+                   "(one damped Gauss-Newton step, held to the built vectors; --out: where to write it; the "
+                   "packaged table was built, then refined so; see README)")
     p.add_argument("--grid", help="--refine-visemes: GRID s1 folder (default: shared/data/grid_s1 next to the "
                    "repository)")
     p.add_argument("--write-alignments", metavar="GRID_DIR", help="write <id>.lab phone alignments of GRID")

@@ -143,18 +143,21 @@ def main() -> None:
     fitting, held = split_ids()
     params = {m: coarticulation.DEFAULT for m in coarticulation.MODELS}
     from concurrent.futures import ProcessPoolExecutor
-    pool = ProcessPoolExecutor(args.workers) if args.workers > 1 else None
-    if args.fit_params:
-        best = fit_params(fitting[: args.fit_subset], visemes=args.visemes, pool=pool)
-        params.update({m: p for m, (_, p) in best.items()})
-    print(f"held-out utterances: {len(held)}; visemes: {args.visemes or 'packaged default'}")
-    print(f"{'model':10s} " + " ".join(f"{m + ' r':>17s} {'RMSE':>6s}" for m in MEASURES) + "  bilabials closed")
-    for model in coarticulation.MODELS:
-        t0 = time.perf_counter()
-        res = evaluate(held, model, params[model], visemes=args.visemes, pool=pool)
-        row = " ".join(f"{res[m][0]:17.3f} {res[m][1]:6.2f}" for m in MEASURES)
-        c, n = res["closures"]
-        print(f"{model:10s} {row}  {c}/{n}   ({time.perf_counter() - t0:.0f} s)")
+    from contextlib import nullcontext
+    # The pool is shut down before the interpreter exits: left to atexit, its wake-up pipe
+    # may already be closed, and Python prints an ignored OSError traceback.
+    with (ProcessPoolExecutor(args.workers) if args.workers > 1 else nullcontext()) as pool:
+        if args.fit_params:
+            best = fit_params(fitting[: args.fit_subset], visemes=args.visemes, pool=pool)
+            params.update({m: p for m, (_, p) in best.items()})
+        print(f"held-out utterances: {len(held)}; visemes: {args.visemes or 'packaged default'}")
+        print(f"{'model':10s} " + " ".join(f"{m + ' r':>17s} {'RMSE':>6s}" for m in MEASURES) + "  bilabials closed")
+        for model in coarticulation.MODELS:
+            t0 = time.perf_counter()
+            res = evaluate(held, model, params[model], visemes=args.visemes, pool=pool)
+            row = " ".join(f"{res[m][0]:17.3f} {res[m][1]:6.2f}" for m in MEASURES)
+            c, n = res["closures"]
+            print(f"{model:10s} {row}  {c}/{n}   ({time.perf_counter() - t0:.0f} s)")
 
 
 if __name__ == "__main__":

@@ -1019,6 +1019,18 @@ REFINE_MEASURE_WEIGHT = 2.0
 #: "steep", against the 5 % tests/test_fidelity.py asks (7.3 % "too"/"tee" before the step,
 #: 5.6 % after); with 3 they are 5.2 % (6.5 % "too"/"tee").
 REFINE_DAMPING = 3.0
+#: Prior that holds each vector to the build's: a ridge of this many times the mean, over
+#: the refined phonemes, of each control's diagonal of the normal matrix.  Unlike the damping
+#: (relative to each phoneme's own diagonal, so a phoneme with 17 tokens steps as far as one
+#: with 1500) it weighs the same for every phoneme, so the rare ones move least.  Without it
+#: the step drove TH, DH and K into co-contraction (TH with five muscles at 1.0), and the
+#: step AA -> TH overshot by 3.7x the allowance of tests/test_dynamics.py.  The smallest
+#: prior tried that meets that check: the worst class-to-class step is 1.51x the allowance
+#: at 0.3 (sil -> K), 1.18x at 0.5 (S -> F), 1.01x at 1 (S -> TH) and 0.96x at 2 (S -> TH).
+#: On every third fitting utterance (bench/fidelity.py's evaluate; outer aperture r / RMSE
+#: 0.868 / 1.959 mm before the step, 0.873 / 1.935 mm without the prior) 1 gives 0.871 /
+#: 1.939 mm and 2 0.871 / 1.941 mm.
+REFINE_PRIOR = 2.0
 #: Every so many fitting utterances (sorted ids) are simulated.
 REFINE_EVERY = 2
 
@@ -1028,7 +1040,8 @@ REFINE_TEXT = ("then one Gauss-Newton step in control space (say-fit --refine-vi
                "moving that control of every refined phoneme at once ({probe} activation, {jaw} mm of jaw) and "
                "shared among the phonemes by their dominance weights, and the step that best lowers the seven "
                "points' squared error plus {weight} times the lip measures' (outer aperture, lower-lip height), "
-               "damped by {damping} times the normal matrix's diagonal and kept within the controls' bounds; "
+               "damped by {damping} times the normal matrix's diagonal, held to the built vectors by a ridge of "
+               "{prior} times each control's mean diagonal, and kept within the controls' bounds; "
                "P B M F V and sil unchanged, borrowed vectors copied again; residual_mm is the posture fit's, "
                "before this step")
 
@@ -1096,9 +1109,9 @@ def _control_sensitivity(args) -> tuple[np.ndarray, np.ndarray, float]:
 
 
 def _bounded_step(normal: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: np.ndarray, *,
-                  damping: float) -> np.ndarray:
-    """The damped Gauss-Newton step: ``argmin_d 0.5 d'(N + damping diag(N)) d - rhs'd`` with
-    ``lower <= d <= upper`` (L-BFGS-B on the problem scaled to a unit diagonal).
+                  damping: float, prior: np.ndarray | None = None) -> np.ndarray:
+    """The damped Gauss-Newton step: ``argmin_d 0.5 d'(N + damping diag(N) + diag(prior)) d -
+    rhs'd`` with ``lower <= d <= upper`` (L-BFGS-B on the problem scaled to a unit diagonal).
 
     Parameters
     ----------
@@ -1110,6 +1123,9 @@ def _bounded_step(normal: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper:
         Bounds of the step (``lower <= 0 <= upper``).
     damping : float
         Levenberg-Marquardt damping, >= 0.
+    prior : ndarray, shape (k,), optional
+        Ridge toward no step, in the units of ``normal`` (>= 0): the weight of a Gaussian
+        prior on each parameter at its present value.
 
     Returns
     -------
@@ -1120,6 +1136,8 @@ def _bounded_step(normal: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper:
     diag = np.diag(normal).copy()
     diag[diag <= 0] = diag[diag > 0].min() if (diag > 0).any() else 1.0
     H = normal + damping * np.diag(diag)
+    if prior is not None:
+        H = H + np.diag(prior)
     scale = 1.0 / np.sqrt(np.diag(H))
     Hs = H * scale[:, None] * scale[None, :]
     bs = rhs * scale
@@ -1131,8 +1149,9 @@ def _bounded_step(normal: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper:
 
 def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, out_path: str | os.PathLike, *,
                    split: Split | None = None, phones_dir: str | os.PathLike | None = None,
-                   workers: int | None = 2, every: int = REFINE_EVERY, command: str = "say-fit --refine-visemes",
-                   spec: ModelSpec | None = None, progress: Progress | None = None) -> dict:
+                   workers: int | None = 2, every: int = REFINE_EVERY, prior: float = REFINE_PRIOR,
+                   command: str = "say-fit --refine-visemes", spec: ModelSpec | None = None,
+                   progress: Progress | None = None) -> dict:
     """Refine a fitted viseme table through the model itself, in control space, and write it.
 
     The build's analysis by synthesis corrects the key *postures* and fits the vectors to
@@ -1151,10 +1170,12 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
     critical P B M F V (their closure is held by the schedule) and sil (rest) are unchanged;
     phonemes that borrow a vector copy it again.
 
-    Not applied to the packaged table: held out it raises the outer aperture's r from 0.849
-    to 0.852 (bench/fidelity.py), but its vectors fail the step-overshoot check of
-    tests/test_dynamics.py (AA -> TH at 3.7x the allowance; the rarer consonants go into
-    strong co-contraction).  README lists what was tried against that.
+    Without a prior the step's vectors failed the step-overshoot check of
+    tests/test_dynamics.py (AA -> TH at 3.7x the allowance: the rarer consonants went into
+    strong co-contraction); a ridge (:data:`REFINE_PRIOR`) holds every vector to the
+    table's, so the phonemes with few tokens move least.  Applied to the packaged table
+    (``generated_by``): held out it raises the outer aperture's r from 0.849 to 0.851
+    (bench/fidelity.py).
 
     Parameters
     ----------
@@ -1169,6 +1190,8 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
         simulated.
     phones_dir, workers, spec, progress
         As :func:`build_visemes` (``progress(done, total)`` per utterance).
+    prior : float
+        Weight of the ridge that holds the vectors to the table's (:data:`REFINE_PRIOR`).
     command : str
         Appended to the table's ``generated_by``.
 
@@ -1180,6 +1203,8 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
     grid_dir, phones_dir, out = _table_paths(grid_dir, phones_dir, out_path)
     if not (isinstance(every, int) and every >= 1):
         raise InputError(f"every = {every!r}; expected an integer >= 1")
+    if not (isinstance(prior, (int, float)) and math.isfinite(prior) and prior >= 0):
+        raise InputError(f"prior = {prior!r}; expected a finite number >= 0")
     controls = build_network(spec).controls
     table = load_visemes(controls, table_path)  # the table first: a bad TABLE is named as such
     doc = load_yaml(Path(table_path)).data
@@ -1203,12 +1228,14 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
     normal = sum(p[0] for p in parts)
     rhs = sum(p[1] for p in parts)
     before = np.concatenate([vectors[p] for p in phonemes])
+    m = len(names)
+    per_control = np.diag(normal).reshape(len(phonemes), m).mean(axis=0)
     step = _bounded_step(normal, rhs, np.tile(controls.lower, len(phonemes)) - before,
-                         np.tile(controls.upper, len(phonemes)) - before, damping=REFINE_DAMPING)
+                         np.tile(controls.upper, len(phonemes)) - before, damping=REFINE_DAMPING,
+                         prior=prior * np.tile(per_control, len(phonemes)))
     predicted = float(rhs @ step - 0.5 * step @ normal @ step) * 2.0
     error = sum(p[2] for p in parts)
     log.info("refine: predicted error %.0f -> %.0f over %d utterances", error, error - predicted, len(uids))
-    m = len(names)
     for j, p in enumerate(phonemes):
         u = np.clip(before[j * m:(j + 1) * m] + step[j * m:(j + 1) * m], controls.lower, controls.upper)
         doc["visemes"][p]["u"] = {n: round(float(v), 4) for n, v in zip(names, u) if abs(float(v)) >= 5e-5}
@@ -1220,7 +1247,7 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
     doc["generated_on"] = _dt.date.today().isoformat()
     doc.setdefault("fit", {})["control_refinement"] = REFINE_TEXT.format(
         which=_every(every), probe=REFINE_PROBE, jaw=REFINE_PROBE_JAW_MM, weight=REFINE_MEASURE_WEIGHT,
-        damping=REFINE_DAMPING)
+        damping=REFINE_DAMPING, prior=prior)
     _write_table(out, doc)
     return doc
 

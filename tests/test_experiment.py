@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import csv
+import re
 from pathlib import Path
 
 import numpy as np
@@ -214,6 +215,24 @@ def test_bounded_step_is_least_squares_within_its_bounds(seed):
     # damping shortens the step and keeps it a descent direction
     damped = _bounded_step(A.T @ A, A.T @ r, np.full(8, -np.inf), np.full(8, np.inf), damping=1.0)
     assert np.linalg.norm(damped) < np.linalg.norm(free) and damped @ (A.T @ r) > 0
+    # the prior is a ridge: least squares with sqrt(prior) I appended to A (and zeros to r)
+    prior = rng.uniform(0.0, 50.0, 8)
+    ridged = _bounded_step(A.T @ A, A.T @ r, lo, hi, damping=0.0, prior=prior)
+    want = lsq_linear(np.vstack([A, np.diag(np.sqrt(prior))]), np.r_[r, np.zeros(8)], bounds=(lo, hi), tol=1e-12).x
+    np.testing.assert_allclose(ridged, want, atol=1e-5 * np.abs(free).max())
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"every": 0}, "every = 0; expected an integer >= 1"),
+    ({"every": 1.5}, "every = 1.5; expected an integer >= 1"),
+    ({"prior": -1.0}, "prior = -1.0; expected a finite number >= 0"),
+    ({"prior": float("nan")}, "prior = nan; expected a finite number >= 0"),
+])
+def test_refinement_rejects_bad_settings_before_any_work(tmp_path, kwargs, message):
+    from synth.experiment import refine_visemes
+    with pytest.raises(InputError, match=re.escape(message)):
+        refine_visemes(tmp_path, REPO_TABLE, tmp_path / "out.yaml", **kwargs)
+    assert not (tmp_path / "out.yaml").exists()
 
 
 def test_objective_rows_are_the_points_then_the_weighted_lip_measures():

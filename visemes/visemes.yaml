@@ -2,7 +2,8 @@
 # generated_by, never edit by hand.  Read through synth.visemes.load_visemes.
 format: musclemouth-visemes
 version: 2
-generated_by: say-fit --build-visemes ../shared/data/grid_s1 --out visemes/ --workers 2
+generated_by: say-fit --build-visemes ../shared/data/grid_s1 --out visemes/ --workers 2 && say-fit --refine-visemes visemes/visemes.yaml
+  --out visemes/ --workers 2
 generated_on: '2026-12-18'
 split:
   rule: ids sorted; index i (0-based) held out when i % 6 == 0, fitted otherwise
@@ -32,6 +33,13 @@ fit:
   residual_mm: mean point distance of the fitted posture from that target
   token_spread_mm: median over tokens of their mean point distance from the median target
   max_tokens_per_phoneme: null
+  control_refinement: 'then one Gauss-Newton step in control space (say-fit --refine-visemes; synth.experiment.refine_visemes):
+    the model driven by the table through the default coarticulation over every second fitting utterance, its sensitivity
+    to each control measured by moving that control of every refined phoneme at once (0.05 activation, 1.0 mm of jaw) and
+    shared among the phonemes by their dominance weights, and the step that best lowers the seven points'' squared error plus
+    2.0 times the lip measures'' (outer aperture, lower-lip height), damped by 3.0 times the normal matrix''s diagonal, held
+    to the built vectors by a ridge of 2.0 times each control''s mean diagonal, and kept within the controls'' bounds; P B
+    M F V and sil unchanged, borrowed vectors copied again; residual_mm is the posture fit''s, before this step'
 boundary_shifts:
   method: 'per (left, right) viseme class: the mean over the fitting set''s boundaries of the lip-fitted boundary minus the
     acoustic one, over tokens + 2 (synth.experiment.fit_boundary_shifts; applied by synth.articulation)'
@@ -604,13 +612,13 @@ visemes:
     token_spread_mm: 1.0005
     class: aa
     u:
-      levator_labii_superioris: 0.5394
-      zygomaticus_major: 0.0524
-      risorius: 0.1857
-      depressor_anguli_oris: 0.0998
-      depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0016
-      jaw_mm: 13.7552
+      levator_labii_superioris: 0.5491
+      zygomaticus_major: 0.0527
+      risorius: 0.1893
+      buccinator: 0.0049
+      depressor_anguli_oris: 0.1037
+      depressor_labii_inferioris: 0.9947
+      jaw_mm: 13.7839
   AE:
     source: 'fitted: GRID s1 fitting set'
     tokens: 53
@@ -618,13 +626,16 @@ visemes:
     token_spread_mm: 1.3554
     class: aa
     u:
-      zygomaticus_major: 0.001
-      risorius: 0.1546
-      depressor_anguli_oris: 0.0992
+      levator_labii_superioris: 0.0065
+      zygomaticus_major: 0.0078
+      levator_anguli_oris: 0.0101
+      risorius: 0.1598
+      buccinator: 0.0101
+      depressor_anguli_oris: 0.0939
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.2521
-      orbicularis_marginalis: 0.0618
-      jaw_mm: 6.8512
+      orbicularis_oris: 0.249
+      orbicularis_marginalis: 0.058
+      jaw_mm: 6.8163
   AH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 90
@@ -632,13 +643,13 @@ visemes:
     token_spread_mm: 1.5172
     class: aa
     u:
-      levator_labii_superioris: 0.7155
+      levator_labii_superioris: 0.7914
       zygomaticus_major: 0.072
-      levator_anguli_oris: 0.0005
-      risorius: 0.0148
-      depressor_labii_inferioris: 0.9806
-      orbicularis_oris: 0.1082
-      jaw_mm: 6.3215
+      levator_anguli_oris: 0.0003
+      risorius: 0.0145
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.1269
+      jaw_mm: 6.4314
   AO:
     source: 'fitted: GRID s1 fitting set'
     tokens: 22
@@ -646,11 +657,11 @@ visemes:
     token_spread_mm: 1.3083
     class: oh
     u:
-      levator_labii_superioris: 0.378
-      depressor_anguli_oris: 0.1688
-      depressor_labii_inferioris: 0.8952
-      orbicularis_oris: 0.279
-      jaw_mm: 9.2374
+      levator_labii_superioris: 0.4131
+      depressor_anguli_oris: 0.1641
+      depressor_labii_inferioris: 0.9302
+      orbicularis_oris: 0.2971
+      jaw_mm: 9.2514
   AW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 57
@@ -658,12 +669,13 @@ visemes:
     token_spread_mm: 1.3836
     class: aa
     u:
-      levator_labii_superioris: 0.8246
-      zygomaticus_major: 0.1781
-      risorius: 0.1548
-      depressor_labii_inferioris: 0.7576
-      orbicularis_oris: 0.0424
-      jaw_mm: 6.225
+      levator_labii_superioris: 0.9534
+      zygomaticus_major: 0.1818
+      levator_anguli_oris: 0.0057
+      risorius: 0.1556
+      depressor_labii_inferioris: 0.8488
+      orbicularis_oris: 0.0513
+      jaw_mm: 6.2912
   AY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 152
@@ -671,13 +683,14 @@ visemes:
     token_spread_mm: 1.439
     class: aa
     u:
-      levator_labii_superioris: 0.5755
-      zygomaticus_major: 0.0391
-      risorius: 0.184
-      depressor_anguli_oris: 0.1104
+      levator_labii_superioris: 0.6771
+      zygomaticus_major: 0.0423
+      risorius: 0.1899
+      buccinator: 0.0059
+      depressor_anguli_oris: 0.1171
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0335
-      jaw_mm: 12.8119
+      orbicularis_oris: 0.0527
+      jaw_mm: 12.8746
   B:
     source: 'fitted: GRID s1 fitting set'
     tokens: 151
@@ -698,11 +711,16 @@ visemes:
     token_spread_mm: 1.0994
     class: CH
     u:
-      levator_labii_superioris: 0.9409
-      risorius: 0.2619
-      depressor_labii_inferioris: 0.7853
-      orbicularis_oris: 0.0059
-      jaw_mm: 6.4691
+      levator_labii_superioris: 0.94
+      zygomaticus_major: 0.0049
+      levator_anguli_oris: 0.0118
+      risorius: 0.2617
+      buccinator: 0.0045
+      depressor_labii_inferioris: 0.7578
+      mentalis: 0.0124
+      orbicularis_oris: 0.0034
+      orbicularis_marginalis: 0.0042
+      jaw_mm: 6.4276
   D:
     source: 'fitted: GRID s1 fitting set'
     tokens: 58
@@ -710,12 +728,13 @@ visemes:
     token_spread_mm: 1.7839
     class: DD
     u:
-      risorius: 0.2042
-      depressor_anguli_oris: 0.6356
-      depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0384
-      orbicularis_marginalis: 0.0832
-      jaw_mm: 4.9532
+      risorius: 0.2049
+      buccinator: 0.0007
+      depressor_anguli_oris: 0.6387
+      depressor_labii_inferioris: 0.9949
+      orbicularis_oris: 0.0395
+      orbicularis_marginalis: 0.0831
+      jaw_mm: 4.871
   DH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 46
@@ -723,10 +742,11 @@ visemes:
     token_spread_mm: 1.1015
     class: TH
     u:
-      levator_labii_superioris: 0.7315
-      mentalis: 0.338
-      orbicularis_oris: 0.4356
-      orbicularis_marginalis: 0.0593
+      levator_labii_superioris: 0.7073
+      levator_anguli_oris: 0.0011
+      mentalis: 0.3494
+      orbicularis_oris: 0.436
+      orbicularis_marginalis: 0.0643
   EH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 218
@@ -734,21 +754,27 @@ visemes:
     token_spread_mm: 1.5656
     class: E
     u:
-      levator_labii_superioris: 0.7351
-      zygomaticus_major: 0.0561
-      risorius: 0.1703
-      depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0192
-      jaw_mm: 8.6451
+      levator_labii_superioris: 0.8305
+      zygomaticus_major: 0.0623
+      levator_anguli_oris: 0.0026
+      risorius: 0.1804
+      buccinator: 0.0196
+      depressor_anguli_oris: 0.0039
+      depressor_labii_inferioris: 0.9989
+      orbicularis_oris: 0.0226
+      jaw_mm: 8.5766
   ER:
     source: class RR from R
     class: RR
     u:
-      depressor_anguli_oris: 0.1077
-      depressor_labii_inferioris: 0.6521
-      orbicularis_oris: 0.2406
-      orbicularis_marginalis: 0.2345
-      jaw_mm: 2.489
+      levator_labii_superioris: 0.0056
+      risorius: 0.0044
+      buccinator: 0.0032
+      depressor_anguli_oris: 0.1192
+      depressor_labii_inferioris: 0.6235
+      orbicularis_oris: 0.2457
+      orbicularis_marginalis: 0.2325
+      jaw_mm: 2.3155
   EY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 153
@@ -756,11 +782,14 @@ visemes:
     token_spread_mm: 1.2835
     class: E
     u:
-      levator_labii_superioris: 0.5677
-      zygomaticus_major: 0.4338
-      risorius: 0.1804
-      depressor_labii_inferioris: 0.8181
-      jaw_mm: 12.3719
+      levator_labii_superioris: 0.7939
+      zygomaticus_major: 0.4477
+      risorius: 0.2046
+      buccinator: 0.0485
+      depressor_anguli_oris: 0.0088
+      depressor_labii_inferioris: 0.8388
+      orbicularis_oris: 0.0008
+      jaw_mm: 12.275
   F:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
@@ -781,23 +810,24 @@ visemes:
     token_spread_mm: 1.6977
     class: kk
     u:
-      levator_labii_superioris: 0.7304
-      zygomaticus_major: 0.1858
-      levator_anguli_oris: 0.0006
-      risorius: 0.0094
+      levator_labii_superioris: 0.7763
+      zygomaticus_major: 0.1879
+      levator_anguli_oris: 0.0025
+      risorius: 0.0118
+      buccinator: 0.0044
       depressor_labii_inferioris: 1.0
-      orbicularis_oris: 0.0368
-      jaw_mm: 1.9816
+      orbicularis_oris: 0.0383
+      jaw_mm: 2.0046
   HH:
     source: next vowel (resolved in the control schedule)
     u:
-      levator_labii_superioris: 0.7155
+      levator_labii_superioris: 0.7914
       zygomaticus_major: 0.072
-      levator_anguli_oris: 0.0005
-      risorius: 0.0148
-      depressor_labii_inferioris: 0.9806
-      orbicularis_oris: 0.1082
-      jaw_mm: 6.3215
+      levator_anguli_oris: 0.0003
+      risorius: 0.0145
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.1269
+      jaw_mm: 6.4314
   IH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 188
@@ -805,12 +835,14 @@ visemes:
     token_spread_mm: 1.568
     class: ih
     u:
-      levator_labii_superioris: 0.8289
-      risorius: 0.1964
-      depressor_anguli_oris: 0.0363
-      depressor_labii_inferioris: 0.9348
-      orbicularis_oris: 0.0018
-      jaw_mm: 8.0275
+      levator_labii_superioris: 0.966
+      zygomaticus_major: 0.003
+      risorius: 0.206
+      buccinator: 0.0172
+      depressor_anguli_oris: 0.0451
+      depressor_labii_inferioris: 0.9624
+      orbicularis_oris: 0.014
+      jaw_mm: 7.9288
   IY:
     source: 'fitted: GRID s1 fitting set'
     tokens: 192
@@ -818,11 +850,14 @@ visemes:
     token_spread_mm: 1.2042
     class: ih
     u:
-      levator_labii_superioris: 0.7707
-      zygomaticus_major: 0.1029
-      risorius: 0.2427
-      depressor_labii_inferioris: 0.8836
-      jaw_mm: 7.3611
+      levator_labii_superioris: 1.0
+      zygomaticus_major: 0.1061
+      risorius: 0.254
+      buccinator: 0.0222
+      depressor_anguli_oris: 0.0093
+      depressor_labii_inferioris: 0.9005
+      orbicularis_oris: 0.014
+      jaw_mm: 7.2153
   JH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
@@ -830,12 +865,11 @@ visemes:
     token_spread_mm: 0.8796
     class: CH
     u:
-      levator_labii_superioris: 0.5927
-      risorius: 0.0006
-      depressor_anguli_oris: 0.3103
-      depressor_labii_inferioris: 0.9982
-      orbicularis_oris: 0.0491
-      jaw_mm: 3.9498
+      levator_labii_superioris: 0.6297
+      depressor_anguli_oris: 0.3098
+      depressor_labii_inferioris: 1.0
+      orbicularis_oris: 0.0567
+      jaw_mm: 3.936
   K:
     source: 'fitted: GRID s1 fitting set'
     tokens: 44
@@ -843,11 +877,15 @@ visemes:
     token_spread_mm: 1.1197
     class: kk
     u:
-      levator_labii_superioris: 0.571
-      zygomaticus_major: 0.5969
-      levator_anguli_oris: 0.3388
-      depressor_labii_inferioris: 0.4933
-      jaw_mm: 5.5578
+      levator_labii_superioris: 0.6212
+      zygomaticus_major: 0.5965
+      levator_anguli_oris: 0.3369
+      risorius: 0.001
+      buccinator: 0.0001
+      depressor_anguli_oris: 0.0019
+      depressor_labii_inferioris: 0.5189
+      orbicularis_oris: 0.0055
+      jaw_mm: 5.6079
   L:
     source: 'fitted: GRID s1 fitting set'
     tokens: 203
@@ -855,11 +893,16 @@ visemes:
     token_spread_mm: 1.6154
     class: nn
     u:
-      depressor_anguli_oris: 0.0925
-      depressor_labii_inferioris: 0.1974
-      orbicularis_oris: 0.6764
-      orbicularis_marginalis: 0.3574
-      jaw_mm: 7.2897
+      zygomaticus_major: 0.0018
+      levator_anguli_oris: 0.001
+      risorius: 0.0026
+      buccinator: 0.0131
+      depressor_anguli_oris: 0.0987
+      depressor_labii_inferioris: 0.0402
+      mentalis: 0.0416
+      orbicularis_oris: 0.6784
+      orbicularis_marginalis: 0.3748
+      jaw_mm: 6.8677
   M:
     source: 'fitted: GRID s1 fitting set'
     tokens: 7
@@ -881,21 +924,27 @@ visemes:
     token_spread_mm: 1.6954
     class: nn
     u:
-      zygomaticus_major: 0.0078
-      levator_anguli_oris: 0.0565
-      depressor_anguli_oris: 0.0001
-      depressor_labii_inferioris: 0.0023
-      orbicularis_marginalis: 0.144
-      jaw_mm: 2.9978
+      levator_labii_superioris: 0.0297
+      zygomaticus_major: 0.0115
+      levator_anguli_oris: 0.0591
+      risorius: 0.005
+      buccinator: 0.0067
+      depressor_labii_inferioris: 0.0505
+      orbicularis_marginalis: 0.1385
+      jaw_mm: 3.0289
   NG:
     source: class kk from K
     class: kk
     u:
-      levator_labii_superioris: 0.571
-      zygomaticus_major: 0.5969
-      levator_anguli_oris: 0.3388
-      depressor_labii_inferioris: 0.4933
-      jaw_mm: 5.5578
+      levator_labii_superioris: 0.6212
+      zygomaticus_major: 0.5965
+      levator_anguli_oris: 0.3369
+      risorius: 0.001
+      buccinator: 0.0001
+      depressor_anguli_oris: 0.0019
+      depressor_labii_inferioris: 0.5189
+      orbicularis_oris: 0.0055
+      jaw_mm: 5.6079
   OW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 24
@@ -903,22 +952,26 @@ visemes:
     token_spread_mm: 1.1775
     class: oh
     u:
-      levator_labii_superioris: 0.6802
-      risorius: 0.1183
-      depressor_anguli_oris: 0.2763
-      depressor_labii_inferioris: 0.5947
-      orbicularis_oris: 0.1653
-      jaw_mm: 5.382
+      levator_labii_superioris: 0.7429
+      zygomaticus_major: 0.0005
+      risorius: 0.1269
+      buccinator: 0.0096
+      depressor_anguli_oris: 0.2852
+      depressor_labii_inferioris: 0.6756
+      orbicularis_oris: 0.1627
+      jaw_mm: 5.4494
   OY:
     source: class oh from OW
     class: oh
     u:
-      levator_labii_superioris: 0.6802
-      risorius: 0.1183
-      depressor_anguli_oris: 0.2763
-      depressor_labii_inferioris: 0.5947
-      orbicularis_oris: 0.1653
-      jaw_mm: 5.382
+      levator_labii_superioris: 0.7429
+      zygomaticus_major: 0.0005
+      risorius: 0.1269
+      buccinator: 0.0096
+      depressor_anguli_oris: 0.2852
+      depressor_labii_inferioris: 0.6756
+      orbicularis_oris: 0.1627
+      jaw_mm: 5.4494
   P:
     source: 'fitted: GRID s1 fitting set'
     tokens: 106
@@ -940,11 +993,14 @@ visemes:
     token_spread_mm: 1.3573
     class: RR
     u:
-      depressor_anguli_oris: 0.1077
-      depressor_labii_inferioris: 0.6521
-      orbicularis_oris: 0.2406
-      orbicularis_marginalis: 0.2345
-      jaw_mm: 2.489
+      levator_labii_superioris: 0.0056
+      risorius: 0.0044
+      buccinator: 0.0032
+      depressor_anguli_oris: 0.1192
+      depressor_labii_inferioris: 0.6235
+      orbicularis_oris: 0.2457
+      orbicularis_marginalis: 0.2325
+      jaw_mm: 2.3155
   S:
     source: 'fitted: GRID s1 fitting set'
     tokens: 240
@@ -953,21 +1009,28 @@ visemes:
     class: SS
     u:
       levator_labii_superioris: 1.0
-      zygomaticus_major: 0.2232
-      risorius: 0.0008
-      depressor_labii_inferioris: 0.2768
-      mentalis: 0.2534
-      orbicularis_oris: 0.1229
-      jaw_mm: 0.831
+      zygomaticus_major: 0.2253
+      risorius: 0.0082
+      buccinator: 0.0108
+      depressor_anguli_oris: 0.0063
+      depressor_labii_inferioris: 0.3658
+      mentalis: 0.2296
+      orbicularis_oris: 0.1274
+      jaw_mm: 0.8576
   SH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.9409
-      risorius: 0.2619
-      depressor_labii_inferioris: 0.7853
-      orbicularis_oris: 0.0059
-      jaw_mm: 6.4691
+      levator_labii_superioris: 0.94
+      zygomaticus_major: 0.0049
+      levator_anguli_oris: 0.0118
+      risorius: 0.2617
+      buccinator: 0.0045
+      depressor_labii_inferioris: 0.7578
+      mentalis: 0.0124
+      orbicularis_oris: 0.0034
+      orbicularis_marginalis: 0.0042
+      jaw_mm: 6.4276
   T:
     source: 'fitted: GRID s1 fitting set'
     tokens: 206
@@ -975,11 +1038,13 @@ visemes:
     token_spread_mm: 1.8607
     class: DD
     u:
-      levator_labii_superioris: 0.7063
-      zygomaticus_major: 0.0064
-      risorius: 0.4349
-      depressor_labii_inferioris: 0.8524
-      jaw_mm: 9.0991
+      levator_labii_superioris: 0.791
+      zygomaticus_major: 0.0185
+      levator_anguli_oris: 0.0145
+      risorius: 0.4473
+      buccinator: 0.0299
+      depressor_labii_inferioris: 0.8422
+      jaw_mm: 8.8846
   TH:
     source: 'fitted: GRID s1 fitting set'
     tokens: 17
@@ -987,19 +1052,26 @@ visemes:
     token_spread_mm: 0.7457
     class: TH
     u:
-      levator_labii_superioris: 0.7855
-      zygomaticus_major: 0.5948
-      mentalis: 0.5604
-      orbicularis_marginalis: 0.0593
+      levator_labii_superioris: 0.7899
+      zygomaticus_major: 0.5976
+      levator_anguli_oris: 0.0055
+      risorius: 0.0007
+      buccinator: 0.0035
+      mentalis: 0.564
+      orbicularis_marginalis: 0.0607
   UH:
     source: class ou from UW
     class: ou
     u:
-      levator_labii_superioris: 0.1204
-      depressor_anguli_oris: 0.0173
-      depressor_labii_inferioris: 0.6847
-      orbicularis_oris: 0.2255
-      jaw_mm: 2.9524
+      levator_labii_superioris: 0.1841
+      zygomaticus_major: 0.0097
+      levator_anguli_oris: 0.0073
+      risorius: 0.0132
+      buccinator: 0.0248
+      depressor_anguli_oris: 0.0188
+      depressor_labii_inferioris: 0.7494
+      orbicularis_oris: 0.2159
+      jaw_mm: 3.0202
   UW:
     source: 'fitted: GRID s1 fitting set'
     tokens: 130
@@ -1007,11 +1079,15 @@ visemes:
     token_spread_mm: 1.3574
     class: ou
     u:
-      levator_labii_superioris: 0.1204
-      depressor_anguli_oris: 0.0173
-      depressor_labii_inferioris: 0.6847
-      orbicularis_oris: 0.2255
-      jaw_mm: 2.9524
+      levator_labii_superioris: 0.1841
+      zygomaticus_major: 0.0097
+      levator_anguli_oris: 0.0073
+      risorius: 0.0132
+      buccinator: 0.0248
+      depressor_anguli_oris: 0.0188
+      depressor_labii_inferioris: 0.7494
+      orbicularis_oris: 0.2159
+      jaw_mm: 3.0202
   V:
     source: 'fitted: GRID s1 fitting set'
     tokens: 51
@@ -1033,13 +1109,12 @@ visemes:
     token_spread_mm: 1.2243
     class: ou
     u:
-      levator_anguli_oris: 0.01
-      depressor_anguli_oris: 0.0002
-      depressor_labii_inferioris: 0.8617
-      mentalis: 0.2661
-      orbicularis_oris: 0.2018
-      orbicularis_marginalis: 0.1134
-      jaw_mm: 0.1926
+      zygomaticus_major: 0.0043
+      levator_anguli_oris: 0.0306
+      depressor_labii_inferioris: 0.6093
+      mentalis: 0.3295
+      orbicularis_oris: 0.1994
+      orbicularis_marginalis: 0.1489
   Y:
     source: 'fitted: GRID s1 fitting set'
     tokens: 15
@@ -1047,11 +1122,13 @@ visemes:
     token_spread_mm: 0.8781
     class: ih
     u:
-      levator_labii_superioris: 0.329
-      risorius: 0.0623
-      depressor_anguli_oris: 0.5431
-      depressor_labii_inferioris: 0.693
-      jaw_mm: 4.4716
+      levator_labii_superioris: 0.3581
+      zygomaticus_major: 0.001
+      risorius: 0.0646
+      buccinator: 0.002
+      depressor_anguli_oris: 0.5447
+      depressor_labii_inferioris: 0.7273
+      jaw_mm: 4.4977
   Z:
     source: 'fitted: GRID s1 fitting set'
     tokens: 74
@@ -1059,21 +1136,28 @@ visemes:
     token_spread_mm: 1.2843
     class: SS
     u:
-      levator_labii_superioris: 0.7404
-      zygomaticus_major: 0.0057
-      levator_anguli_oris: 0.0022
-      risorius: 0.0042
-      orbicularis_marginalis: 0.0787
-      jaw_mm: 1.8517
+      levator_labii_superioris: 0.8054
+      zygomaticus_major: 0.0124
+      levator_anguli_oris: 0.0103
+      risorius: 0.009
+      buccinator: 0.0093
+      depressor_labii_inferioris: 0.0292
+      orbicularis_marginalis: 0.0723
+      jaw_mm: 1.8877
   ZH:
     source: class CH from CH
     class: CH
     u:
-      levator_labii_superioris: 0.9409
-      risorius: 0.2619
-      depressor_labii_inferioris: 0.7853
-      orbicularis_oris: 0.0059
-      jaw_mm: 6.4691
+      levator_labii_superioris: 0.94
+      zygomaticus_major: 0.0049
+      levator_anguli_oris: 0.0118
+      risorius: 0.2617
+      buccinator: 0.0045
+      depressor_labii_inferioris: 0.7578
+      mentalis: 0.0124
+      orbicularis_oris: 0.0034
+      orbicularis_marginalis: 0.0042
+      jaw_mm: 6.4276
   sil:
     source: 'rest (zero vector: the model''s rest shape is fitted to each utterance''s rest frames)'
     class: sil
