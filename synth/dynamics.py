@@ -179,14 +179,19 @@ class Simulator:
     def full_controls(self, index: int) -> np.ndarray:
         u = self._full_cache.get(index)
         if u is None:
-            u = self.net.controls.expand(self.schedule.values[index])
-            if self.extra_full is not None:
-                u = u + self.extra_full
-            lo = np.zeros_like(u); hi = np.ones_like(u)
-            lo[-1], hi[-1] = self.net.spec.jaw_range_mm
-            u = np.clip(u, lo, hi)
+            u = self._with_extra(self.net.controls.expand(self.schedule.values[index]))
             self._full_cache[index] = u
         return u
+
+    def _with_extra(self, u_full: np.ndarray) -> np.ndarray:
+        """``u_full`` plus :attr:`extra_full`, clipped to the controls' ranges (muscles 0 to 1,
+        the jaw its range in mm)."""
+        if self.extra_full is None:
+            return u_full
+        u = u_full + self.extra_full
+        lo = np.zeros_like(u); hi = np.ones_like(u)
+        lo[-1], hi[-1] = self.net.spec.jaw_range_mm
+        return np.clip(u, lo, hi)
 
     @property
     def state(self) -> State:
@@ -224,9 +229,10 @@ class Simulator:
         """Apply a full control vector for ``dt_s`` seconds (DECface-style driving).
 
         Each call is treated as a new control switch (the sub-steps ramp up again), unless
-        ``u_full`` equals the previous call's vector.
+        ``u_full`` equals the previous call's vector.  :attr:`extra_full` is added, as to the
+        schedule's vectors.
         """
-        u_full = np.asarray(u_full, float)
+        u_full = self._with_extra(np.asarray(u_full, float))
         same = self._last_step_u is not None and np.array_equal(u_full, self._last_step_u)
         if not same:
             self._last_step_u = u_full.copy()

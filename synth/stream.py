@@ -79,6 +79,7 @@ from . import media
 from .controls import ControlSchedule
 from .dynamics import State, INTEGRATORS, Simulator
 from .errors import InputError
+from .expressions import check_expression, expression_full
 from .geometry import POINT_NAMES, Network
 from .timeline import SILENCE, Phone, Timeline
 from .visemes import VisemeTable, load_visemes, schedule_from_timeline
@@ -309,7 +310,11 @@ class Animator:
         ``options.visemes`` (default: the packaged table).  With neither, a scene is built
         from ``options`` (about 0.1 s).
     options : synth.pipeline.Options, optional
-        Where the scene, viseme table and default integrator come from.
+        Where the scene, viseme table, default integrator and expression come from.  The
+        expression's muscles (``options.expression``, :mod:`synth.expressions`) sum with the
+        speech controls through the same forces, as in ``say``; the bilabials' harder press
+        under an expression is the schedule's (:func:`synth.pipeline.control_schedule` with
+        the same options), so for ``say``'s postures pass that schedule with these options.
     integrator : {"implicit", "euler"}, optional
         Default: ``options.integrator``, else ``"implicit"``.
     lookahead_s : float
@@ -374,6 +379,8 @@ class Animator:
             raise InputError(f"integrator {integrator!r} is unknown; expected one of {', '.join(INTEGRATORS)}")
         self.integrator = integrator
         self._options = options
+        self.expression = check_expression(getattr(options, "expression", None) or {})
+        self._extra_full = expression_full(self.net.controls, self.expression)
         self._table: VisemeTable | None = scene.visemes if scene is not None else None
 
         self._phones: list[Phone] = []
@@ -592,7 +599,8 @@ class Animator:
 
     # ---- direct driving (DECface) --------------------------------------------------------
     def step(self, controls: np.ndarray, dt_s: float) -> Posture:
-        """Apply a control vector for ``dt_s`` seconds and return the new posture.
+        """Apply a control vector for ``dt_s`` seconds and return the new posture (the
+        expression of ``options``, if any, is added to it within the controls' ranges).
 
         Parameters
         ----------
@@ -631,7 +639,8 @@ class Animator:
         dt = _number("dt_s", dt_s, lo=0.0, lo_open=True)
         if self._direct is None:
             self._mode = "direct"
-            self._direct = Simulator(self.net, self._schedule, integrator=self.integrator)
+            self._direct = Simulator(self.net, self._schedule, integrator=self.integrator,
+                                     extra_full=self._extra_full)
         self._direct.step(full, dt)
         speech.setflags(write=False)
         return self._posture(self._direct.time_s, self._direct.X, speech, None, final=True)
@@ -710,7 +719,7 @@ class Animator:
 
     def _install(self, schedule: ControlSchedule) -> None:
         self._schedule = schedule
-        self._sim = Simulator(self.net, schedule, integrator=self.integrator)
+        self._sim = Simulator(self.net, schedule, integrator=self.integrator, extra_full=self._extra_full)
         self._memo = None
 
     def _grid(self, k: int) -> float:

@@ -382,6 +382,48 @@ def test_a_control_schedule_drives_the_clock(scene):
         anim.frames(30, render=False)
 
 
+# ---- an expression while speaking ---------------------------------------------------------
+def test_an_expression_streams_as_say_draws_it(scene):
+    """With say's schedule for ``--expression smile=0.6`` and the same options, the stream's
+    postures on the grid are say's (pipeline.model_postures); the smile widens the mouth at
+    every frame of speech, and the closed P of "up" stays closed."""
+    from synth import tts
+    opts = pipeline.Options(expression={"smile": 0.6})
+    timeline = tts.synthesize("what's up doc")
+    schedule = pipeline.control_schedule(scene, timeline, opts)
+    times = pipeline.frame_times(timeline.duration_s, fps=100)
+    ref = [X.copy() for _, _, X in pipeline.model_postures(scene, timeline, schedule, times, opts)]
+    smiling = Animator(schedule, scene=scene, options=opts)
+    got = [smiling.posture_at(t) for t in times]
+    assert max(float(np.abs(p.positions_mm - X).max()) for p, X in zip(got, ref)) <= 1e-9
+    neutral = Animator(pipeline.control_schedule(scene, timeline), scene=scene)
+    def width(p):                                             # corner_right - corner_left
+        return p.points_mm[1, 0] - p.points_mm[0, 0]
+    wider = [width(p) - width(neutral.posture_at(t)) for p, t in zip(got, times)]
+    assert min(wider[len(wider) // 4:]) > 1.0                 # mm, once the smile has risen
+    inner = np.array([p.points_mm[4, 1] - p.points_mm[5, 1] for p in got])
+    in_p = np.array([p.phoneme == "P" for p in got])
+    assert inner[in_p].min() <= 0.3
+
+
+def test_an_expression_adds_to_stepped_controls(scene):
+    """step(): the expression's muscles are added to each commanded vector, as to a schedule's."""
+    from synth.expressions import expression_full
+    net = scene.net
+    c = net.controls
+    u = c.vector(jaw_mm=6.0, risorius=0.7)
+    extra = expression_full(c, {"frown": 0.5})
+    sim = Simulator(net, ControlSchedule.constant(c.rest(), c.names), extra_full=extra)
+    face = Animator(net=net, options=pipeline.Options(expression={"frown": 0.5}))
+    plain = Simulator(net, ControlSchedule.constant(c.rest(), c.names))
+    for dt in (0.01, 0.033):
+        sim.step(c.expand(u), dt)
+        plain.step(np.clip(c.expand(u) + extra, 0.0, [1.0] * (c.full_size - 1) + [net.spec.jaw_range_mm[1]]), dt)
+        posture = face.step(u, dt)
+        assert np.array_equal(posture.positions_mm, sim.X)
+    np.testing.assert_allclose(sim.X, plain.X, atol=1e-12)
+
+
 # ---- step(): DECface's direct driving -----------------------------------------------------
 def test_step_follows_the_simulator(scene):
     net = scene.net
@@ -441,6 +483,8 @@ def test_step_and_the_clock_do_not_mix(scene, timeline):
     (dict(max_cached_states=0), "max_cached_states"),
     (dict(lead_s=0.2), "lead"),                       # longer than the default 0.15 s look-ahead
     (dict(integrator="rk4"), "integrator"),
+    (dict(options=pipeline.Options(expression={"grin": 0.5})), "grin"),
+    (dict(options=pipeline.Options(expression={"smile": 0.8, "frown": 0.6})), "sum to 1.4"),
 ])
 def test_bad_parameters_are_refused(scene, kwargs, match):
     with pytest.raises(InputError, match=match):
