@@ -28,7 +28,9 @@ timeline's end::
 with the seven points of ``synth.geometry.POINT_NAMES`` in model millimetres (x to the image
 right, y up), the phoneme heard at that instant (``"sil"`` outside phones) and whether the
 posture is final (no later input can change it).  The integration grid is the frame rate, so
-the postures are exactly those of ``say --fps N --track``.
+the postures are exactly those of ``synth.stream.Animator(timeline, grid_hz=N)`` given the whole
+timeline: the stream's rule, each viseme switched on at its phone's onset (``say``'s default
+blend looks further ahead; README, "Streaming").
 
 Pacing:
 
@@ -64,7 +66,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # runnable from a
 
 from synth import media                                          # noqa: E402
 from synth.errors import InputError, SynthError                  # noqa: E402
+from synth.expressions import parse_expression                   # noqa: E402
 from synth.geometry import POINT_NAMES                           # noqa: E402
+from synth.pipeline import Options                               # noqa: E402
 from synth.stream import DEFAULT_LOOKAHEAD_S, Animator, phone_from_json  # noqa: E402
 
 PROG = "stream_stdin"
@@ -191,6 +195,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="with --realtime: start the clock this long after the first input line")
     parser.add_argument("--lookahead-s", type=float, default=DEFAULT_LOOKAHEAD_S,
                         help=f"the model's look-ahead bound (default {DEFAULT_LOOKAHEAD_S})")
+    parser.add_argument("--expression", metavar="NAME=W,...", default="",
+                        help="speak through expressions, as say --expression (e.g. smile=0.4)")
     parser.add_argument("-v", "--verbose", action="store_true", help="log late phones and re-simulations")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
@@ -201,7 +207,8 @@ def main(argv: list[str] | None = None) -> int:
         if not args.delay_s >= 0:
             raise InputError(f"--delay-s {args.delay_s} is negative; expected seconds >= 0")
         # the grid at the frame rate: every frame on it, so each costs what a video frame does
-        anim = Animator(lookahead_s=args.lookahead_s, grid_hz=args.fps)
+        options = Options(expression=parse_expression(args.expression))
+        anim = Animator(options=options, lookahead_s=args.lookahead_s, grid_hz=args.fps)
         writer = Writer(anim, args.fps, sys.stdout)
         if args.realtime:
             run_realtime(anim, writer, sys.stdin, args.delay_s)

@@ -538,11 +538,11 @@ def _events(timeline: Timeline) -> list[str]:
             + [json.dumps(p) for p in phones[6:]] + ['{"end": true}'])
 
 
-def _check_output(lines: list[str], scene, timeline: Timeline, fps: int) -> list[dict]:
+def _check_output(lines: list[str], scene, timeline: Timeline, fps: int, options=None) -> list[dict]:
     rows = [json.loads(line) for line in lines]
     times = pipeline.frame_times(timeline.duration_s, fps=fps)
     assert [r["time_s"] for r in rows] == list(times)
-    ref = Animator(timeline, scene=scene, grid_hz=fps)      # the example integrates on the frame grid
+    ref = Animator(timeline, scene=scene, grid_hz=fps, options=options)   # the example integrates on the frame grid
     for r, t in zip(rows, times):
         p = ref.posture_at(t)
         assert r["points_mm"] == {n: [float(x), float(y)] for n, (x, y) in zip(POINT_NAMES, p.points_mm)}
@@ -556,6 +556,17 @@ def test_the_stdin_example_streams_postures(scene, timeline):
     assert run.returncode == 0, run.stderr
     rows = _check_output(run.stdout.splitlines(), scene, timeline, 25)
     assert all(r["final"] for r in rows)
+
+
+def test_the_stdin_example_speaks_through_an_expression(scene, timeline):
+    run = subprocess.run([sys.executable, str(EXAMPLE), "--fps", "25", "--expression", "smile=0.5"],
+                         input="\n".join(_events(timeline)) + "\n", capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    rows = _check_output(run.stdout.splitlines(), scene, timeline, 25, pipeline.Options(expression={"smile": 0.5}))
+    neutral = Animator(timeline, scene=scene, grid_hz=25)
+    last = rows[-1]["points_mm"]
+    plain = neutral.posture_at(rows[-1]["time_s"]).points_mm
+    assert (last["corner_right"][0] - last["corner_left"][0]) - (plain[1, 0] - plain[0, 0]) > 1.0   # mm wider
 
 
 @pytest.fixture(scope="module")
@@ -572,6 +583,7 @@ def example():
     ('{"end": "yes"}', [], "end"),
     ('{"phoneme": "B", "start_s": 0.0, "end_s": 0.1}', [], "time order"),
     ('{"end": true}', ["--fps", "500"], "--fps"),
+    ('{"end": true}', ["--expression", "grin=0.5"], "grin"),
 ])
 def test_the_stdin_example_reports_bad_input(example, monkeypatch, capsys, line, argv, match):
     # in-process (the subprocess test above covers the real command line); the same main()
