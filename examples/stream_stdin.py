@@ -29,8 +29,9 @@ with the seven points of ``synth.geometry.POINT_NAMES`` in model millimetres (x 
 right, y up), the phoneme heard at that instant (``"sil"`` outside phones) and whether the
 posture is final (no later input can change it).  The integration grid is the frame rate, so
 the postures are exactly those of ``synth.stream.Animator(timeline, grid_hz=N)`` given the whole
-timeline: the stream's rule, each viseme switched on at its phone's onset (``say``'s default
-blend looks further ahead; README, "Streaming").
+timeline (with ``options=Options(expression=...)`` under ``--expression``): the stream's rule,
+each viseme switched on at its phone's onset, P, B and M pressing (``say``'s default blend
+looks further ahead; README, "Streaming").
 
 Pacing:
 

@@ -75,7 +75,7 @@ from typing import Iterable, Iterator, Mapping
 
 import numpy as np
 
-from . import media
+from . import coarticulation, media
 from .controls import ControlSchedule
 from .dynamics import State, INTEGRATORS, Simulator
 from .errors import InputError
@@ -299,7 +299,8 @@ class Animator:
     source : Timeline, ControlSchedule or None
         A whole timeline (converted with the scene's viseme table by the stream's rule,
         :func:`synth.visemes.schedule_from_timeline`: each vector switched on at its phone's
-        onset), a control schedule, or None to start empty and take phones with :meth:`append` /
+        onset, P, B and M pressing as ``say``'s do, :func:`synth.coarticulation.target_vectors`),
+        a control schedule, or None to start empty and take phones with :meth:`append` /
         :meth:`append_phones` (or to be driven by :meth:`step`).  ``say`` blends the vectors
         instead (:func:`synth.pipeline.control_schedule`, the dominance model), whose look-ahead
         is not bounded; for ``say``'s postures of a whole timeline pass that schedule.
@@ -312,9 +313,9 @@ class Animator:
     options : synth.pipeline.Options, optional
         Where the scene, viseme table, default integrator and expression come from.  The
         expression's muscles (``options.expression``, :mod:`synth.expressions`) sum with the
-        speech controls through the same forces, as in ``say``; the bilabials' harder press
-        under an expression is the schedule's (:func:`synth.pipeline.control_schedule` with
-        the same options), so for ``say``'s postures pass that schedule with these options.
+        speech controls through the same forces, as in ``say``, and the stream's bilabials
+        press harder through it (:func:`synth.coarticulation.for_expression`).  For ``say``'s
+        postures pass :func:`synth.pipeline.control_schedule` with the same options.
     integrator : {"implicit", "euler"}, optional
         Default: ``options.integrator``, else ``"implicit"``.
     lookahead_s : float
@@ -366,6 +367,7 @@ class Animator:
                              f"{effective_lead} s; expected lookahead_s >= lead_s")
         self._lead_s = lead_s
 
+        self.expression = check_expression(getattr(options, "expression", None) or {})
         if scene is not None and net is not None and net is not scene.net:
             raise InputError("both scene and net were given and net is not scene.net; give one of them")
         if scene is None and net is None:
@@ -379,8 +381,13 @@ class Animator:
             raise InputError(f"integrator {integrator!r} is unknown; expected one of {', '.join(INTEGRATORS)}")
         self.integrator = integrator
         self._options = options
-        self.expression = check_expression(getattr(options, "expression", None) or {})
         self._extra_full = expression_full(self.net.controls, self.expression)
+        # The stream's bilabials press as say's do (coarticulation.target_vectors), harder
+        # under an expression, which pulls the lips apart (coarticulation.for_expression).
+        # Without the press, of the 23 P, B and M of six phrases (tests/test_stream.py) at
+        # 100 fps, 10 stayed open (inner aperture > 0.3 mm) with no expression, 16 at
+        # smile=0.4 and 18 at smile=1; with it 1, 1 and 3.
+        self._press = coarticulation.for_expression(sum(self.expression.values()))
         self._table: VisemeTable | None = scene.visemes if scene is not None else None
 
         self._phones: list[Phone] = []
@@ -662,7 +669,9 @@ class Animator:
             rest = self._table.vector(SILENCE)
             return ControlSchedule(np.array([0.0]), rest[None, :], self._table.names, (SILENCE,))
         kwargs = {} if self._lead_s is None else {"lead_s": self._lead_s}
-        return schedule_from_timeline(Timeline(tuple(phones)), self._table, **kwargs)
+        timeline = Timeline(tuple(phones))
+        vectors = coarticulation.target_vectors(timeline, self._table, params=self._press)
+        return schedule_from_timeline(timeline, self._table, vectors=vectors, **kwargs)
 
     def _rebuilt_schedule(self, first_new: int) -> ControlSchedule:
         """The schedule of all phones, re-converting only a window around the new ones."""

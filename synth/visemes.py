@@ -14,7 +14,7 @@ import numpy as np
 
 from .controls import ControlSchedule, ControlSpace
 from .data import VISEME_PACKAGE, Checker, load_yaml, resource_path
-from .errors import DataFileError
+from .errors import DataFileError, InputError
 from .timeline import ARPABET, SILENCE, VOWELS, Timeline
 
 #: MPEG-4 / Oculus viseme classes (sil plus 14), with their ARPAbet members.  HH has no
@@ -141,15 +141,24 @@ def phone_vectors(timeline: Timeline, table: VisemeTable) -> np.ndarray:
     return out
 
 
-def schedule_from_timeline(timeline: Timeline, table: VisemeTable, *, lead_s: float = 0.0) -> ControlSchedule:
+def schedule_from_timeline(timeline: Timeline, table: VisemeTable, *, lead_s: float = 0.0,
+                           vectors: np.ndarray | None = None) -> ControlSchedule:
     """Switch to each phoneme's vector at its onset (minus ``lead_s``), starting at t = 0.
+
+    Parameters
+    ----------
+    vectors : ndarray, shape (n_phones, n_controls), optional
+        The vectors to switch to, one per phone (default: :func:`phone_vectors`).
 
     Returns
     -------
     ControlSchedule
         Knots at the phone onsets; before the first phone the silence (rest) vector holds.
     """
-    vecs = phone_vectors(timeline, table)
+    vecs = phone_vectors(timeline, table) if vectors is None else np.asarray(vectors, float)
+    if vecs.shape != (len(timeline.phones), len(table.names)):
+        raise InputError(f"vectors have shape {vecs.shape}; expected ({len(timeline.phones)}, "
+                         f"{len(table.names)}), one per phone")
     starts = np.array([p.start_s for p in timeline.phones]) - lead_s
     labels = [p.phoneme for p in timeline.phones]
     times = [0.0]

@@ -20,6 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from synth import media, pipeline, stream
+from synth.coarticulation import target_vectors
 from synth.controls import ControlSchedule
 from synth.dynamics import Simulator
 from synth.errors import InputError
@@ -30,6 +31,12 @@ from synth.visemes import schedule_from_timeline
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLE = REPO / "examples" / "stream_stdin.py"
+
+
+def stream_rule(timeline: Timeline, table, **kwargs) -> ControlSchedule:
+    """The stream's timeline -> schedule rule: each vector switched on at its phone's onset,
+    P, B and M pressing as say's (coarticulation.target_vectors)."""
+    return schedule_from_timeline(timeline, table, vectors=target_vectors(timeline, table), **kwargs)
 
 
 def random_phones(seed: int, n: int, *, t0_s: float = 0.05, dur_ms=(40, 140)) -> list[Phone]:
@@ -89,7 +96,7 @@ def arrive_on_clock(anim: Animator, phones: list[Phone], times, *, early_s: floa
 @pytest.mark.parametrize("fps", [100, 30])
 def test_postures_on_the_grid_are_the_pipeline_postures(scene, timeline, fps):
     # with every frame on the grid the integration is chopped exactly as pipeline.postures does
-    schedule = schedule_from_timeline(timeline, scene.visemes)
+    schedule = stream_rule(timeline, scene.visemes)
     times = pipeline.frame_times(timeline.duration_s, fps=fps)
     ref = [X.copy() for _, _, X in pipeline.postures(scene.net, schedule, times)]
     anim = Animator(timeline, scene=scene, grid_hz=fps)
@@ -100,7 +107,7 @@ def test_postures_on_the_grid_are_the_pipeline_postures(scene, timeline, fps):
 
 def test_off_grid_postures_differ_from_the_pipeline_by_step_size_error_only(scene, timeline, batch30):
     times, postures = batch30
-    schedule = schedule_from_timeline(timeline, scene.visemes)
+    schedule = stream_rule(timeline, scene.visemes)
     # The reference is the pipeline at 8x the frame rate, sampled at the frames: at 30 fps
     # itself the pipeline's own step error is the larger one (0.33 mm 4 ms after the raw L ->
     # sil step of this timeline with the fitted table of 2026-12-18, where the Animator and a
@@ -171,7 +178,7 @@ def test_the_state_cache_is_a_bounded_ring(scene, timeline):
 def test_posture_fields(scene, timeline, batch30):
     times, postures = batch30
     net = scene.net
-    schedule = schedule_from_timeline(timeline, scene.visemes)
+    schedule = stream_rule(timeline, scene.visemes)
     for t, p in zip(times, postures):
         assert p.time_s == t
         assert p.positions_mm.shape == (net.n_bodies, 2) and p.points_mm.shape == (len(POINT_NAMES), 2)
@@ -296,7 +303,7 @@ def test_late_phones_give_provisional_postures_then_the_batch_ones(scene, timeli
 def test_a_rule_looking_further_ahead_than_the_lookahead_is_reported(scene, timeline, monkeypatch, caplog):
     # a schedule rule with a 0.3 s lead, hidden from the Animator, breaks the 0.15 s contract
     real = stream.schedule_from_timeline
-    monkeypatch.setattr(stream, "schedule_from_timeline", lambda tl, table: real(tl, table, lead_s=0.3))
+    monkeypatch.setattr(stream, "schedule_from_timeline", lambda tl, table, **kw: real(tl, table, **{**kw, "lead_s": 0.3}))
     anim = Animator(scene=scene)
     with caplog.at_level(logging.WARNING, logger="synth.stream"):
         for p in timeline.phones:
@@ -325,7 +332,7 @@ def test_the_incremental_schedule_is_the_whole_timelines(scene, durations_ms, la
         i += n
         anim.schedule                                  # rebuild after every burst
     kwargs = {} if lead_s is None else {"lead_s": lead_s}
-    whole = schedule_from_timeline(Timeline(tuple(phones)), scene.visemes, **kwargs)
+    whole = stream_rule(Timeline(tuple(phones)), scene.visemes, **kwargs)
     got = anim.schedule
     assert np.array_equal(got.times_s, whole.times_s)
     assert np.array_equal(got.values, whole.values)
@@ -404,6 +411,40 @@ def test_an_expression_streams_as_say_draws_it(scene):
     inner = np.array([p.points_mm[4, 1] - p.points_mm[5, 1] for p in got])
     in_p = np.array([p.phoneme == "P" for p in got])
     assert inner[in_p].min() <= 0.3
+
+
+CLOSURE_PHRASES = ("what's up doc", "how did the butcher cut the red beef", "bob bought a map",
+                   "mom put the baby in the boat", "bin blue at b seven please", "maybe the boats come by")
+
+
+@pytest.fixture(scope="module")
+def closure_timelines():
+    from synth import tts
+    return [tts.synthesize(text) for text in CLOSURE_PHRASES]
+
+
+@pytest.mark.parametrize("expression", [{}, {"smile": 0.4}, {"frown": 1.0}])
+def test_streamed_bilabials_close(scene, closure_timelines, expression):
+    """Every P, B and M of at least 40 ms closes the lips (inner aperture <= 0.3 mm at 100 fps)
+    in the stream, neutral and through an expression.  The onset rule has no hold for shorter
+    ones: the 32 ms B of "b seven" stays 1.3-1.8 mm open (say's blend holds it, and closes
+    it).  At smile=1 two 58 ms Bs stay 0.6-0.8 mm open as well."""
+    opts = pipeline.Options(expression=expression)
+    closed, short = 0, 0
+    for timeline in closure_timelines:
+        times = np.arange(0.0, timeline.duration_s, 0.01)
+        anim = Animator(timeline, scene=scene, options=opts)
+        points = np.array([anim.posture_at(t).points_mm for t in times])
+        inner = points[:, 4, 1] - points[:, 5, 1]                 # upper_inner - lower_inner
+        for ph in timeline.phones:
+            if ph.phoneme in ("P", "B", "M"):
+                if ph.end_s - ph.start_s < 0.04:
+                    short += 1
+                    continue
+                inside = (times >= ph.start_s) & (times < ph.end_s)
+                assert inner[inside].min() <= 0.3, f"{ph.phoneme} at {ph.start_s:.3f} s stays open"
+                closed += 1
+    assert closed >= 15 and short <= 8
 
 
 def test_an_expression_adds_to_stepped_controls(scene):
