@@ -229,8 +229,8 @@ class Simulator:
         """Apply a full control vector for ``dt_s`` seconds (DECface-style driving).
 
         Each call is treated as a new control switch (the sub-steps ramp up again), unless
-        ``u_full`` equals the previous call's vector.  :attr:`extra_full` is added, as to the
-        schedule's vectors.
+        ``u_full`` equals the previous call's vector.  :attr:`extra_full` is added (and the sum
+        clipped to the controls' ranges), as to the schedule's vectors, before that comparison.
         """
         u_full = self._with_extra(np.asarray(u_full, float))
         same = self._last_step_u is not None and np.array_equal(u_full, self._last_step_u)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import datetime as _dt
 import logging
 import math
+import numbers
 import os
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -1201,10 +1202,11 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
         The YAML document written.
     """
     grid_dir, phones_dir, out = _table_paths(grid_dir, phones_dir, out_path)
-    if not (isinstance(every, int) and every >= 1):
+    if isinstance(every, bool) or not (isinstance(every, numbers.Integral) and every >= 1):
         raise InputError(f"every = {every!r}; expected an integer >= 1")
-    if not (isinstance(prior, (int, float)) and math.isfinite(prior) and prior >= 0):
+    if isinstance(prior, bool) or not (isinstance(prior, numbers.Real) and math.isfinite(prior) and prior >= 0):
         raise InputError(f"prior = {prior!r}; expected a finite number >= 0")
+    every, prior = int(every), float(prior)
     controls = build_network(spec).controls
     table = load_visemes(controls, table_path)  # the table first: a bad TABLE is named as such
     doc = load_yaml(Path(table_path)).data

@@ -126,7 +126,8 @@ class Posture:
         The seven points of :data:`synth.geometry.POINT_NAMES` (read-only).
     controls : ndarray, shape (n_controls,)
         The speech control vector in force at ``time_s`` (for a full per-side vector given to
-        :meth:`Animator.step`, its least-squares speech vector: each left/right pair's mean).
+        :meth:`Animator.step`, its least-squares speech vector: each left/right pair's mean),
+        without the expression, which the model adds to it.
     phoneme : str or None
         The phoneme heard at ``time_s`` (``"sil"`` between and after phones); a schedule's
         segment label; None when driven by :meth:`Animator.step`.

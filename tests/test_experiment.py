@@ -227,6 +227,8 @@ def test_bounded_step_is_least_squares_within_its_bounds(seed):
     ({"every": 1.5}, "every = 1.5; expected an integer >= 1"),
     ({"prior": -1.0}, "prior = -1.0; expected a finite number >= 0"),
     ({"prior": float("nan")}, "prior = nan; expected a finite number >= 0"),
+    ({"prior": True}, "prior = True; expected a finite number >= 0"),
+    ({"every": True}, "every = True; expected an integer >= 1"),
 ])
 def test_refinement_rejects_bad_settings_before_any_work(tmp_path, kwargs, message):
     from synth.experiment import refine_visemes

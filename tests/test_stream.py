@@ -448,21 +448,23 @@ def test_streamed_bilabials_close(scene, closure_timelines, expression):
 
 
 def test_an_expression_adds_to_stepped_controls(scene):
-    """step(): the expression's muscles are added to each commanded vector, as to a schedule's."""
+    """step(): the expression's muscles are added to each commanded vector, as to a schedule's,
+    and the sum is clipped to the controls' ranges (here the depressor anguli oris: 0.9 + 0.4)."""
     from synth.expressions import expression_full
     net = scene.net
     c = net.controls
-    u = c.vector(jaw_mm=6.0, risorius=0.7)
+    u = c.vector(jaw_mm=6.0, depressor_anguli_oris=0.9)
     extra = expression_full(c, {"frown": 0.5})
-    sim = Simulator(net, ControlSchedule.constant(c.rest(), c.names), extra_full=extra)
+    lo, hi = np.zeros(c.full_size), np.ones(c.full_size)
+    lo[-1], hi[-1] = net.spec.jaw_range_mm
+    assert (c.expand(u) + extra > hi).any()                  # the clip is exercised
     face = Animator(net=net, options=pipeline.Options(expression={"frown": 0.5}))
     plain = Simulator(net, ControlSchedule.constant(c.rest(), c.names))
     for dt in (0.01, 0.033):
-        sim.step(c.expand(u), dt)
-        plain.step(np.clip(c.expand(u) + extra, 0.0, [1.0] * (c.full_size - 1) + [net.spec.jaw_range_mm[1]]), dt)
+        plain.step(np.clip(c.expand(u) + extra, lo, hi), dt)
         posture = face.step(u, dt)
-        assert np.array_equal(posture.positions_mm, sim.X)
-    np.testing.assert_allclose(sim.X, plain.X, atol=1e-12)
+        assert np.array_equal(posture.positions_mm, plain.X)
+    assert np.array_equal(posture.controls, u)               # the speech vector, as commanded
 
 
 # ---- step(): DECface's direct driving -----------------------------------------------------
