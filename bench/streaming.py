@@ -82,7 +82,6 @@ def main() -> None:
     from synth.dynamics import Simulator
     from synth.stream import Animator
     from synth.timeline import Timeline
-    from synth.visemes import schedule_from_timeline
 
     words = TEXT.split()
     text = " ".join((words * 10)[: max(8, round(len(words) * args.seconds / 13.0))])
@@ -91,7 +90,7 @@ def main() -> None:
     phones = list(timeline.phones)
     duration_s = timeline.duration_s
     scene = pipeline.build_scene()
-    schedule = schedule_from_timeline(timeline, scene.visemes)
+    schedule = Animator(timeline, scene=scene).schedule   # the batch baseline drives the stream's schedule
     print(f"timeline: {len(phones)} phones, {duration_s:.2f} s of speech; model {scene.net.n_bodies} bodies")
 
     # -- latency to the first posture

@@ -89,6 +89,17 @@ def test_schedule_switches_at_onsets_and_hh_takes_next_vowel(table):
     np.testing.assert_array_equal(s.at(0.05), table.vector("sil"))
 
 
+def test_schedule_switches_to_given_vectors_one_per_phone(table):
+    from synth.errors import InputError
+    tl = Timeline([Phone("sil", 0, 0.1), Phone("B", 0.1, 0.2), Phone("AA", 0.2, 0.3)])
+    vectors = np.stack([table.vector("sil"), table.vector("M"), table.vector("IY")])
+    s = schedule_from_timeline(tl, table, vectors=vectors)
+    assert list(s.times_s) == [0.0, 0.1, 0.2] and s.labels == ("sil", "B", "AA")
+    np.testing.assert_array_equal(s.at(0.15), table.vector("M"))
+    with pytest.raises(InputError, match=r"vectors have shape \(2, .*expected \(3, "):
+        schedule_from_timeline(tl, table, vectors=vectors[:2])
+
+
 @pytest.mark.parametrize("which", ["hand_set", "table"])
 @pytest.mark.parametrize("segments", [4, 8, 16])
 def test_geometry_is_resolution_independent(segments, which, request):
