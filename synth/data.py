@@ -23,10 +23,33 @@ MODEL_PACKAGE = "synth.model_data"
 VISEME_PACKAGE = "synth.visemes_data"
 LEXICON_PACKAGE = "synth.lexicon_data"
 
+#: Where the mapped packages live in a source checkout, relative to the repository root.
+#: Only pyproject's package-dir mapping makes them importable, so a checkout that was never
+#: installed (``python -m pytest`` in a fresh clone) reads them from these folders instead.
+CHECKOUT_FOLDERS = {VISEME_PACKAGE: "visemes", LEXICON_PACKAGE: "lexicon"}
+
 
 def resource_path(package: str, name: str):
-    """A :class:`importlib.resources.abc.Traversable` for a packaged data file."""
-    return importlib.resources.files(package).joinpath(name)
+    """A :class:`importlib.resources.abc.Traversable` (or :class:`~pathlib.Path`) for a
+    packaged data file.
+
+    In an installed package this is :func:`importlib.resources.files`; in a checkout that was
+    never installed, the packages of :data:`CHECKOUT_FOLDERS` are read from their top-level
+    folders.
+
+    Raises
+    ------
+    DataFileError
+        The package is neither importable nor a folder of the checkout.
+    """
+    try:
+        return importlib.resources.files(package).joinpath(name)
+    except ModuleNotFoundError as exc:
+        folder = Path(__file__).resolve().parent.parent / CHECKOUT_FOLDERS.get(package, "")
+        if package in CHECKOUT_FOLDERS and folder.is_dir():
+            return folder / name
+        raise DataFileError(f"data package {package!r} is not installed and there is no checkout folder "
+                            f"{str(folder)!r}; run `pip install -e .` in the repository") from exc
 
 
 @dataclass(frozen=True)

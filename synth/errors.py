@@ -1,7 +1,7 @@
 """The project's exception tree.
 
 Every error the library raises on purpose derives from :class:`SynthError`, so a
-caller (and ``cli.py``) can tell a user mistake from a bug.  Messages name the bad
+caller (and :mod:`synth.cli`) can tell a user mistake from a bug.  Messages name the bad
 value and what was expected.
 """
 from __future__ import annotations

@@ -21,13 +21,13 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from importlib import resources
 from types import MappingProxyType
 
 import cv2
 import numpy as np
 import yaml
 
+from .data import MODEL_PACKAGE, resource_path
 from .errors import DataFileError, InputError
 from .geometry import POINT_NAMES, REST_WIDTH_MM
 
@@ -344,11 +344,10 @@ def load_face(
             raise InputError(
                 f"points file {os.fspath(points_path)!r} given without an image; expected an image_path to go with it"
             )
-        pkg = resources.files("synth.model_data")
-        where_img = f"package:synth.model_data/{_DEFAULT_IMAGE}"
-        where_pts = f"package:synth.model_data/{_DEFAULT_POINTS}"
-        image = _decode_image((pkg / _DEFAULT_IMAGE).read_bytes(), where_img)
-        points = parse_points((pkg / _DEFAULT_POINTS).read_text(encoding="utf-8"), where_pts)
+        where_img = f"package:{MODEL_PACKAGE}/{_DEFAULT_IMAGE}"
+        where_pts = f"package:{MODEL_PACKAGE}/{_DEFAULT_POINTS}"
+        image = _decode_image(resource_path(MODEL_PACKAGE, _DEFAULT_IMAGE).read_bytes(), where_img)
+        points = parse_points(resource_path(MODEL_PACKAGE, _DEFAULT_POINTS).read_text(encoding="utf-8"), where_pts)
         name, source = "grace_hopper", where_img
     else:
         where_img = os.fspath(image_path)

@@ -17,7 +17,6 @@ stores the stress separately, without the digit.
 """
 from __future__ import annotations
 
-import importlib.resources
 import logging
 import os
 import re
@@ -26,6 +25,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Mapping
 
+from .data import LEXICON_PACKAGE, resource_path
 from .errors import DataFileError, InputError
 from .timeline import ARPABET, VOWELS
 
@@ -225,8 +225,8 @@ def load_lexicon(path: str | os.PathLike | None = None) -> Lexicon:
         If the file is missing, not UTF-8, or has a bad line (named with its number).
     """
     if path is None:
-        resource = importlib.resources.files("synth.lexicon_data").joinpath(CURATED_RESOURCE)
-        source = f"synth.lexicon_data/{CURATED_RESOURCE}"
+        resource = resource_path(LEXICON_PACKAGE, CURATED_RESOURCE)
+        source = f"{LEXICON_PACKAGE}/{CURATED_RESOURCE}"
         try:
             text = resource.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:

@@ -1,0 +1,439 @@
+"""Command-line entry points: ``say``.
+
+Thin by design: parse the arguments, make one library call, report, and exit with a
+meaningful code (0 success, 2 bad input or unwritable output, 130 interrupted).
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+EXIT_OK, EXIT_USAGE, EXIT_INTERRUPTED = 0, 2, 130
+
+
+def _failure(prog: str, exc: BaseException, *, interrupted: str = "interrupted") -> int:
+    """Report a library error (SynthError) or a Ctrl-C on stderr; return the exit code."""
+    if isinstance(exc, KeyboardInterrupt):
+        print(f"{prog}: {interrupted}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(f"{prog}: error: {exc}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (``say: error: ...``) and exit code 2."""
+
+    def error(self, message: str):  # noqa: D102
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _ranged(kind, lo, hi, what):
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} {text!r} is not a number") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{what} {text!r} is out of range; expected {lo} to {hi}")
+        return value
+    return parse
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size {text!r} is not WIDTHxHEIGHT (e.g. 640x480)") from None
+    if not (16 <= w <= 7680 and 16 <= h <= 4320) or w % 2 or h % 2:
+        raise argparse.ArgumentTypeError(f"size {text!r}: expected even width and height, 16x16 to 7680x4320")
+    return w, h
+
+
+class _ProgressBar:
+    """A one-line progress bar on stderr (only when stderr is a terminal)."""
+
+    def __init__(self, enabled: bool, label: str = "rendering", unit: str = "frames"):
+        self.enabled = enabled and sys.stderr.isatty()
+        self.last = -1
+        self.label, self.unit = label, unit
+
+    def __call__(self, done: int, total: int | None) -> None:
+        if not self.enabled or not total:
+            return
+        pct = int(100 * done / total)
+        if pct != self.last:
+            self.last = pct
+            bar = "#" * (pct // 4)
+            sys.stderr.write(f"\r{self.label} [{bar:<25}] {pct:3d}% ({done}/{total} {self.unit})")
+            if done >= total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def say_parser() -> argparse.ArgumentParser:
+    from synth import tts
+
+    p = _Parser(
+        prog="say",
+        description="Write a video of a face speaking TEXT: espeak-ng speech drives a 2-D mass-spring "
+                    "muscle model of the mouth (Waters & Frisbie 1995), texture-mapped onto a portrait.",
+        epilog="Outputs are written atomically: an existing file is replaced only when the new one is "
+               "complete, and nothing is left behind on an error or Ctrl-C.  Exit codes: 0 ok, "
+               "2 bad input, 130 interrupted.",
+    )
+    src = p.add_argument_group("what to say (one of)")
+    src.add_argument("text", nargs="?", help="the words to speak, e.g. \"what's up doc\"")
+    src.add_argument("-f", "--file", metavar="FILE", help="read the text from FILE ('-' for stdin)")
+    src.add_argument("--phonemes", metavar="ARPABET",
+                     help="speak an ARPAbet string: one space between phonemes, two between words, "
+                          "stress digits optional, e.g. \"W AH1 T S  AH1 P  D AA1 K\"")
+    out = p.add_argument_group("output")
+    out.add_argument("-o", "--output", metavar="OUT",
+                     help="video file (.mp4, .mov, .mkv) or .wav for the audio alone; default: named after "
+                          "the text, e.g. whats_up_doc.mp4, in the current folder")
+    out.add_argument("--fps", type=_ranged(float, 1, 240, "fps"), default=30.0,
+                     help="video frame rate, 1-240 (default 30)")
+    out.add_argument("--size", type=_size, metavar="WxH",
+                     help="scale the output to WxH pixels (even); default: the face image's size, rounded to even")
+    out.add_argument("--quality", default="default",
+                     help="x264 encoding: draft (ultrafast, CRF 28), default (veryfast, CRF 20), high (slow, "
+                          "CRF 17), or PRESET:CRF")
+    out.add_argument("--no-audio", action="store_true", help="video only (the timing still comes from the TTS)")
+    out.add_argument("--wav", metavar="FILE", help="also write the speech audio as a WAV file")
+    out.add_argument("--frames", metavar="DIR", help="also write every frame as DIR/frame_NNNNNN.png")
+    out.add_argument("--track", metavar="FILE",
+                     help="also write the posture track, one row per video frame (.csv or .json; see README)")
+    imp = p.add_argument_group("external timing (instead of espeak-ng)")
+    imp.add_argument("--timing", metavar="FILE",
+                     help="drive the mouth from a phone timing file: Praat TextGrid, MBROLA .pho, HTK/ESPS .lab "
+                          "(also HTS full-context), Amazon Polly speech marks, Rhubarb Lip Sync TSV/JSON, or our "
+                          "JSON timeline; TEXT is then optional and only names the output")
+    imp.add_argument("--timing-format", choices=("textgrid", "pho", "lab", "polly", "rhubarb", "json"),
+                     help="the timing file's format (default: detected from extension and content)")
+    imp.add_argument("--tier", metavar="NAME", help="TextGrid tier holding the phones (default: 'phones')")
+    imp.add_argument("--alphabet", choices=("arpabet", "ipa", "sampa", "espeak"),
+                     help="the labels' alphabet (default: the format's own: ARPAbet for TextGrid, .lab and JSON; "
+                          "SAMPA for .pho)")
+    imp.add_argument("--audio", metavar="AUDIO",
+                     help="audio to mux instead of TTS audio (WAV, FLAC, MP3, anything PyAV decodes); "
+                          "the video lasts as long as it")
+    imp.add_argument("--export-timeline", metavar="FILE.json",
+                     help="also write the phoneme timeline as JSON (readable again with --timing)")
+    out.add_argument("--export-cues", metavar="FILE",
+                     help="also write Rhubarb Lip Sync mouth cues read from the lips' geometry "
+                          "(.tsv, .json, .xml, or .dat Moho/OpenToonz switch data; see README)")
+    out.add_argument("--dat-preston-blair", action="store_true",
+                     help="with --export-cues FILE.dat: Preston Blair shape names (MBP, etc, E, AI, ...; OpenToonz)")
+    out.add_argument("--export-visemes", metavar="FILE.csv",
+                     help="also write MPEG-4/Oculus viseme weights per frame (sil, PP, ..., ou; rows sum to 1)")
+    voice = p.add_argument_group("speech")
+    voice.add_argument("--voice", default="en-us",
+                       help="espeak-ng voice (default en-us, which matches the ARPAbet lexicon)")
+    voice.add_argument("--rate", type=_ranged(float, tts.RATE_MIN_WPM, tts.RATE_MAX_WPM, "rate"),
+                       default=float(tts.RATE_NORMAL_WPM), metavar="WPM",
+                       help=f"speaking rate in words per minute, {tts.RATE_MIN_WPM}-{tts.RATE_MAX_WPM} "
+                            f"(default {tts.RATE_NORMAL_WPM})")
+    face = p.add_argument_group("face and model")
+    face.add_argument("--face", metavar="IMAGE", help="a frontal portrait to animate (default: Grace Hopper)")
+    face.add_argument("--face-points", metavar="YAML",
+                      help="the portrait's seven points in pixels: corner_left, corner_right, upper_outer, "
+                           "lower_outer, upper_inner, lower_inner, chin (required with --face)")
+    face.add_argument("--integrator", choices=("implicit", "euler"), default="implicit",
+                      help="implicit: L-stable Rosenbrock (default); euler: the paper's forward Euler")
+    face.add_argument("--segments", type=_ranged(int, 2, 64, "segments"),
+                      help="orbicularis oris segments per band (even; default from the model file)")
+    face.add_argument("--visemes", metavar="YAML", help="a viseme table to use instead of visemes/visemes.yaml (fitted to GRID s1); visemes/hand_set.yaml is the hand-set table")
+    face.add_argument("--coarticulation", choices=("inertia", "dominance", "keyframe"), default="dominance",
+                      help="dominance: Cohen-Massaro blending of the targets, P B M F V owning the lips until "
+                           "released, the blend driving the dynamics (default, chosen by bench/fidelity.py); "
+                           "inertia: each phoneme's vector switched on shortly before its onset, the dynamics "
+                           "do the rest; keyframe: postures interpolated between phoneme midpoints without "
+                           "dynamics (the paper's parametric baseline)")
+    from synth.expressions import EXPRESSIONS
+    listing = "; ".join(f"{n}: " + ", ".join(f"{m} {v:g}" for m, v in c.items()) for n, c in EXPRESSIONS.items())
+    face.add_argument("--expression", metavar="NAME=W,...", default="",
+                      help="add expressions to the speech, weights 0-1 summing to at most 1, e.g. smile=0.4,frown=0.2; "
+                           "the bilabials press harder to close through them; they sum with "
+                           f"the speech controls through the same muscle forces.  Expressions: {listing}")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-v", "--verbose", action="store_true", help="log what each stage does")
+    return p
+
+
+def _read_text(args, parser) -> tuple[str | None, str | None]:
+    given = [x for x in (args.text, args.file, args.phonemes) if x is not None]
+    if args.timing is not None:
+        if args.file is not None or args.phonemes is not None:
+            parser.error("--timing takes the phones from the timing file; do not also give -f or --phonemes")
+        return args.text, None
+    if args.audio is not None:
+        parser.error("--audio goes with --timing (espeak-ng makes the audio otherwise)")
+    if len(given) != 1:
+        parser.error("give exactly one of TEXT, -f FILE or --phonemes")
+    if args.file is not None:
+        try:
+            text = sys.stdin.read() if args.file == "-" else Path(args.file).read_text(encoding="utf-8-sig")
+        except (OSError, UnicodeDecodeError) as exc:
+            parser.error(f"cannot read text file {args.file!r}: {getattr(exc, 'strerror', None) or exc}")
+        return text, None
+    return args.text, args.phonemes
+
+
+def say_main(argv: list[str] | None = None) -> int:
+    parser = say_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(name)s: %(message)s")
+    text, phonemes = _read_text(args, parser)
+    if (args.face is None) != (args.face_points is None):
+        parser.error("--face and --face-points go together")
+    if args.segments is not None and args.segments % 2:
+        parser.error(f"segments {args.segments} must be even")
+
+    from synth.errors import SynthError
+    from synth.expressions import parse_expression
+    from synth.pipeline import Options, default_output_name, say, say_timing
+
+    try:
+        expression = parse_expression(args.expression)
+    except SynthError as exc:
+        parser.error(str(exc))
+
+    output = args.output
+    if output is None and args.file not in (None, "-"):
+        output = Path(args.file).stem + ".mp4"
+    options = Options(voice=args.voice, rate_wpm=args.rate, fps=args.fps, size=args.size, quality=args.quality,
+                      face_image=args.face, face_points=args.face_points, audio=not args.no_audio, wav=args.wav,
+                      frames_dir=args.frames, track=args.track, integrator=args.integrator,
+                      segments=args.segments, visemes=args.visemes, export_timeline=args.export_timeline,
+                      export_cues=args.export_cues, export_visemes=args.export_visemes,
+                      dat_preston_blair=args.dat_preston_blair, coarticulation=args.coarticulation,
+                      expression=expression)
+    progress = _ProgressBar(not args.quiet)
+    try:
+        if args.timing is not None:
+            result = say_timing(args.timing, text=text, output=output, fmt=args.timing_format,
+                                alphabet=args.alphabet, tier=args.tier, audio_path=args.audio,
+                                options=options, progress=progress)
+        else:
+            result = say(text, phonemes=phonemes, output=output or default_output_name(text, phonemes),
+                         options=options, progress=progress)
+    except (SynthError, KeyboardInterrupt) as exc:
+        return _failure("say", exc, interrupted="interrupted; nothing was written")
+    print(result.output)
+    return EXIT_OK
+
+
+def main() -> None:
+    """The ``say`` console script."""
+    sys.exit(say_main())
+
+
+def fit_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="say-fit", description="Fit the muscle model to lip tracks (Waters & Frisbie 1995, 5.3): "
+                "per-frame input vectors of one track, the viseme table of GRID s1, or GRID phone alignments.")
+    p.add_argument("track", nargs="?", help="lip track CSV (GRID pixel or musclemouth mm track)")
+    p.add_argument("--align", help="word (.align) or phone (.lab) alignment for the rest frames "
+                   "(default: a sibling .align if present)")
+    p.add_argument("--mode", choices=("static", "dynamic"), default="static",
+                   help="static: equilibrium postures; dynamic: one vector per frame through the dynamics")
+    p.add_argument("--raw", action="store_true", help="fit absolute points (default: subtract the face's "
+                   "fixed asymmetry, synth.fit.rest_offset_mm)")
+    p.add_argument("-o", "--output", help="per-frame fit CSV to write (with TRACK)")
+    p.add_argument("--build-visemes", metavar="GRID_DIR", help="fit the viseme table to GRID s1's fitting set")
+    p.add_argument("--refine-visemes", metavar="TABLE",
+                   help="refine a built viseme table in control space through the model over the fitting set "
+                   "(one damped Gauss-Newton step, held to the built vectors; --out: where to write it; the "
+                   "packaged table was built, then refined so; see README)")
+    p.add_argument("--grid", help="--refine-visemes: GRID s1 folder (default: shared/data/grid_s1 next to the "
+                   "repository)")
+    p.add_argument("--write-alignments", metavar="GRID_DIR", help="write <id>.lab phone alignments of GRID")
+    p.add_argument("--method", choices=("hmm", "dtw", "proportional"), default="hmm",
+                   help="--write-alignments: hmm (default) = the speaker's phone HMMs, trained on the fitting "
+                   "set from the dtw alignments; dtw = espeak-ng's rendition warped onto each word; "
+                   "proportional = words split by espeak-ng's durations")
+    p.add_argument("--out", help="output folder (--build-visemes: visemes/; --write-alignments: the .lab folder)")
+    p.add_argument("--phones", help="--build-visemes, --refine-visemes: folder of <id>.lab alignments "
+                   "(default data/grid_s1/phones)")
+    p.add_argument("--acoustic-timing", action="store_true",
+                   help="--build-visemes: no articulatory timing (boundary shifts): keys on the alignments' "
+                   "boundaries as they are")
+    p.add_argument("--workers", type=_ranged(int, 1, 64, "workers"), default=2, help="processes (default 2)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-v", "--verbose", action="store_true", help="log progress messages")
+    return p
+
+
+def fit_main(argv: list[str] | None = None) -> int:
+    parser = fit_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
+    modes = [m for m in (args.track, args.build_visemes, args.refine_visemes, args.write_alignments) if m is not None]
+    if len(modes) != 1:
+        parser.error("give exactly one of TRACK, --build-visemes GRID_DIR, --refine-visemes TABLE, "
+                     "--write-alignments GRID_DIR")
+    if args.track is not None and args.output is None:
+        parser.error("TRACK needs -o OUT.csv")
+    if args.track is None and args.out is None:
+        parser.error("--build-visemes, --refine-visemes and --write-alignments need --out DIR")
+
+    from synth.errors import SynthError
+    try:
+        if args.build_visemes is not None:
+            import time
+            from synth.experiment import build_visemes
+            t0 = time.perf_counter()
+            command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
+            doc = build_visemes(args.build_visemes, args.out, phones_dir=args.phones, workers=args.workers,
+                                command=command, boundary_shifts=not args.acoustic_timing,
+                                progress=_ProgressBar(not args.quiet, "fitting", "steps"))
+            fitted = sum(1 for e in doc["visemes"].values() if str(e.get("source", "")).startswith("fitted"))
+            print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
+                  f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")
+        elif args.refine_visemes is not None:
+            import time
+            from synth.experiment import DEFAULT_GRID_DIR, refine_visemes
+            t0 = time.perf_counter()
+            command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
+            doc = refine_visemes(args.grid or DEFAULT_GRID_DIR, args.refine_visemes, args.out, phones_dir=args.phones,
+                                 workers=args.workers, command=command,
+                                 progress=_ProgressBar(not args.quiet, "refining", "utterances"))
+            print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
+                  f"{doc['generated_by'].count('--refine-visemes')} control-space step(s), this one in "
+                  f"{time.perf_counter() - t0:.0f} s")
+        elif args.write_alignments is not None:
+            from synth.align import write_grid_alignments
+            from synth.experiment import grid_ids, split_ids
+            train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
+            paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,
+                                          workers=args.workers,
+                                          progress=_ProgressBar(not args.quiet, "aligning", "steps"))
+            print(f"{args.out}: {len(paths)} alignments")
+        else:
+            from synth.fit import fit_dynamic, fit_static, network_for_track, rest_offset_mm, write_fit_csv
+            from synth.tracks import read_track
+            track = read_track(args.track, align=args.align)
+            net = network_for_track(track.rest_mm)
+            target = track.points_mm if args.raw else track.points_mm - rest_offset_mm(net, track.rest_mm)
+            bar = _ProgressBar(not args.quiet, "fitting", "frames")
+            if args.mode == "static":
+                result = fit_static(net, target, valid=track.valid, progress=bar)
+            else:
+                result = fit_dynamic(net, target, fps=track.fps, valid=track.valid, progress=bar)
+            write_fit_csv(args.output, result, track.times_s, net.controls.names)
+            print(f"{args.output}: {int(result.fitted.sum())} frames, mean residual {result.mean_residual_mm:.3f} mm "
+                  f"({100 * result.mean_residual_mm / net.spec.rest_width_mm:.2f} % of the mouth width)")
+    except (SynthError, KeyboardInterrupt) as exc:
+        return _failure("say-fit", exc)
+    return EXIT_OK
+
+
+def plot_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="say-plot", description="Figures 3-5 and Table 3 of Waters & Frisbie (1995) from GRID s1.")
+    p.add_argument("--grid", help="GRID s1 folder (default: shared/data/grid_s1 next to the repository)")
+    p.add_argument("--out", default="docs", help="output folder for the PNGs (default docs/)")
+    p.add_argument("--utterance", help="held-out utterance id to plot (default: the first held-out)")
+    p.add_argument("--visemes", help="viseme YAML (default: the packaged table)")
+    p.add_argument("-v", "--verbose", action="store_true", help="log progress messages")
+    return p
+
+
+def plot_main(argv: list[str] | None = None) -> int:
+    args = plot_parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
+    from synth.errors import SynthError
+    try:
+        from synth.plots import make_figures
+        paths = make_figures(args.grid, args.out, uid=args.utterance, viseme_path=args.visemes)
+    except (SynthError, KeyboardInterrupt) as exc:
+        return _failure("say-plot", exc)
+    for path in paths:
+        print(path)
+    return EXIT_OK
+
+
+def main_fit() -> None:
+    """The ``say-fit`` console script."""
+    sys.exit(fit_main())
+
+
+def main_plot() -> None:
+    """The ``say-plot`` console script."""
+    sys.exit(plot_main())
+
+
+def stimuli_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="say-stimuli",
+                description="Prepare an audiovisual speech-intelligibility experiment from one YAML spec: one MP4 "
+                            "(and WAV) per stimulus, manifest.csv/.json and per-participant trial lists.  "
+                            "'say-stimuli merge DIR' joins the manifests of --shard runs.  The spec's schema is in "
+                            "README; see examples/mcgurk.yaml and examples/sentences_in_noise.yaml.",
+                epilog="Every file is written atomically and the manifest after every stimulus, so a killed run "
+                       "resumes where it stopped; a changed spec regenerates exactly the stimuli whose "
+                       "parameters changed.  Exit codes: 0 ok, 2 bad spec, 130 interrupted.")
+    p.add_argument("spec", help="experiment YAML, or 'merge' followed by the output folder")
+    p.add_argument("folder", nargs="?", help="with 'merge': the output folder whose shards to join")
+    p.add_argument("-o", "--output", metavar="DIR", help="output folder (created if needed)")
+    p.add_argument("--jobs", type=_ranged(int, 1, 64, "jobs"), default=1, help="worker processes (default 1)")
+    p.add_argument("--shard", metavar="K/N", help="run only shard K of N of a deterministic partition")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+class _EtaBar(_ProgressBar):
+    """The progress bar with an estimate of the time left."""
+
+    def __init__(self, enabled: bool):
+        super().__init__(enabled, "stimuli", "stimuli")
+        import time
+        self._clock = time.monotonic
+        self._t0 = None
+
+    def __call__(self, done: int, total: int | None) -> None:
+        if self._t0 is None:
+            self._t0 = self._clock()
+        if self.enabled and total and done:
+            left = (self._clock() - self._t0) / done * (total - done)
+            self.unit = f"stimuli, ETA {int(left // 60)}:{int(left % 60):02d}"
+            self.last = -1
+        super().__call__(done, total)
+
+
+def stimuli_main(argv: list[str] | None = None) -> int:
+    parser = stimuli_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
+    import signal
+
+    from synth import stimuli
+    from synth.errors import SynthError
+
+    # SIGTERM (a batch scheduler's kill) shuts the pool down like Ctrl-C
+    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    try:
+        if args.spec == "merge":
+            if not args.folder:
+                parser.error("merge needs the output folder: say-stimuli merge DIR")
+            print(f"merged manifest: {stimuli.merge(args.folder)}")
+            return EXIT_OK
+        if not args.output:
+            parser.error("give the output folder with -o DIR")
+        rep = stimuli.run(args.spec, args.output, jobs=args.jobs, shard=args.shard, progress=_EtaBar(not args.quiet))
+    except (SynthError, KeyboardInterrupt) as exc:
+        return _failure("say-stimuli", exc, interrupted="interrupted; finished stimuli are kept, rerun to continue")
+    print(f"{rep.generated} stimuli made, {rep.reused} already done, {rep.removed} no longer in the spec removed"
+          + (f", {rep.scaled} scaled down to avoid clipping" if rep.scaled else ""))
+    print(f"manifest: {rep.manifest}" + ("" if rep.complete else
+          f"  (shard {args.shard}: run `say-stimuli merge {args.output}` when all shards are done)"))
+    return EXIT_OK
+
+
+def main_stimuli() -> None:
+    """The ``say-stimuli`` console script."""
+    sys.exit(stimuli_main())
+
+
+if __name__ == "__main__":
+    main()
