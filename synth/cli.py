@@ -102,7 +102,10 @@ def say_parser() -> argparse.ArgumentParser:
                           "CRF 17), or PRESET:CRF")
     out.add_argument("--no-audio", action="store_true", help="video only (the timing still comes from the TTS)")
     out.add_argument("--wav", metavar="FILE", help="also write the speech audio as a WAV file")
-    out.add_argument("--frames", metavar="DIR", help="also write every frame as DIR/frame_NNNNNN.png")
+    out.add_argument("--frames", metavar="DIR",
+                     help="also write every frame as DIR/frame_NNNNNN.png; DIR must be new or empty (see --force)")
+    out.add_argument("--force", action="store_true",
+                     help="let --frames DIR replace a folder that is not empty, as a whole")
     out.add_argument("--track", metavar="FILE",
                      help="also write the posture track, one row per video frame (.csv or .json; see README)")
     imp = p.add_argument_group("external timing (instead of espeak-ng)")
@@ -164,6 +167,12 @@ def say_parser() -> argparse.ArgumentParser:
 
 def _read_text(args, parser) -> tuple[str | None, str | None]:
     given = [x for x in (args.text, args.file, args.phonemes) if x is not None]
+    if args.timing is None:
+        lone = [flag for flag, value in (("--timing-format", args.timing_format), ("--tier", args.tier),
+                                         ("--alphabet", args.alphabet)) if value is not None]
+        if lone:
+            parser.error(f"{', '.join(lone)} describe{'s' if len(lone) == 1 else ''} a timing file; "
+                         "give it with --timing FILE")
     if args.timing is not None:
         if args.file is not None or args.phonemes is not None:
             parser.error("--timing takes the phones from the timing file; do not also give -f or --phonemes")
@@ -209,7 +218,7 @@ def say_main(argv: list[str] | None = None) -> int:
                       frames_dir=args.frames, track=args.track, integrator=args.integrator,
                       segments=args.segments, visemes=args.visemes, export_timeline=args.export_timeline,
                       export_cues=args.export_cues, export_visemes=args.export_visemes,
-                      dat_preston_blair=args.dat_preston_blair, coarticulation=args.coarticulation,
+                      dat_preston_blair=args.dat_preston_blair, force=args.force, coarticulation=args.coarticulation,
                       expression=expression)
     progress = _ProgressBar(not args.quiet)
     try:

@@ -3,12 +3,17 @@
 Every writer in the package goes through :func:`atomic_output` (or
 :func:`write_text_atomic` for text): the data goes to a hidden temporary file in the
 target's folder, which replaces the target with :func:`os.replace` only once complete.
+A run with several outputs stages them all with :class:`StagedOutputs` and moves them into
+place together at the end, so that they land together or not at all.
 """
 from __future__ import annotations
 
 import contextlib
 import os
 import secrets
+import shutil
+import signal
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -99,3 +104,192 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
         except OSError as exc:
             raise OutputError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from exc
     return Path(path)
+
+
+class StagedOutputs:
+    """Every output of one run, staged beside its target and moved into place together.
+
+    Writers write to the temporary paths that :meth:`file` and :meth:`folder` hand out
+    (hidden names in the targets' folders, keeping the real extension);
+    :meth:`commit` then renames them all into place.  A set of renames is not atomic by
+    itself, so the commit holds off SIGINT (in the main thread), moves every file or folder
+    it replaces aside first, and rolls back if a rename fails: afterwards either every
+    output is new or every old one is back.  Used as a context manager it commits when the
+    body finishes and discards everything staged when the body raises (Ctrl-C included).
+
+    Examples
+    --------
+    >>> with StagedOutputs() as out:                                   # doctest: +SKIP
+    ...     write_video(out.file("talk.mp4"), frames, fps=30)
+    ...     write_wav(out.file("talk.wav"), audio, 22050)
+    """
+
+    def __init__(self) -> None:
+        self._staged: list[tuple[Path, Path]] = []  # (temporary, target), in staging order
+        self._done = False
+
+    # -- staging ------------------------------------------------------------------------
+    def file(self, path: str | os.PathLike) -> Path:
+        """Reserve a temporary file beside ``path`` (empty, existing); return its path.
+
+        Raises
+        ------
+        OutputError
+            ``path`` is a folder, its folder does not exist, or was staged already.
+        """
+        target = self._new_target(path)
+        if target.is_dir():
+            raise OutputError(f"cannot write {str(target)!r}: it is a folder; expected a file path")
+        tmp = _reserve_temp_file(target.parent, f".{target.name}.tmp-", target.suffix)
+        self._staged.append((tmp, target))
+        return tmp
+
+    def folder(self, path: str | os.PathLike, *, replace: bool = False) -> Path:
+        """Create an empty temporary folder beside ``path``; at the commit it replaces ``path``
+        as a whole, so no file of an older ``path`` survives.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The final folder.  Its parent must exist.
+        replace : bool
+            Allow ``path`` to be an existing folder that is not empty (an empty one is
+            always replaced).
+
+        Raises
+        ------
+        OutputError
+            ``path`` exists and is not a folder, or is a non-empty folder without ``replace``.
+        """
+        target = self._new_target(path)
+        check_output_folder(target, replace=replace)
+        for _ in range(100):
+            tmp = target.parent / f".{target.name}.tmp-{secrets.token_hex(4)}"
+            try:
+                tmp.mkdir()
+            except FileExistsError:
+                continue
+            except OSError as exc:
+                raise OutputError(f"cannot create a temporary folder beside {str(target)!r}: {exc}") from exc
+            self._staged.append((tmp, target))
+            return tmp
+        raise OutputError(f"cannot create a temporary folder beside {str(target)!r}")
+
+    def _new_target(self, path: str | os.PathLike) -> Path:
+        if self._done:
+            raise OutputError("these outputs were already committed or discarded; stage a new set")
+        target = Path(path)
+        if not target.parent.is_dir():
+            raise OutputError(f"cannot write {str(target)!r}: folder {str(target.parent)!r} does not exist")
+        key = os.path.realpath(target)
+        if any(os.path.realpath(t) == key for _, t in self._staged):
+            raise OutputError(f"{str(target)!r} is named twice among this run's outputs; expected distinct paths")
+        return target
+
+    # -- ending -------------------------------------------------------------------------
+    def discard(self) -> None:
+        """Delete everything staged; the targets are left as they were."""
+        self._done = True
+        for tmp, _ in self._staged:
+            _remove_tree_quietly(tmp)
+
+    def commit(self) -> None:
+        """Move every staged output into place, all or none (see the class docstring).
+
+        Raises
+        ------
+        OutputError
+            A rename failed; every target is back as it was and the staged outputs are gone.
+        """
+        if self._done:
+            raise OutputError("these outputs were already committed or discarded")
+        self._done = True
+        moved: list[tuple[Path, Path, Path | None]] = []  # (temporary, target, its old content moved aside)
+        with _sigint_held():
+            try:
+                for tmp, target in self._staged:
+                    aside = None
+                    if target.exists() or target.is_symlink():
+                        aside = _unused_name(target.parent, f".{target.name}.old-")
+                        os.replace(target, aside)
+                    moved.append((tmp, target, aside))
+                    os.replace(tmp, target)
+            except OSError as exc:
+                self._roll_back(moved)
+                raise OutputError(f"cannot move the finished outputs into place ({exc}); "
+                                  "every output was left as it was") from exc
+        for _, _, aside in moved:
+            if aside is not None:
+                _remove_tree_quietly(aside)
+
+    def _roll_back(self, moved: list[tuple[Path, Path, Path | None]]) -> None:
+        for tmp, target, aside in reversed(moved):
+            if not tmp.exists() and (target.exists() or target.is_symlink()):
+                with contextlib.suppress(OSError):
+                    os.replace(target, tmp)  # the new output goes back to its temporary name
+            if aside is not None:
+                with contextlib.suppress(OSError):
+                    os.replace(aside, target)
+        for tmp, _ in self._staged:
+            _remove_tree_quietly(tmp)
+
+    def __enter__(self) -> "StagedOutputs":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.commit()
+        elif not self._done:
+            self.discard()
+
+
+def check_output_folder(path: str | os.PathLike, *, replace: bool = False) -> Path:
+    """Validate a folder output before any work: its parent exists, and ``path`` is absent,
+    an empty folder, or (with ``replace``) any folder.
+
+    Raises
+    ------
+    OutputError
+        As described.
+    """
+    target = Path(path)
+    if not (target.parent if str(target.parent) else Path(".")).is_dir():
+        raise OutputError(f"cannot write folder {str(target)!r}: folder {str(target.parent)!r} does not exist")
+    if target.exists() or target.is_symlink():
+        if not target.is_dir() or target.is_symlink():
+            raise OutputError(f"{str(target)!r} exists and is not a folder; expected a folder to write into")
+        if not replace and any(target.iterdir()):
+            raise OutputError(f"folder {str(target)!r} is not empty; expected an empty or new folder "
+                              "(give --force to replace it as a whole)")
+    return target
+
+
+@contextlib.contextmanager
+def _sigint_held() -> Iterator[None]:
+    """Hold off SIGINT for the body (main thread only); a Ctrl-C during it is raised after."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
+def _unused_name(folder: Path, prefix: str) -> Path:
+    for _ in range(100):
+        candidate = folder / f"{prefix}{secrets.token_hex(4)}"
+        if not (candidate.exists() or candidate.is_symlink()):
+            return candidate
+    raise OutputError(f"cannot find a free temporary name in folder {str(folder)!r}")
+
+
+def _remove_tree_quietly(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        _remove_quietly(path)

@@ -19,6 +19,7 @@ from . import coarticulation, exports, media, timing, tts
 from .controls import ControlSchedule
 from .dynamics import Simulator
 from .errors import InputError, OutputError
+from .fileio import StagedOutputs, check_output_folder
 from .face import Face, load_face
 from .geometry import POINT_NAMES, Network, RestShape, build_network
 from .render import FaceRenderer
@@ -73,6 +74,8 @@ class Options:
         MPEG-4 / Oculus viseme weights per frame (``.csv``).
     dat_preston_blair : bool
         ``.dat`` cues with Preston Blair shape names (for OpenToonz).
+    force : bool
+        Let ``frames_dir`` replace an existing folder that is not empty (as a whole).
     coarticulation : str
         ``dominance`` (default), ``inertia`` or ``keyframe`` (see :mod:`synth.coarticulation`).
     expression : dict of str -> float
@@ -99,6 +102,7 @@ class Options:
     export_cues: str | Path | None = None
     export_visemes: str | Path | None = None
     dat_preston_blair: bool = False
+    force: bool = False
     coarticulation: str = coarticulation.DEFAULT_MODEL
     expression: dict = field(default_factory=dict)
 
@@ -231,17 +235,36 @@ def render_posture(scene: Scene, X: np.ndarray) -> np.ndarray:
 
 def animate(timeline: Timeline, output: str | Path, *, options: Options = Options(),
             scene: Scene | None = None, progress: Progress | None = None) -> Result:
-    """Animate a phoneme timeline and write the video (or, for ``.wav``, only the audio)."""
-    output = check_output_path(output, allowed=VIDEO_SUFFIXES + AUDIO_SUFFIXES, what="output")
-    extra = _check_extras(options)
+    """Animate a phoneme timeline and write the video (or, for ``.wav``, only the audio).
+
+    Every output of the run (the video or audio, and the extras of ``options``) is staged
+    under a temporary name beside its target and moved into place together at the end
+    (:class:`synth.fileio.StagedOutputs`): on an error or Ctrl-C no new file is left, and a
+    file that was already there keeps its old content.
+    """
+    output = check_outputs(output, options, has_audio=timeline.audio is not None)
+    extra = _extra_paths(options)
     # the video lasts as long as the audio when there is audio (imported timelines may differ)
     duration_s = (timeline.audio.size / timeline.sample_rate_hz) if timeline.audio is not None else timeline.duration_s
-    if output.suffix.lower() in AUDIO_SUFFIXES:
-        _require_audio(timeline, output)
-        media.write_wav(output, timeline.audio, timeline.sample_rate_hz)
-        return Result(output, duration_s, 0, timeline)
+    with StagedOutputs() as staged:
+        if options.wav:
+            media.write_wav(staged.file(options.wav), timeline.audio, timeline.sample_rate_hz)
+        if options.export_timeline:
+            timing.write_timeline_json(staged.file(options.export_timeline), timeline)
+        if output.suffix.lower() in AUDIO_SUFFIXES:
+            media.write_wav(staged.file(output), timeline.audio, timeline.sample_rate_hz)
+            n_frames = 0
+        else:
+            n_frames = _write_video(staged, output, timeline, duration_s, scene or build_scene(options), options,
+                                    progress)
+    log.info("wrote %s: %d frames, %.2f s", output, n_frames, duration_s)
+    return Result(output, duration_s, n_frames, timeline, extra)
+
+
+def _write_video(staged: StagedOutputs, output: Path, timeline: Timeline, duration_s: float, scene: Scene,
+                 options: Options, progress: Progress | None) -> int:
+    """Render and encode the video, and the per-frame extras, into ``staged``; the frame count."""
     preset, crf = parse_quality(options.quality)
-    scene = scene or build_scene(options)
     schedule = control_schedule(scene, timeline, options)
     times = frame_times(duration_s, fps=options.fps)
     # the cue and viseme exports read the same per-frame points as the track
@@ -249,30 +272,25 @@ def animate(timeline: Timeline, output: str | Path, *, options: Options = Option
     recorder = (TrackRecorder(options.fps, scene.net.controls.names,
                               with_contour=bool(options.track) and Path(options.track).suffix.lower() == ".json")
                 if wants_points else None)
-    frames = _frames(scene, timeline, schedule, times, options, recorder)
+    frames_dir = staged.folder(options.frames_dir, replace=options.force) if options.frames_dir else None
+    frames = _frames(scene, timeline, schedule, times, options, recorder, frames_dir)
     audio = timeline.audio if options.audio else None
-    media.write_video(output, frames, fps=options.fps, n_frames=times.size, audio=audio,
+    media.write_video(staged.file(output), frames, fps=options.fps, n_frames=times.size, audio=audio,
                       sample_rate_hz=timeline.sample_rate_hz, size=options.size, preset=preset, crf=crf,
                       progress=progress)
-    if options.wav:
-        _require_audio(timeline, Path(options.wav))
-        media.write_wav(options.wav, timeline.audio, timeline.sample_rate_hz)
     if options.track:
-        recorder.write(options.track)
+        recorder.write(staged.file(options.track))
     if options.export_cues or options.export_visemes:
         points = np.array(recorder.points_mm)
     if options.export_cues:
-        exports.export_cues(options.export_cues, points_mm=points,
+        exports.export_cues(staged.file(options.export_cues), points_mm=points,
                             rest_points_mm=scene.net.landmarks(scene.net.rest_positions_mm), fps=options.fps,
                             duration_s=duration_s, phonemes=recorder.phonemes,
                             source_name=str(options.wav or output), preston_blair=options.dat_preston_blair)
     if options.export_visemes:
-        exports.export_visemes(options.export_visemes, scene.net, schedule, times_s=times, points_mm=points,
-                               table=scene.visemes)
-    if options.export_timeline:
-        timing.write_timeline_json(options.export_timeline, timeline)
-    log.info("wrote %s: %d frames, %.2f s", output, times.size, duration_s)
-    return Result(output, duration_s, int(times.size), timeline, extra)
+        exports.export_visemes(staged.file(options.export_visemes), scene.net, schedule, times_s=times,
+                               points_mm=points, table=scene.visemes)
+    return int(times.size)
 
 
 #: How far the audio and an imported timeline may disagree in length before a warning.
@@ -308,24 +326,77 @@ def say_timing(timing_path: str | Path, *, text: str | None = None, output: str 
     """
     if output is None:
         output = default_output_name(text) if text else Path(timing_path).with_suffix(".mp4").name
-    check_output_path(output, allowed=VIDEO_SUFFIXES + AUDIO_SUFFIXES, what="output")
-    _check_extras(options)
+    output = check_outputs(output, options, has_audio=audio_path is not None)
+    scene = _scene_for(output, options)
     timeline = import_timeline(timing_path, fmt=fmt, alphabet=alphabet, tier=tier, audio_path=audio_path)
-    return animate(timeline, output, options=options, progress=progress)
+    return animate(timeline, output, options=options, scene=scene, progress=progress)
 
 
 def say(text: str | None = None, *, phonemes: str | None = None, output: str | Path | None = None,
         options: Options = Options(), progress: Progress | None = None) -> Result:
     """Speak ``text`` (or an ARPAbet ``phonemes`` string) and write a video of the face saying it."""
     output = output or default_output_name(text, phonemes)
-    check_output_path(output, allowed=VIDEO_SUFFIXES + AUDIO_SUFFIXES, what="output")
-    _check_extras(options)
+    output = check_outputs(output, options)
+    scene = _scene_for(output, options)
     timeline = tts.synthesize(text, phonemes=phonemes, voice=options.voice, rate_wpm=options.rate_wpm)
-    return animate(timeline, output, options=options, progress=progress)
+    return animate(timeline, output, options=options, scene=scene, progress=progress)
+
+
+def _scene_for(output: Path, options: Options) -> Scene | None:
+    """The scene of a video output, built before the speech so that a bad face, viseme table
+    or size is reported before any work; None for the audio alone."""
+    return None if output.suffix.lower() in AUDIO_SUFFIXES else build_scene(options)
 
 
 # ---- internals -----------------------------------------------------------------------------
-def _check_extras(options: Options) -> tuple[Path, ...]:
+def check_outputs(output: str | Path, options: Options = Options(), *, has_audio: bool = True) -> Path:
+    """Check every precondition of a run's outputs before any work; return the output path.
+
+    Parameters
+    ----------
+    output : path
+        The video (``.mp4``, ``.mov``, ``.mkv``) or, for the audio alone, ``.wav``.
+    options : Options
+        Its extra outputs are checked too: extensions, existing writable folders, a
+        ``--frames`` folder that is new or empty (or ``force``), and audio for ``--wav``.
+    has_audio : bool
+        Whether the timeline will carry audio (an imported timing file without ``--audio``
+        has none).
+
+    Raises
+    ------
+    InputError, OutputError
+        The first problem found, naming the option and the value.
+    """
+    output = check_output_path(output, allowed=VIDEO_SUFFIXES + AUDIO_SUFFIXES, what="output")
+    audio_only = output.suffix.lower() in AUDIO_SUFFIXES
+    if audio_only:
+        video_only = [flag for flag, value in (("--frames", options.frames_dir), ("--track", options.track),
+                                               ("--export-cues", options.export_cues),
+                                               ("--export-visemes", options.export_visemes)) if value]
+        if video_only:
+            raise InputError(f"{', '.join(video_only)} need a video output; {str(output)!r} is audio alone "
+                             f"(expected -o ending in {', '.join(VIDEO_SUFFIXES)})")
+    for target, what in ((output if audio_only else None, "output"), (options.wav, "--wav file")):
+        if target and not has_audio:
+            raise InputError(f"cannot write the {what} {str(target)!r}: the timeline has no audio "
+                             "(give --audio FILE, or drop it and use --no-audio)")
+    _extra_paths(options)
+    if options.frames_dir:
+        check_output_folder(options.frames_dir, replace=options.force)
+    if options.coarticulation not in coarticulation.MODELS:
+        raise InputError(f"coarticulation model {options.coarticulation!r} is unknown; "
+                         f"expected one of {', '.join(coarticulation.MODELS)}")
+    check_expression(options.expression)
+    if not 1 <= float(options.fps) <= 240:
+        raise InputError(f"fps {options.fps!r} is out of range; expected 1 to 240")
+    if not audio_only:
+        parse_quality(options.quality)
+    return output
+
+
+def _extra_paths(options: Options) -> tuple[Path, ...]:
+    """The extra output files and folder of ``options``, each checked by its extension."""
     paths = []
     if options.wav:
         paths.append(check_output_path(options.wav, allowed=AUDIO_SUFFIXES, what="--wav file"))
@@ -339,27 +410,12 @@ def _check_extras(options: Options) -> tuple[Path, ...]:
         paths.append(check_output_path(options.export_visemes, allowed=exports.VISEME_EXTENSIONS,
                                        what="--export-visemes file"))
     if options.frames_dir:
-        folder = Path(options.frames_dir)
-        if folder.exists() and not folder.is_dir():
-            raise OutputError(f"--frames {str(folder)!r} exists and is not a folder")
-        paths.append(folder)
-    if options.coarticulation not in coarticulation.MODELS:
-        raise InputError(f"coarticulation model {options.coarticulation!r} is unknown; "
-                         f"expected one of {', '.join(coarticulation.MODELS)}")
-    check_expression(options.expression)
-    if not 1 <= float(options.fps) <= 240:
-        raise InputError(f"fps {options.fps!r} is out of range; expected 1 to 240")
+        paths.append(Path(options.frames_dir))
     return tuple(paths)
 
 
-def _require_audio(timeline: Timeline, target: Path) -> None:
-    if timeline.audio is None:
-        raise InputError(f"cannot write audio to {str(target)!r}: the timeline has no audio "
-                         "(give --audio FILE or --no-audio)")
-
-
 def _frames(scene: Scene, timeline: Timeline, schedule: ControlSchedule, times: np.ndarray,
-            options: Options, recorder: TrackRecorder | None) -> Iterator[np.ndarray]:
+            options: Options, recorder: TrackRecorder | None, frames_dir: Path | None) -> Iterator[np.ndarray]:
     net = scene.net
     face_out = scene.renderer.face
     for k, t, X in model_postures(scene, timeline, schedule, times, options):
@@ -369,6 +425,6 @@ def _frames(scene: Scene, timeline: Timeline, schedule: ControlSchedule, times: 
             recorder.add(frame=k, time_s=t, phoneme=timeline.phoneme_at(t), points_mm=points,
                          points_px=face_out.mm_to_px(points), controls=schedule.at(t),
                          contour_mm={name: X[net.rows[name]] for name in net.rows})
-        if options.frames_dir:
-            media.write_png_frames(options.frames_dir, [frame], start=k)
+        if frames_dir is not None:
+            media.write_png_frames(frames_dir, [frame], start=k)
         yield frame

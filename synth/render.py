@@ -38,6 +38,7 @@ Pixels outside the coupling region are the still face's pixels, exactly.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -48,8 +49,14 @@ from scipy.spatial import Delaunay
 from .coupling import bilinear_forward, bilinear_weights, locate, quad_corner_turns, quad_signed_areas
 from .errors import InputError
 from .face import Face
+from .geometry import REST_WIDTH_MM
 
 logger = logging.getLogger(__name__)
+
+#: The finest mesh the rasterizer is given: the default mesh is 2 px at the face's own size,
+#: so an output under 1/8 of it would need a finer one.
+MIN_MESH_SPACING_PX = 0.25
+
 
 # ---------------------------------------------------------------------------
 # Mouth interior, all in model mm (y up, origin = mouth centre at rest).
@@ -209,6 +216,7 @@ class FaceRenderer:
         fit: str = "contain",
     ) -> None:
         scale = 1.0
+        original = face
         if output_size is not None:
             try:
                 w, h = output_size
@@ -232,8 +240,15 @@ class FaceRenderer:
                 f"quad_set has shape {qs.shape} and values {np.unique(qs)}; expected ({q.shape[0]},) of 0/1"
             )
         spacing = 2.0 * scale if mesh_spacing_px is None else float(mesh_spacing_px)
-        if not (0.25 <= spacing <= 64.0):
-            raise InputError(f"mesh_spacing_px {mesh_spacing_px!r}; expected 0.25 to 64 px")
+        if mesh_spacing_px is None and spacing < MIN_MESH_SPACING_PX:
+            # the default mesh follows the output scale, so a small output makes it too fine to rasterize
+            s_min = MIN_MESH_SPACING_PX / 2.0
+            w_min, h_min = (2 * math.ceil(n * s_min / 2) for n in (original.width_px, original.height_px))
+            raise InputError(f"output size {output_size[0]}x{output_size[1]} is too small for the face "
+                             f"{original.source}: its mouth would be {face.px_per_mm * REST_WIDTH_MM:.1f} px wide; "
+                             f"expected at least {w_min}x{h_min}")
+        if not (MIN_MESH_SPACING_PX <= spacing <= 64.0):
+            raise InputError(f"mesh_spacing_px {mesh_spacing_px!r}; expected {MIN_MESH_SPACING_PX} to 64 px")
         self._rest_mm = lat.copy()
         self._quads = q.astype(np.int64)
         self._quad_set = qs.astype(np.int64)

@@ -298,7 +298,7 @@ def test_refinement_lowers_the_models_error_where_it_was_fitted(tmp_path, capsys
 def test_say_fit_recovers_a_synthesized_track(tmp_path, capsys):
     from synth.pipeline import Options, say
     track = tmp_path / "t.csv"
-    # (a .wav output writes no track: pipeline.animate returns before rendering)
+    # (a .wav output takes no track: it is refused before any work)
     say(phonemes="P AA", output=tmp_path / "a.mp4",
         options=Options(track=track, fps=10, size=(160, 120), quality="draft", audio=False))
     out = tmp_path / "fit.csv"
