@@ -107,6 +107,15 @@ def _run_cli(args, cwd):
     (["hello", "--voice", "klingon"], "klingon"),
     (["\u2603\u2603"], "speakable"),
     (["hello", "--track", "t.txt"], "extension"),
+    (["hello", "--size", "16x16"], "expected at least 40x48"),
+    (["hello", "--size", "38x46"], "expected at least 40x48"),
+    (["hello", "--timing-format", "lab"], "--timing FILE"),
+    (["hello", "--tier", "phones"], "--timing FILE"),
+    (["hello", "--alphabet", "ipa"], "--timing FILE"),
+    (["hello", "--frames", "full"], "not empty"),
+    (["hello", "-o", "hello.wav", "--frames", "new"], "need a video output"),
+    (["--timing", "t.lab", "--wav", "t.wav"], "no audio"),
+    (["--timing", "t.lab", "-o", "t.wav"], "no audio"),
 ])
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, message):
     (tmp_path / "notaface.jpg").write_text("not an image")
@@ -116,13 +125,16 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, message
               "lower_inner": [30, 40], "chin": [30, 60]}
     (tmp_path / "missing_point.yaml").write_text(yaml.safe_dump(points))
     (tmp_path / "points.yaml").write_text(yaml.safe_dump({**points, "upper_inner": [30, 40]}))
-    before = set(tmp_path.iterdir())
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "mine.png").write_bytes(b"mine")
+    (tmp_path / "t.lab").write_text("0.0 0.1 sil\n0.1 0.3 P\n0.3 0.5 AA\n")
+    before = set(tmp_path.rglob("*"))
     proc = _run_cli(args, tmp_path)
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in proc.stderr
     assert message in lines[0]
-    assert set(tmp_path.iterdir()) == before
+    assert set(tmp_path.rglob("*")) == before
 
 
 def test_help_explains_every_option():
