@@ -98,6 +98,16 @@ class ControlSpace:
         """Full per-side vector(s) from speech vector(s): shape (..., n_controls) -> (..., n_full)."""
         return np.asarray(u, float) @ self.expand_matrix.T
 
+    def reduce(self, u_full: np.ndarray) -> np.ndarray:
+        """The speech vector(s) whose expansion is nearest ``u_full``: shape (..., n_full) ->
+        (..., n_controls); a left/right pair gets the mean of its sides (exact for symmetric input)."""
+        return np.asarray(u_full, float) @ np.linalg.pinv(self.expand_matrix).T
+
+    def in_force(self, u_full: np.ndarray, extra_full: np.ndarray | None = None) -> np.ndarray:
+        """The full vector that drives the model (shape (n_full,)): ``u_full`` plus ``extra_full``
+        (an expression), with the bounds and the joint limit applied (:meth:`limit_full`)."""
+        return self.limit_full(u_full if extra_full is None else np.asarray(u_full, float) + extra_full)
+
     def limit_full(self, u_full: np.ndarray) -> np.ndarray:
         """Enforce the bounds and the joint limit on a full vector (shape (n_full,)).
 

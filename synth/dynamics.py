@@ -184,14 +184,12 @@ class Simulator:
         return u
 
     def _with_extra(self, u_full: np.ndarray) -> np.ndarray:
-        """``u_full`` plus :attr:`extra_full`, clipped to the controls' ranges (muscles 0 to 1,
-        the jaw its range in mm)."""
+        """``u_full`` plus :attr:`extra_full`, with the bounds and the joint limit applied
+        (:meth:`synth.controls.ControlSpace.in_force`); ``u_full`` itself without an extra
+        (the mechanics apply the limits to every vector)."""
         if self.extra_full is None:
             return u_full
-        u = u_full + self.extra_full
-        lo = np.zeros_like(u); hi = np.ones_like(u)
-        lo[-1], hi[-1] = self.net.spec.jaw_range_mm
-        return np.clip(u, lo, hi)
+        return self.net.controls.in_force(u_full, self.extra_full)
 
     @property
     def state(self) -> State:

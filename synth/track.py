@@ -13,9 +13,11 @@ Columns (CSV; the JSON track holds the same values per frame):
     upper_inner, lower_inner, chin``; "left" is the image side): model millimetres (origin at
     the rest mouth centre, y up) and output-video pixels (origin top-left, y down).
 ``u_<control>``
-    The input vector in force: one column per speech control (a left/right pair driven
-    together has one column named after the muscle, e.g. ``u_risorius``); ``u_jaw_mm`` is
-    the jaw opening in mm.
+    The input vector in force: what drives the model at that instant, the expression added and
+    the bounds and joint limit applied.  One column per speech control (a left/right pair driven
+    together has one column named after the muscle, e.g. ``u_risorius``); ``u_jaw_mm`` is the
+    jaw opening in mm.  Empty (JSON ``"controls": null``) for the keyframe model, whose
+    postures are interpolated equilibria that no input vector drives.
 
 JSON schema::
 
@@ -73,13 +75,13 @@ class TrackRecorder:
     contours: list = field(default_factory=list)
 
     def add(self, *, frame: int, time_s: float, phoneme: str, points_mm: np.ndarray, points_px: np.ndarray,
-            controls: np.ndarray, contour_mm: dict | None = None) -> None:
+            controls: np.ndarray | None, contour_mm: dict | None = None) -> None:
         self.frames.append(int(frame))
         self.times.append(float(time_s))
         self.phonemes.append(phoneme)
         self.points_mm.append(np.asarray(points_mm, float).copy())
         self.points_px.append(np.asarray(points_px, float).copy())
-        self.controls.append(np.asarray(controls, float).copy())
+        self.controls.append(None if controls is None else np.asarray(controls, float).copy())
         if self.with_contour and contour_mm is not None:
             self.contours.append({k: np.asarray(v, float).copy() for k, v in contour_mm.items()})
 
@@ -103,7 +105,8 @@ class TrackRecorder:
             mm, px = self.points_mm[i], self.points_px[i]
             for k in range(len(POINT_NAMES)):
                 row += [f"{mm[k, 0]:.6f}", f"{mm[k, 1]:.6f}", f"{px[k, 0]:.4f}", f"{px[k, 1]:.4f}"]
-            row += [f"{x:.6f}" for x in self.controls[i]]
+            u = self.controls[i]
+            row += [""] * len(self.control_names) if u is None else [f"{x:.6f}" for x in u]
             w.writerow(row)
         return buf.getvalue()
 
@@ -114,7 +117,8 @@ class TrackRecorder:
                 "frame": self.frames[i], "time_s": round(self.times[i], 6), "phoneme": self.phonemes[i],
                 "points_mm": {p: [round(float(v), 6) for v in self.points_mm[i][k]] for k, p in enumerate(POINT_NAMES)},
                 "points_px": {p: [round(float(v), 4) for v in self.points_px[i][k]] for k, p in enumerate(POINT_NAMES)},
-                "controls": {c: round(float(v), 6) for c, v in zip(self.control_names, self.controls[i])},
+                "controls": (None if self.controls[i] is None else
+                             {c: round(float(v), 6) for c, v in zip(self.control_names, self.controls[i])}),
             }
             if self.contours:
                 entry["contour_mm"] = {k: np.round(v, 6).tolist() for k, v in self.contours[i].items()}

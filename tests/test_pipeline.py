@@ -185,3 +185,52 @@ def test_exports_from_say(tmp_path):
     assert list(rows[0])[:3] == ["frame", "time_s", "sil"]
     for r in rows:
         assert abs(sum(float(v) for k, v in r.items() if k not in ("frame", "time_s")) - 1.0) < 1e-5  # 6 decimals
+
+
+# ---- the track's u_* columns are the input in force ------------------------------------------
+def _track_rows(tmp_path, **options):
+    from synth.pipeline import Options, say
+    track = tmp_path / "t.csv"
+    say(phonemes="AA1 AA1 AA1 AA1 AA1", output=tmp_path / "t.mp4",
+        options=Options(track=track, fps=20, size=(96, 112), quality="draft", audio=False, **options))
+    with open(track, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_track_records_the_expression_in_force(tmp_path):
+    from synth.controls import MAX_SIDE_ACTIVATION
+    from synth.equilibrium import equilibrium
+    from synth.expressions import EXPRESSIONS
+    from synth.geometry import POINT_NAMES
+    from synth.pipeline import build_scene
+    net = build_scene().net  # the model fitted to the default face, as say uses
+    plain, smile = _track_rows(tmp_path), _track_rows(tmp_path, expression={"smile": 0.8})
+    mid = int(0.4 * len(plain))  # inside the held AA, where the controls are steady and the lips settled
+    u = np.array([float(smile[mid][f"u_{c}"]) for c in net.controls.names])
+    for muscle in EXPRESSIONS["smile"]:
+        assert u[net.controls.index(muscle)] > float(plain[mid][f"u_{muscle}"]) + 0.1, muscle
+    left = np.array([n.endswith("_left") for n in net.controls.full_names[:-1]])
+    assert net.controls.expand(u)[:-1][left].sum() <= MAX_SIDE_ACTIVATION + 1e-5  # the joint limit
+    # the recorded vector is what holds the lips there: its equilibrium is the tracked posture
+    tracked = np.array([[float(smile[mid][f"{p}_{a}_mm"]) for a in "xy"] for p in POINT_NAMES])
+    held = net.landmarks(equilibrium(net, u_full=net.controls.expand(u)))
+    # (measured: 0.12 mm apart; the speech controls alone hold the corner 2.7 mm lower)
+    np.testing.assert_allclose(held, tracked, atol=0.2)
+
+
+def test_track_applies_the_joint_limit():
+    from synth.controls import MAX_SIDE_ACTIVATION
+    from synth.geometry import build_network
+    controls = build_network().controls
+    u = controls.in_force(controls.expand(controls.upper), None)
+    left = np.array([n.endswith("_left") for n in controls.full_names[:-1]])
+    assert u[:-1][left].sum() == pytest.approx(MAX_SIDE_ACTIVATION)
+    reduced = controls.reduce(u)
+    np.testing.assert_allclose(controls.expand(reduced), u, atol=1e-12)  # symmetric: reduce inverts expand
+
+
+def test_keyframe_track_leaves_the_controls_empty(tmp_path):
+    rows = _track_rows(tmp_path, coarticulation="keyframe")
+    u_columns = [c for c in rows[0] if c.startswith("u_")]
+    assert u_columns and all(row[c] == "" for row in rows for c in u_columns)
+    assert all(row["upper_inner_y_mm"] != "" for row in rows)
