@@ -360,15 +360,83 @@ def scene_size_default(variant) -> tuple[int, int]:
 
 
 # ---- manifest -------------------------------------------------------------------------------
-def _read_manifest(path: Path) -> dict[str, dict]:
-    if not path.is_file():
-        return {}
+def _inside(root: Path, value, *, where: str) -> None:
+    """Refuse ``root / value`` unless it resolves (symlinks followed) strictly inside ``root``.
+
+    Used on every path that is read back from disk (a manifest's or a shard manifest's files,
+    the plan's lists folder) and that a run deletes, replaces or writes into: a hand-edited
+    row, or a symlink out of the folder, must not make the run touch a file elsewhere.
+    Input paths that a spec names on purpose (``face_image``, ``face_points``) are read only
+    and never pass through here.
+
+    Parameters
+    ----------
+    root : Path
+        The output folder, already resolved.
+    value : object
+        The path as read (expected a non-empty ``str``, relative to ``root``).
+    where : str
+        The file, row and field it came from, for the message.
+
+    Raises
+    ------
+    InputError
+        ``value`` is not a non-empty string, cannot be resolved (a NUL byte, a symlink loop),
+        or leads outside ``root`` (or to ``root`` itself).
+    """
+    if not isinstance(value, str) or not value:
+        raise InputError(f"{where}: {value!r} is not a path; expected a file path relative to the output "
+                         f"folder {str(root)!r}")
+    try:
+        target = (root / value).resolve()
+    except (OSError, ValueError, RuntimeError) as exc:  # RuntimeError: a symlink loop (Python < 3.13)
+        raise InputError(f"{where}: {value!r} cannot be resolved ({exc}); expected a file path inside the "
+                         f"output folder {str(root)!r}") from exc
+    if target == root or not target.is_relative_to(root):
+        raise InputError(f"{where}: {value!r} leads to {str(target)!r}, not inside the output folder "
+                         f"{str(root)!r}; expected a file path inside it (nothing was deleted or written)")
+
+
+def _read_json(path: Path) -> dict:
+    """A JSON object this program wrote, or one line naming the file and what is wrong."""
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        return {row["id"]: row for row in data["stimuli"]}
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise OutputError(f"the manifest {str(path)!r} is unreadable ({exc}); expected the JSON this "
-                          "program writes") from exc
+    except (OSError, ValueError) as exc:
+        raise OutputError(f"{str(path)!r} is unreadable ({exc}); expected the JSON this program "
+                          "writes") from exc
+    if not isinstance(data, dict):
+        raise OutputError(f"{str(path)!r} holds a JSON {type(data).__name__}; expected the object this "
+                          "program writes")
+    return data
+
+
+def _read_manifest(path: Path, root: Path) -> tuple[str | None, dict[str, dict]]:
+    """The spec hash and the rows by id of a manifest (or a shard's); ``(None, {})`` if there is none.
+
+    Every row is checked before the caller acts on any: it has every field of
+    :data:`MANIFEST_FIELDS`, and its ``video`` and ``wav`` lie inside ``root`` (:func:`_inside`).
+    """
+    if not path.is_file():
+        return None, {}
+    data = _read_json(path)
+    rows = data.get("stimuli")
+    if not isinstance(rows, list):
+        raise OutputError(f"{str(path)!r} has no list of stimuli; expected the JSON this program writes")
+    by_id: dict[str, dict] = {}
+    for k, row in enumerate(rows):
+        if not isinstance(row, dict) or not isinstance(row.get("id"), str):
+            raise OutputError(f"{str(path)!r} row {k}: not a stimulus (no id); expected the JSON this "
+                              "program writes")
+        where = f"{str(path)!r} row {k} (id {row['id']!r})"
+        missing = [f for f in MANIFEST_FIELDS if f not in row]
+        if missing:
+            raise OutputError(f"{where} has no field {missing[0]!r}; expected every field this program "
+                              "writes (rerun say-stimuli to regenerate it)")
+        _inside(root, row["video"], where=f"{where}, video")
+        if row["wav"] != "":  # "" for a silent (v) stimulus
+            _inside(root, row["wav"], where=f"{where}, wav")
+        by_id[row["id"]] = row
+    return data.get("spec_sha256"), by_id
 
 
 def _csv_text(rows: list[dict], fields) -> str:
@@ -467,7 +535,10 @@ def run(spec_path: str | Path, out_dir: str | Path, *, jobs: int = 1, shard=None
         The spec YAML (schema in this module's docstring).  Validated before anything is written.
     out_dir : path
         Output folder (created).  Rerunning into the same folder resumes: stimuli already in
-        the manifest whose files exist are kept; stimuli no longer planned are removed.
+        the manifest whose files exist are kept; stimuli no longer planned are removed.  The
+        earlier manifest is checked first: if any row's file leads outside the folder (an
+        edited row, a symlink out of it, or a symlinked subfolder), the run stops before it
+        writes or deletes anything.
     jobs : int
         Worker processes (speech synthesis and rendering).
     shard : (int, int) or "K/N" or None
@@ -485,17 +556,27 @@ def run(spec_path: str | Path, out_dir: str | Path, *, jobs: int = 1, shard=None
     ------
     DataFileError
         The spec is invalid (the message names its line and key).
-    InputError, OutputError
-        Bad ``jobs``/``shard``; the folder cannot be written.
+    InputError
+        Bad ``jobs``/``shard``; a file of the earlier manifest leads outside ``out_dir``.
+    OutputError
+        The folder cannot be written; the earlier manifest is unreadable or a row lacks a field.
     """
     spec = load_spec(spec_path)
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise InputError(f"jobs {jobs!r} is not usable; expected a whole number >= 1")
     part = _parse_shard(shard)
     out_dir = Path(out_dir)
+    if part is None:
+        manifest = out_dir / "manifest.json"
+    else:
+        manifest = out_dir / SHARD_DIR / f"manifest-{part[0]}-of-{part[1]}.json"
+    # read (and check) the earlier run's manifest before anything is written or deleted
+    _, old = _read_manifest(manifest, out_dir.resolve())
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
         (out_dir / CACHE_DIR).mkdir(parents=True, exist_ok=True)
+        if part is not None:
+            (out_dir / SHARD_DIR).mkdir(exist_ok=True)
     except OSError as exc:
         raise OutputError(f"cannot create the output folder {str(out_dir)!r}: {exc}") from exc
     order = [s.id for s in spec.stimuli]
@@ -503,14 +584,8 @@ def run(spec_path: str | Path, out_dir: str | Path, *, jobs: int = 1, shard=None
             "participants": spec.participants, "list_seed": spec.list_seed, "lists_dir": spec.lists_dir}
     write_text_atomic(out_dir / PLAN_NAME, json.dumps(plan, indent=1) + "\n")
     mine = [s for i, s in enumerate(spec.stimuli) if part is None or i % part[1] == part[0] - 1]
-    if part is None:
-        manifest = out_dir / "manifest.json"
-    else:
-        (out_dir / SHARD_DIR).mkdir(exist_ok=True)
-        manifest = out_dir / SHARD_DIR / f"manifest-{part[0]}-of-{part[1]}.json"
     planned_ids = set(order)
     my_ids = {s.id for s in mine}
-    old = _read_manifest(manifest)
     rows: dict[str, dict] = {}
     removed = 0
     for sid, row in old.items():
@@ -574,29 +649,58 @@ def run(spec_path: str | Path, out_dir: str | Path, *, jobs: int = 1, shard=None
                      reused=reused, removed=removed, scaled=scaled, manifest=manifest, complete=complete)
 
 
+def _whole(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _read_plan(out_dir: Path, root: Path) -> dict:
+    """The stored plan, each key :func:`merge` uses checked (``lists_dir`` by :func:`_inside`)."""
+    path = out_dir / PLAN_NAME
+    if not path.is_file():
+        raise OutputError(f"{str(out_dir)!r} has no {PLAN_NAME}; expected a folder written by say-stimuli")
+    plan = _read_json(path)
+    expected = {  # key: (test, what it should be)
+        "spec_sha256": (lambda v: isinstance(v, str), "a string"),
+        "ids": (lambda v: isinstance(v, list) and all(isinstance(i, str) for i in v), "a list of ids"),
+        "list_design": (lambda v: v in ("latin-square", "all"), "latin-square or all"),
+        "participants": (lambda v: _whole(v) and v >= 1, "a whole number >= 1"),
+        "list_seed": (lambda v: _whole(v) and v >= 0, "a whole number >= 0"),
+        "lists_dir": (lambda v: isinstance(v, str), "a folder name"),
+    }
+    for key, (ok, what) in expected.items():
+        if key not in plan:
+            raise OutputError(f"{str(path)!r} has no key {key!r}; expected the JSON this program writes")
+        if not ok(plan[key]):
+            raise OutputError(f"{str(path)!r} key {key!r} is {plan[key]!r}; expected {what}")
+    _inside(root, plan["lists_dir"], where=f"{str(path)!r} key 'lists_dir'")
+    return plan
+
+
 def merge(out_dir: str | Path) -> Path:
     """Join the shards' manifests into ``manifest.json``/``.csv`` and write the trial lists.
 
+    The plan and every manifest are read and checked before anything is written.
+
     Raises
     ------
+    InputError
+        A path read back from the plan or a manifest (``lists_dir``, a row's ``video`` or
+        ``wav``) leads outside the output folder, symlinks followed.
     OutputError
-        No plan (not a stimulus folder), shards from another spec, or planned stimuli missing
-        (named, with their count) or whose files are missing.
+        No plan (not a stimulus folder), an unreadable plan or manifest (or a row without a
+        field), or planned stimuli missing (named, with their count) or whose files are missing.
     """
     out_dir = Path(out_dir)
-    plan_path = out_dir / PLAN_NAME
-    if not plan_path.is_file():
-        raise OutputError(f"{str(out_dir)!r} has no {PLAN_NAME}; expected a folder written by say-stimuli")
-    plan = json.loads(plan_path.read_text(encoding="utf-8"))
+    root = out_dir.resolve()
+    plan = _read_plan(out_dir, root)
     rows: dict[str, dict] = {}
     for path in sorted((out_dir / SHARD_DIR).glob("manifest-*-of-*.json")):
-        data = json.loads(path.read_text(encoding="utf-8"))
-        if data.get("spec_sha256") != plan["spec_sha256"]:
+        spec_sha256, shard_rows = _read_manifest(path, root)
+        if spec_sha256 != plan["spec_sha256"]:
             log.warning("%s was made from another version of the spec; its stimuli are used only if planned",
                         path)
-        for row in data["stimuli"]:
-            rows[row["id"]] = row
-    rows.update(_read_manifest(out_dir / "manifest.json"))
+        rows.update(shard_rows)
+    rows.update(_read_manifest(out_dir / "manifest.json", root)[1])
     missing = [i for i in plan["ids"] if i not in rows or not _row_complete(out_dir, rows[i])]
     if missing:
         raise OutputError(f"{len(missing)} of {len(plan['ids'])} planned stimuli are missing from the shards in "
