@@ -73,7 +73,7 @@ def synthesize(uid: str, model: str, params=coarticulation.DEFAULT, *, fps: floa
     table = load_visemes(net.controls, visemes)
     times = track.times_s if fps is None else np.arange(0.0, timeline.duration_s, 1.0 / fps)
     if model == "keyframe":
-        targets = np.array([equilibrium(net, v) for v in phone_vectors(timeline, table)])
+        targets = np.array([equilibrium(net, v, strict=True) for v in phone_vectors(timeline, table)])
         X = coarticulation.keyframe_positions(timeline, targets, times, net.rest_positions_mm)
     else:
         schedule = coarticulation.control_schedule(timeline, table, model=model, params=params)

@@ -66,7 +66,7 @@ def main(argv=None) -> int:
             hand = load_visemes(net.controls, resource_path(VISEME_PACKAGE, "hand_set.yaml"))
             aps = []
             for ph in ("P", "B", "M"):
-                L = net.landmarks(equilibrium(net, fitted.vector(ph)))
+                L = net.landmarks(equilibrium(net, fitted.vector(ph), strict=True))
                 aps.append(L[4, 1] - L[5, 1])
             fo, fstep = worst_overshoot(net, fitted)
             ho, hstep = worst_overshoot(net, hand)

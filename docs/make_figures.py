@@ -34,7 +34,7 @@ def main() -> None:
     scene = pipeline.build_scene()
     net = scene.net
     box = mouth_box_px(scene.renderer.face.points_px, shape=scene.renderer.face.image.shape[:2])
-    images = [pipeline.render_posture(scene, equilibrium(net, scene.visemes.vector(p))) for p in PHONEMES]
+    images = [pipeline.render_posture(scene, equilibrium(net, scene.visemes.vector(p), strict=True)) for p in PHONEMES]
     save(OUT / "postures.png", contact_sheet(images, PHONEMES, box=box, columns=5, scale=1.6))
 
     timeline = tts.synthesize("what's up doc")

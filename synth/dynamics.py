@@ -172,6 +172,7 @@ class Simulator:
         self._last_step_u = None
         self._last_step_consts = None
         self._step_elapsed = 0.0
+        self._fold_warned = False
         self._full_cache: dict[int, np.ndarray] = {}
         self._const_cache: dict[int, object] = {}
 
@@ -294,13 +295,27 @@ class Simulator:
         if not (np.all(np.isfinite(self.X)) and np.all(np.isfinite(self.V))):
             raise ModelError(f"the simulation diverged (non-finite state) near t = {self.time_s:.3f} s")
 
+    def _contact_step(self, X: np.ndarray, V: np.ndarray) -> None:
+        """The contact constraint after a sub-step (:meth:`Mechanics.resolve_contacts`), in place.
+
+        Where the lip contours fold, their separation is skipped: the first time in a run that
+        is a warning naming the time and the fold, later ones are logged at debug level only
+        (this runs every sub-step, hundreds per second of speech).
+        """
+        folded = self.mech.resolve_contacts(X, V, near_mm=CONTACT_MARGIN_MM, warn=False)
+        if folded and not self._fold_warned:
+            self._fold_warned = True
+            log.warning("near t = %.4f s the lip contours fold (%s): their separation is skipped, so the lips "
+                        "may cross between contact pairs; later folds in this run are logged at debug level",
+                        self.time_s, folded)
+
     def _euler(self, h: float, consts) -> None:
         # eqs. (4)-(6), exactly: a(t) from f(t), v(t); v += h a; x += h v(t)
         a = self.mech.forces(self.X, self.V, consts) / self.net.masses_g[:, None]
         V_old = self.V
         self.V = V_old + h * a
         self.X = self.X + h * V_old
-        self.mech.resolve_contacts(self.X, self.V, near_mm=CONTACT_MARGIN_MM)
+        self._contact_step(self.X, self.V)
 
     def _ros2(self, h: float, n_steps: int, consts) -> None:
         """``n_steps`` ROS2 steps of size h.
@@ -346,7 +361,7 @@ class Simulator:
             k2x = rx + g * k2v
             x0 = x0 + h * (1.5 * k1x + 0.5 * k2x)
             v0 = v0 + h * (1.5 * k1v + 0.5 * k2v)
-            mech.resolve_contacts(x0.reshape(-1, 2), v0.reshape(-1, 2), near_mm=CONTACT_MARGIN_MM)
+            self._contact_step(x0.reshape(-1, 2), v0.reshape(-1, 2))
         X, V = x0.reshape(-1, 2), v0.reshape(-1, 2)
         self.X, self.V = X, V
 
@@ -448,7 +463,8 @@ def worst_step_overshoot(net: Network, vectors: dict, *, rise_s: float = 0.0,
     """
     from .equilibrium import equilibrium  # equilibrium builds on this module's mechanics
 
-    eq = {k: equilibrium(net, v) for k, v in vectors.items()}
+    # strict: an overshoot measured against an unconverged end posture would mean nothing
+    eq = {k: equilibrium(net, v, strict=True) for k, v in vectors.items()}
     worst = (0.0, ("", ""))
     for a in vectors:
         for b in vectors:

@@ -700,7 +700,10 @@ def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list
     rest_points = net.landmarks(net.rest_positions_mm)
     out = list(fits)
     redo = [j for j, p in enumerate(phonemes) if p not in coarticulation.CRITICAL]
-    targets = [_contact(rest_points, net.landmarks(equilibrium(net, fits[j].controls[0])) - rest_points + corrections[j])
+    # strict=False: a build runs for hours, and a residual within equilibrium's loose
+    # tolerance (1e-3 mm) moves a target by less than the fits' own residual; it is logged
+    targets = [_contact(rest_points, net.landmarks(equilibrium(net, fits[j].controls[0], strict=False))
+                        - rest_points + corrections[j])
                for j in redo]
     for j, fit in zip(redo, _fit_keys(net, targets, run["workers"])):
         out[j] = fit
@@ -1373,7 +1376,7 @@ def run_utterance(args) -> UtteranceResult:
     for v in vecs:
         b = np.asarray(v).tobytes()
         if b not in cache:
-            cache[b] = net.landmarks(equilibrium(net, v))
+            cache[b] = net.landmarks(equilibrium(net, v, strict=False))  # as in _corrected_fits: warn
         keys.append(cache[b])
     mids = np.array([0.5 * (p.start_s + p.end_s) for p in timeline.phones])
     pc = keyframe_baseline(mids, np.array(keys), track.times_s)

@@ -654,7 +654,9 @@ def _segment_targets(net: Network, schedule: ControlSchedule, rest: np.ndarray) 
     for i, u in enumerate(schedule.values):
         key = np.ascontiguousarray(u).tobytes()
         if key not in cache:
-            cache[key] = (net.landmarks(equilibrium(net, u)) - rest).ravel()
+            # a cue's class target: a residual within equilibrium's loose tolerance (1e-3 mm)
+            # cannot change the class, so it warns rather than fails the export
+            cache[key] = (net.landmarks(equilibrium(net, u, strict=False)) - rest).ravel()
         out[i] = cache[key]
     return out
 
@@ -685,7 +687,7 @@ def _class_representatives(net: Network, table: VisemeTable | None, rest: np.nda
     if table is None:
         from .visemes import load_visemes
         table = load_visemes(net.controls)
-    return {c: (net.landmarks(equilibrium(net, table.vector(members[0]))) - rest).ravel()
+    return {c: (net.landmarks(equilibrium(net, table.vector(members[0]), strict=False)) - rest).ravel()
             for c, members in VISEME_CLASSES.items()}
 
 

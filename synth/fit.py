@@ -479,7 +479,9 @@ def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray 
     InputError
         Bad shapes, a valid frame with NaN points, bad options.
     ModelError
-        If the equilibrium fails at the start vector (never seen within bounds).
+        If the equilibrium at the start vector fails beyond its loose tolerance (never seen
+        within bounds).  Vectors tried by the search whose equilibrium does not converge are
+        scored as infinite (logged at debug level).
     """
     target, ok, reg, u_prev, options = _prepare(net, target_points_mm, valid, regularisation, towards, x0, options)
     weights = _check_point_weights(point_weights)
@@ -488,7 +490,7 @@ def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray 
     search = _Search(options, tf)
     rest_z = tf.z(net.controls.rest())
     out = _empty(F, net)
-    X_prev = equilibrium(net, u_prev)
+    X_prev = equilibrium(net, u_prev, strict=False)  # only Newton's first warm start: warn, go on
     first = True
     for k in range(F):
         if ok[k]:
@@ -500,16 +502,20 @@ def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray 
             def objective(y: np.ndarray) -> float:
                 u = tf.u(y)
                 try:
-                    X = equilibrium(net, u, start=warm["X"])
-                except ModelError:
-                    log.debug("equilibrium failed at %s; scored as infinite", u)
+                    # strict: an unconverged posture would score a point that is not the
+                    # model's, so the search is steered away from it instead
+                    X = equilibrium(net, u, start=warm["X"], strict=True)
+                except ModelError as exc:
+                    log.debug("equilibrium failed at %s; scored as infinite: %s", u, exc)
                     return math.inf
                 warm["X"] = X
                 dz = tf.z(u) - ref_z
                 return _distance_sum(net.landmarks(X), T, options.smoothing_mm, weights) + reg * float(dz @ dz)
 
             u, f_best, nfev = search.run(objective, u_prev, options.first_frame_step if first else options.initial_step)
-            X = equilibrium(net, u, start=warm["X"])
+            # the best vector converged when it was scored (strict, above), but from another
+            # warm start: an unconverged re-solve keeps the frame, with equilibrium's warning
+            X = equilibrium(net, u, start=warm["X"], strict=False)
             P = net.landmarks(X)
             out["controls"][k] = u
             out["positions_mm"][k] = X

@@ -8,6 +8,7 @@ per-spring constants once, so that the many force evaluations under one vector a
 """
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -15,6 +16,20 @@ import numpy as np
 
 from . import springs as sp
 from .geometry import Network
+
+log = logging.getLogger(__name__)
+
+
+def _fold(X: np.ndarray, row: np.ndarray, name: str) -> str:
+    """Where the contour ``row`` (node indices, left to right) folds back: its x stops
+    increasing.  "" if it does not."""
+    dx = np.diff(X[row, 0])
+    bad = np.flatnonzero(dx <= 0)
+    if bad.size == 0:
+        return ""
+    k = int(bad[0])
+    return (f"{name} folds back at {bad.size} of its {dx.size} segments, first between nodes "
+            f"{int(row[k])} (x {X[row[k], 0]:.4f} mm) and {int(row[k + 1])} (x {X[row[k + 1], 0]:.4f} mm)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,10 +152,11 @@ class Mechanics:
         up, lo = self.net.contact_pairs[:, 0], self.net.contact_pairs[:, 1]
         return bool(np.min(X[up, 1] - X[lo, 1]) < gap_mm)
 
-    def resolve_contacts(self, X: np.ndarray, V: np.ndarray | None = None, *, near_mm: float) -> None:
+    def resolve_contacts(self, X: np.ndarray, V: np.ndarray | None = None, *, near_mm: float,
+                         warn: bool = True) -> str:
         """The dynamics' contact step, in place: join crossed pairs (:meth:`project_contacts`),
         then, if any pair crossed or is within ``near_mm``, keep the contours from crossing
-        between the pairs (:meth:`separate_contours`).
+        between the pairs (:meth:`separate_contours`, whose result, and ``warn``, this passes on).
 
         Nearly touching lips can cross between nodes with no pair crossed (near a corner, when
         the two rows shift sideways differently): on the fitted visemes a step AA -> P crossed
@@ -149,9 +165,11 @@ class Mechanics:
         """
         joined = self.project_contacts(X, V)
         if joined or self.lips_within(X, near_mm):
-            self.separate_contours(X, V)
+            return self.separate_contours(X, V, warn=warn)
+        return ""
 
-    def separate_contours(self, X: np.ndarray, V: np.ndarray | None = None, *, passes: int = 3) -> None:
+    def separate_contours(self, X: np.ndarray, V: np.ndarray | None = None, *, passes: int = 3,
+                          warn: bool = True) -> str:
         """Keep the inner lip contours from crossing *between* contact pairs, in place.
 
         Pairs are matched by column, but the two rows can shift sideways differently (near a
@@ -160,14 +178,24 @@ class Mechanics:
         (interpolated at its x) is moved vertically onto it.  If every node of both contours is
         on its own side, the contours cannot cross anywhere (their difference is linear between
         the union of their nodes).  The moves are tiny (hundredths of a mm).
+
+        A contour whose x does not increase along it (folded back on itself) is no function
+        of x, and then nothing is moved: the result says which contour folds and where, and is
+        logged as a warning (at debug level with ``warn=False``: the simulator, which calls
+        this every sub-step, warns once per run itself).  The result is "" when the separation ran.
         """
         upper, lower = self.net.rows["upper_inner"], self.net.rows["lower_inner"]
+        # the moves below are vertical, so a contour that does not fold now does not later
+        folded = "; ".join(f for f in (_fold(X, upper, "upper_inner"), _fold(X, lower, "lower_inner")) if f)
+        if folded:
+            # a folded contour is no function of x: nothing sensible to interpolate
+            log.log(logging.WARNING if warn else logging.DEBUG,
+                    "lip contour separation skipped: %s; the inner lip contours may cross", folded)
+            return folded
         # (row to move, the other row, +1 if the moved row must stay above the other)
         sides = ((lower, upper, -1.0), (upper, lower, 1.0))
         for _ in range(passes):
             moved = False
-            if not (np.all(np.diff(X[upper, 0]) > 0) and np.all(np.diff(X[lower, 0]) > 0)):
-                return  # contours folded back on themselves: nothing sensible to interpolate
             for row, other, sign in sides:
                 inner = row[1:-1]
                 limit = np.interp(X[inner, 0], X[other, 0], X[other, 1])
@@ -179,7 +207,8 @@ class Mechanics:
                         V[idx, 1] = sign * np.maximum(sign * V[idx, 1], 0.0)
                     moved = True
             if not moved:
-                return
+                break
+        return ""
 
     def kinetic_energy(self, V: np.ndarray) -> float:
         return float(0.5 * np.sum(self.net.masses_g[:, None] * V**2))

@@ -212,11 +212,11 @@ def model_postures(scene: Scene, timeline: Timeline, schedule: ControlSchedule, 
         key = v.tobytes()
         if key not in targets:
             u_full = net.controls.expand(v) + (0 if extra is None else extra)
-            targets[key] = equilibrium(net, u_full=u_full)
+            targets[key] = equilibrium(net, u_full=u_full, strict=False)  # a render: warn, not fail
         keys.append(targets[key])
     rest_full = net.controls.expand(net.controls.rest()) + (0 if extra is None else extra)
     X = coarticulation.keyframe_positions(timeline, np.array(keys), np.asarray(times_s),
-                                          equilibrium(net, u_full=rest_full))
+                                          equilibrium(net, u_full=rest_full, strict=False))
     for k, t in enumerate(times_s):
         yield k, float(t), X[k]
 
