@@ -114,15 +114,51 @@ def euler_stability_bound_s(mech: Mechanics) -> float:
 
 
 def modal_damping_ratios(mech: Mechanics) -> np.ndarray:
-    """Damping ratio of every mode of the linearised rest network (sorted by frequency)."""
+    """Damping ratio of every mode of the linearised rest network, sorted by frequency.
+
+    Each eigenpair ``(lambda, [phi, lambda phi])`` of the state matrix satisfies
+    ``(lambda^2 M + lambda C + K) phi = 0``, so with the quotients ``m = phi^H M phi`` (and
+    ``c``, ``k`` alike; M, C and K are symmetric) ``lambda`` is a root of ``m l^2 + c l + k``:
+    the mode is a one-degree-of-freedom oscillator of frequency ``sqrt(k / m)`` and damping
+    ratio ``c / (2 sqrt(k m))``.  That is ``-Re(lambda) / |lambda|`` for an oscillating
+    (complex) mode, and it stays finite, and >= 1, for an overdamped (real) one, so the
+    margin above critical damping is measured too.
+
+    Returns
+    -------
+    ndarray, shape (4 * n_bodies,)
+        One ratio per eigenvalue (a complex pair gives the same ratio twice).
+    """
     K, C = mech.matrices(mech.net.rest_positions_mm, mech.rest_full())
-    m = mech.mass_dof
+    return damping_ratios(K, C, mech.mass_dof)
+
+
+def damping_ratios(K: np.ndarray, C: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """Damping ratio of every mode of ``M x'' + C x' + K x = 0``, sorted by frequency
+    (:func:`modal_damping_ratios`).
+
+    Parameters
+    ----------
+    K, C : ndarray, shape (n, n)
+        Symmetric stiffness and damping.
+    m : ndarray, shape (n,)
+        The diagonal of M.
+
+    Returns
+    -------
+    ndarray, shape (2 n,)
+    """
     n = m.size
     J = np.block([[np.zeros((n, n)), np.eye(n)], [-K / m[:, None], -C / m[:, None]]])
-    lam = np.linalg.eigvals(J)
-    lam = lam[np.abs(lam) > 1e-9]
-    zeta = np.where(np.abs(lam.imag) > 1e-9, -lam.real / np.abs(lam), np.inf)
-    return np.sort(zeta[np.isfinite(zeta)]) if np.isfinite(zeta).any() else np.array([np.inf])
+    _, vectors = np.linalg.eig(J)
+    phi = vectors[:n]
+    mq = np.einsum("ij,i,ij->j", phi.conj(), m, phi).real
+    cq = np.einsum("ij,ik,kj->j", phi.conj(), C, phi).real
+    kq = np.einsum("ij,ik,kj->j", phi.conj(), K, phi).real
+    if np.any(kq <= 0):
+        raise ModelError("a mode has no stiffness (a free mechanism): it has no damping ratio")
+    zeta = cq / (2.0 * np.sqrt(kq * mq))
+    return zeta[np.argsort(kq / mq, kind="stable")]
 
 
 class Simulator:

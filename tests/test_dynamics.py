@@ -7,8 +7,8 @@ from scipy.integrate import solve_ivp
 
 from synth.controls import ControlSchedule
 from synth.dynamics import (
-    Simulator, euler_stability_bound_s, implicit_substep_s, mechanics, modal_damping_ratios, simulate,
-    worst_step_overshoot,
+    Simulator, damping_ratios, euler_stability_bound_s, implicit_substep_s, mechanics, modal_damping_ratios,
+    simulate, worst_step_overshoot,
 )
 from synth.coarticulation import DEFAULT
 from synth.equilibrium import equilibrium
@@ -50,10 +50,34 @@ def test_energy_decays_under_damping(net, table):
     assert e[-1] < 1e-3 * e[0]
 
 
+# Two uncoupled oscillators (m, k, c) per case: the ratio is c / (2 sqrt(k m)), under- or
+# overdamped, whatever the frequency; a coupled pair with proportional damping (C = 0.3 K):
+# modes at omega^2 = 1 and 3, ratios 0.3 omega / 2.
+@pytest.mark.parametrize("m,K,C,expected", [
+    ([1.0, 2.0], np.diag([4.0, 50.0]), np.diag([2.0, 30.0]), [0.5, 1.5]),
+    ([1.0, 1.0], np.diag([100.0, 1.0]), np.diag([60.0, 0.2]), [0.1, 3.0]),
+    ([1.0, 1.0], np.array([[2.0, -1.0], [-1.0, 2.0]]), 0.3 * np.array([[2.0, -1.0], [-1.0, 2.0]]),
+     [0.15, 0.15 * np.sqrt(3.0)]),
+])
+def test_damping_ratios_of_known_oscillators(m, K, C, expected):
+    zeta = damping_ratios(K, C, np.array(m))
+    assert zeta.shape == (4,)
+    # each mode twice (a complex pair, or the two real roots of one overdamped mode), by frequency
+    np.testing.assert_allclose(zeta, np.repeat(expected, 2), rtol=1e-9)
+
+
+#: The smallest damping ratio of the rest network's modes: 1.1017 measured (a mode at about
+#: 95 rad/s, on the default network of commit b924875); 1 % less damping everywhere gives 1.091.
+#: README's claim (every mode overdamped) needs 1.0; the bound holds today's margin.
+MIN_REST_DAMPING_RATIO = 1.10
+
+
 def test_all_modes_overdamped(net):
-    """Section 4: the skin does not oscillate; every rest mode has damping ratio >= 1."""
+    """Section 4: the skin does not oscillate; every rest mode's damping ratio is at least
+    ``MIN_REST_DAMPING_RATIO`` (> 1: overdamped, with the measured margin)."""
     zeta = modal_damping_ratios(mechanics(net))
-    assert np.all(zeta >= 1.0)
+    assert zeta.shape == (4 * net.n_bodies,)
+    assert zeta.min() >= MIN_REST_DAMPING_RATIO, f"smallest damping ratio {zeta.min():.4f}"
 
 
 def test_halving_dt_converges(net, table):
