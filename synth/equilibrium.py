@@ -206,8 +206,7 @@ def equilibrium(net: Network, u: np.ndarray | None = None, *, u_full: np.ndarray
       ``strict`` is;
     * not converged, ``strict=False`` (the default): a state whose residual is within
       ``LOOSE_FACTOR * tol_force`` is returned with a warning (logger ``synth.equilibrium``)
-      naming the residual, the tolerance and the steps; beyond that, :class:`ModelError`.
-      The state and the numbers are those of the solver before the flag existed;
+      naming the residual, the tolerance and the steps; beyond that, :class:`ModelError`;
     * not converged, ``strict=True``: :class:`ModelError` naming the residual, the tolerance
       and the steps taken.
 

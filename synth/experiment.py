@@ -700,8 +700,8 @@ def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list
     rest_points = net.landmarks(net.rest_positions_mm)
     out = list(fits)
     redo = [j for j, p in enumerate(phonemes) if p not in coarticulation.CRITICAL]
-    # strict=False: a build runs for hours, and a residual within equilibrium's loose
-    # tolerance (1e-3 mm) moves a target by less than the fits' own residual; it is logged
+    # strict=False: a build runs for hours, and one unconverged target posture (logged with
+    # its vector) should not stop it
     targets = [_contact(rest_points, net.landmarks(equilibrium(net, fits[j].controls[0], strict=False))
                         - rest_points + corrections[j])
                for j in redo]

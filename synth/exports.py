@@ -654,8 +654,8 @@ def _segment_targets(net: Network, schedule: ControlSchedule, rest: np.ndarray) 
     for i, u in enumerate(schedule.values):
         key = np.ascontiguousarray(u).tobytes()
         if key not in cache:
-            # a cue's class target: a residual within equilibrium's loose tolerance (1e-3 mm)
-            # cannot change the class, so it warns rather than fails the export
+            # a cue's class target: an unconverged posture (logged with its vector) can at worst
+            # change one cue's class, so it warns rather than fails the export
             cache[key] = (net.landmarks(equilibrium(net, u, strict=False)) - rest).ravel()
         out[i] = cache[key]
     return out
