@@ -19,10 +19,11 @@ from synth.timing import read_timing
 from synth.tracks import read_word_alignment
 from synth.tts import word_phone_durations
 
-GRID = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "grid_s1"
+from shared_data import GRID_DIR as GRID, needs_shared
+
 PHONES = Path(__file__).resolve().parents[1] / "data" / "grid_s1" / "phones"  # the default: speaker HMMs
 PHONES_DTW = PHONES.parent / "phones_dtw"  # their starting point
-needs_grid = pytest.mark.skipif(not (GRID / "index.csv").is_file(), reason="shared/data/grid_s1 is not beside the repo")
+needs_grid = needs_shared("grid_s1/index.csv", "grid_s1/tracks", "grid_s1/audio")
 needs_phones = pytest.mark.skipif(not (PHONES.is_dir() and PHONES_DTW.is_dir()),
                                   reason="data/grid_s1/phones{,_dtw} have not been generated")
 

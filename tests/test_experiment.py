@@ -12,7 +12,7 @@ import yaml
 import cli
 from synth.errors import InputError
 from synth.experiment import (
-    BORROWED, DEFAULT_GRID_DIR, DEFAULT_PHONES_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
+    BORROWED, DEFAULT_PHONES_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
     heldout_experiment, split_ids, target_frame, write_split,
 )
 from synth.geometry import POINT_NAMES, build_network
@@ -20,8 +20,9 @@ from synth.timing import read_timing
 from synth.tracks import inner_aperture_mm
 from synth.visemes import PHONEMES, load_visemes
 
-HAVE_GRID = (DEFAULT_GRID_DIR / "index.csv").is_file()
-needs_grid = pytest.mark.skipif(not HAVE_GRID, reason=f"GRID s1 not found at {DEFAULT_GRID_DIR}")
+from shared_data import GRID_DIR, needs_shared
+
+needs_grid = needs_shared("grid_s1/index.csv", "grid_s1/tracks")
 UP, LO = POINT_NAMES.index("upper_inner"), POINT_NAMES.index("lower_inner")
 REPO_TABLE = Path(__file__).resolve().parents[1] / "visemes" / "visemes.yaml"
 
@@ -52,7 +53,7 @@ def test_split_round_trips(tmp_path):
 
 @needs_grid
 def test_grid_split_is_200_40_and_matches_the_recorded_file():
-    s = split_ids(grid_ids(DEFAULT_GRID_DIR))
+    s = split_ids(grid_ids(GRID_DIR))
     assert (len(s.fitting), len(s.heldout)) == (200, 40)
     recorded = Path(__file__).resolve().parents[1] / "data" / "grid_s1" / "split.yaml"
     if recorded.is_file():
@@ -132,9 +133,9 @@ def test_reused_per_frame_fits_must_cover_the_held_out_set(tmp_path):
 # ---- build on a tiny subset ----------------------------------------------------------------
 @needs_grid
 def test_build_visemes_on_two_utterances_writes_a_loadable_table(tmp_path):
-    s = split_ids(grid_ids(DEFAULT_GRID_DIR))
+    s = split_ids(grid_ids(GRID_DIR))
     out = tmp_path / "visemes.yaml"
-    doc = build_visemes(DEFAULT_GRID_DIR, out, split=Split(s.fitting[:2], s.heldout[:1]), workers=1,
+    doc = build_visemes(GRID_DIR, out, split=Split(s.fitting[:2], s.heldout[:1]), workers=1,
                         max_tokens=2, command="test")
     table = load_visemes(build_network().controls, out)
     assert set(table.vectors) == set(PHONEMES)
@@ -168,12 +169,12 @@ def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp
 
     # two utterances see each class pair once or twice: let every pair be corrected
     monkeypatch.setattr(experiment, "SHIFT_CORRECTION_MIN_TOKENS", 1)
-    s = split_ids(grid_ids(DEFAULT_GRID_DIR))
+    s = split_ids(grid_ids(GRID_DIR))
     split = Split(s.fitting[:2], s.heldout[:1])
     tables, docs = {}, {}
     for on in (False, True):
         out = tmp_path / f"v{on}.yaml"
-        docs[on] = build_visemes(DEFAULT_GRID_DIR, out, split=split, workers=1, max_tokens=2, command="test",
+        docs[on] = build_visemes(GRID_DIR, out, split=split, workers=1, max_tokens=2, command="test",
                                  synthesis_correction=on, shift_correction=on)
         assert ("synthesis_correction" in docs[on]["fit"]) == on
         assert ("model_correction" in docs[on]["boundary_shifts"]) == on
@@ -182,7 +183,7 @@ def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp
     def sse(table, shifts):
         total = 0.0
         for uid in split.fitting:
-            *_, error = _model_residual((str(DEFAULT_GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
+            *_, error = _model_residual((str(GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
                                          table.vectors, shifts, co.DEFAULT, lagged_params(), None))
             total += float(np.sum(error ** 2))
         return total
@@ -254,16 +255,16 @@ def test_refinement_lowers_the_models_error_where_it_was_fitted(tmp_path, capsys
     from synth import coarticulation as co
     from synth.experiment import REFINE_EVERY, REFINE_MEASURE_WEIGHT, _model_residual, _objective_rows, lagged_params
     from synth.visemes import load_visemes
-    s = split_ids(grid_ids(DEFAULT_GRID_DIR))
+    s = split_ids(grid_ids(GRID_DIR))
     uids = s.fitting[:2]
     grid = tmp_path / "grid"
     (grid / "tracks").mkdir(parents=True)
-    lines = (DEFAULT_GRID_DIR / "index.csv").read_text().splitlines()
+    lines = (GRID_DIR / "index.csv").read_text().splitlines()
     (grid / "index.csv").write_text("\n".join([lines[0], *[ln for ln in lines[1:] if ln.split(",")[0] in uids]]) + "\n")
     for uid in uids:
         for ext in (".csv", ".align"):
-            if (DEFAULT_GRID_DIR / "tracks" / f"{uid}{ext}").exists():
-                (grid / "tracks" / f"{uid}{ext}").symlink_to(DEFAULT_GRID_DIR / "tracks" / f"{uid}{ext}")
+            if (GRID_DIR / "tracks" / f"{uid}{ext}").exists():
+                (grid / "tracks" / f"{uid}{ext}").symlink_to(GRID_DIR / "tracks" / f"{uid}{ext}")
     out = tmp_path / "refined.yaml"
     assert cli.fit_main(["--refine-visemes", str(REPO_TABLE), "--grid", str(grid), "--out", str(out), "--workers", "1",
                          "-q"]) == 0
@@ -281,7 +282,7 @@ def test_refinement_lowers_the_models_error_where_it_was_fitted(tmp_path, capsys
     def error(table):
         total = 0.0
         for uid in refined_on:
-            *_, miss = _model_residual((str(DEFAULT_GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
+            *_, miss = _model_residual((str(GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
                                         table.vectors, table.boundary_shifts_s, co.DEFAULT, lagged_params(), None))
             total += float(np.sum((miss.reshape(-1, 14) @ rows.T) ** 2))
         return total
@@ -332,10 +333,10 @@ def test_say_fit_writes_alignments(tmp_path, capsys, method):
     import os
     grid = tmp_path / "grid"
     grid.mkdir()
-    lines = (DEFAULT_GRID_DIR / "index.csv").read_text().splitlines()
+    lines = (GRID_DIR / "index.csv").read_text().splitlines()
     (grid / "index.csv").write_text("\n".join([lines[0], *lines[1:4]]) + "\n")
     for sub in ("tracks", "audio"):
-        os.symlink(DEFAULT_GRID_DIR / sub, grid / sub)
+        os.symlink(GRID_DIR / sub, grid / sub)
     out = tmp_path / "phones"
     assert cli.fit_main(["--write-alignments", str(grid), "--out", str(out), "--method", method, "-q"]) == 0
     assert "3 alignments" in capsys.readouterr().out

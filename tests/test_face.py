@@ -14,7 +14,9 @@ from hypothesis import strategies as st
 from synth.errors import DataFileError, InputError
 from synth.face import POINT_NAMES, REST_MOUTH_WIDTH_MM, load_face
 
-SHARED_POINTS = Path("/work/shared/data/faces/grace_hopper_points.yaml")
+from shared_data import FACES_DIR, needs_shared
+
+SHARED_POINTS = FACES_DIR / "grace_hopper_points.yaml"
 
 GOOD_POINTS = {
     "corner_left": [40.0, 70.0],
@@ -63,7 +65,7 @@ def test_default_face_is_rgb(default_face):
     assert r > g and r > b
 
 
-@pytest.mark.skipif(not SHARED_POINTS.exists(), reason="shared face data not available")
+@needs_shared("faces/grace_hopper_points.yaml")
 def test_default_points_are_the_shared_points_shifted_by_the_crop(default_face):
     shared = yaml.safe_load(SHARED_POINTS.read_text())
     for name, (x, y) in shared.items():

@@ -12,11 +12,10 @@ import cli
 from synth import timing
 from synth.media import read_audio
 
+from shared_data import ALIGNED_DIR as ALIGNED, needs_shared
+
 REPO = Path(__file__).resolve().parents[1]
 FIXTURES = REPO / "tests" / "data" / "timing"
-ALIGNED = REPO.parent / "shared" / "data" / "aligned_speech"
-
-needs_shared = pytest.mark.skipif(not ALIGNED.is_dir(), reason="../shared/data/aligned_speech is absent")
 
 
 def _say(tmp_path, args):
@@ -49,7 +48,7 @@ def test_each_format_drives_the_video(tmp_path, name):
     _check_track_follows(timeline, rows)
 
 
-@needs_shared
+@needs_shared("aligned_speech")
 @pytest.mark.parametrize("grid,audio", [
     ("mfa_michael.TextGrid", "mfa_michael.flac"),
     ("arctic_a0009_phone.lab", "arctic_a0009.wav"),
@@ -77,7 +76,7 @@ def test_output_named_after_the_timing_file(tmp_path, monkeypatch):
     assert (tmp_path / "hello_us1.mp4").exists()
 
 
-@needs_shared
+@needs_shared("aligned_speech")
 def test_length_mismatch_warns(tmp_path, caplog):
     with caplog.at_level("WARNING"):
         _say(tmp_path, ["--timing", str(FIXTURES / "hello_us1.pho"), "--audio", str(ALIGNED / "arctic_a0009.wav")])

@@ -12,8 +12,9 @@ from hypothesis import strategies as st
 from synth import tracks as T
 from synth.errors import DataFileError, InputError, TimingFormatError
 
+from shared_data import GRID_DIR as GRID, needs_shared
+
 DATA = Path(__file__).resolve().parent / "data" / "tracks"
-GRID = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "grid_s1"
 LIP = {n: i for i, n in enumerate(T.POINT_NAMES)}
 
 HYP = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -534,7 +535,7 @@ def test_distance_measures_ignore_rigid_motion(angle, dx, dy):
 BILABIAL_WORDS = {"bin", "blue", "place", "please", "by"}
 
 
-@pytest.mark.skipif(not (GRID / "tracks").is_dir(), reason="shared/data/grid_s1 is not beside the repo")
+@needs_shared("grid_s1/tracks")
 def test_real_grid_tracks_are_plausible():
     files = sorted((GRID / "tracks").glob("*.csv"))[::12]  # 20 of the 240 utterances
     assert len(files) == 20
