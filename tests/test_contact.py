@@ -65,15 +65,26 @@ def test_joint_limit_scales_an_overactive_side(scene):
 
 
 def test_closing_harder_flattens_instead_of_crossing(scene):
-    """Pressing the lips harder spreads the contact along the lip instead of crossing."""
+    """Pressing the lips harder spreads the contact along the lip instead of crossing.
+
+    With the jaw 0.5 mm open the lips start apart, so the contact is not saturated (at rest
+    all seven interior inner-lip node pairs already touch, at any mentalis).  Raising the
+    lower lip with the mentalis (orbicularis oris 0.4) first closes the midline, then the
+    contact spreads outwards, one node pair each side at a time.  Measured touching pairs
+    (mentalis 0.0-1.0 in steps of 0.1): 0 0 3 3 3 3 5 5 5 5 5; the presses below sit inside
+    those plateaus."""
     net, cs = scene.net, scene.net.controls
     touching = []
-    for press in (0.2, 0.6, 1.0):
-        X = equilibrium(net, cs.vector(mentalis=press, orbicularis_oris=0.4))
+    for press in (0.05, 0.35, 0.8):
+        X = equilibrium(net, cs.vector(jaw_mm=0.5, mentalis=press, orbicularis_oris=0.4))
         up, lo = net.inner_contours(X)
-        touching.append(int(np.sum(np.abs(up[1:-1, 1] - lo[1:-1, 1]) < 1e-9)))
+        held = np.abs(up[1:-1, 1] - lo[1:-1, 1]) < 1e-9
+        touching.append(int(held.sum()))
         assert _crossing_mm(net, X) >= -1e-9
-    assert touching == sorted(touching) and touching[-1] >= touching[0]
+        if held.any():  # one run of touching pairs, centred on the midline
+            idx = np.flatnonzero(held)
+            assert np.all(np.diff(idx) == 1) and idx[0] + idx[-1] == held.size - 1
+    assert touching == [0, 3, 5]
 
 
 @pytest.mark.parametrize("start,end", [("AA", "P"), ("IY", "B"), ("UW", "M")])
