@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -125,12 +126,69 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, message
     assert set(tmp_path.iterdir()) == before
 
 
-def test_help_explains_every_option():
-    text = cli.say_parser().format_help()
-    for opt in ("--rate", "--voice", "--phonemes", "-f", "--fps", "--no-audio", "--wav", "--frames", "--track",
-                "--size", "--quality", "--face", "--face-points", "-o"):
-        assert opt in text
-    assert "replaced" in text  # atomic replacement of an existing output
+# (say's arguments, what the run animates: Options fields, and "words", "phones", "output")
+OPTION_CASES = [
+    (["hi"], {"words": ["hi"], "output": "hi.mp4"}),  # every Options field at its default
+    (["hi", "--rate", "230"], {"rate_wpm": 230.0}),
+    (["hi", "--voice", "en-gb"], {"voice": "en-gb"}),
+    (["--phonemes", "HH AY1"], {"phones": ["HH", "AY"], "output": "hh_ay1.mp4"}),
+    (["-f", "words.txt"], {"words": ["hi", "there"], "output": "words.mp4"}),
+    (["hi", "--fps", "24"], {"fps": 24.0}),
+    (["hi", "--no-audio"], {"audio": False}),
+    (["hi", "--wav", "hi.wav"], {"wav": "hi.wav"}),
+    (["hi", "--frames", "frames"], {"frames_dir": "frames"}),
+    (["hi", "--track", "hi.json"], {"track": "hi.json"}),
+    (["hi", "--size", "320x240"], {"size": (320, 240)}),
+    (["hi", "--quality", "high"], {"quality": "high"}),
+    (["hi", "--face", "face.jpg", "--face-points", "face.yaml"], {"face_image": "face.jpg", "face_points": "face.yaml"}),
+    (["hi", "-o", "elsewhere.mp4"], {"output": "elsewhere.mp4"}),
+]
+
+
+@pytest.mark.parametrize("argv, expected", OPTION_CASES, ids=[" ".join(a) for a, _ in OPTION_CASES])
+def test_each_option_reaches_the_animation(tmp_path, monkeypatch, argv, expected):
+    """Every option of say lands in the run as what it says, and nothing else changes:
+    ``animate`` (what every say run calls once its timeline is made) is replaced by a spy."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "words.txt").write_text("hi there\n")
+    seen = []
+
+    def spy(timeline, output, *, options=pipeline.Options(), scene=None, progress=None):
+        seen.append((timeline, output, options))
+        return pipeline.Result(Path(output), timeline.duration_s, 0, timeline)
+
+    monkeypatch.setattr(pipeline, "animate", spy)
+    assert cli.say_main([*argv, "-q"]) == 0
+    (timeline, output, options), = seen
+    fields = {k: v for k, v in expected.items() if k not in ("words", "phones", "output")}
+    assert options == dataclasses.replace(pipeline.Options(), **fields)
+    assert str(output) == expected.get("output", "hi.mp4")
+    if "words" in expected:
+        assert list(dict.fromkeys(p.word for p in timeline.phones if p.word)) == expected["words"]
+    if "phones" in expected:
+        assert [p.phoneme for p in timeline.phones if p.phoneme != "sil"] == expected["phones"]
+
+
+def test_output_options_shape_what_is_written(tmp_path):
+    """One real run: the size, frame rate, --no-audio, --wav, --frames and --track all show in
+    the files (the frame count, the streams, the PNGs and the track agree)."""
+    out, wav, frames, track = tmp_path / "o.mp4", tmp_path / "o.wav", tmp_path / "frames", tmp_path / "o.csv"
+    assert cli.say_main(["up", "-o", str(out), "--fps", "10", "--size", "160x120", "--no-audio", "--wav", str(wav),
+                         "--frames", str(frames), "--track", str(track), "--quality", "draft", "-q"]) == 0
+    with av.open(str(out)) as c:
+        assert not c.streams.audio
+        v = c.streams.video[0]
+        assert (v.codec_context.width, v.codec_context.height) == (160, 120) and v.average_rate == 10
+        n = sum(1 for _ in c.decode(video=0))
+    pngs = sorted(frames.glob("*.png"))
+    assert [p.name for p in pngs] == [f"frame_{k:06d}.png" for k in range(n)]
+    import cv2
+    assert cv2.imread(str(pngs[0])).shape == (120, 160, 3)
+    rows = list(csv.DictReader(track.open()))
+    assert [int(r["frame"]) for r in rows] == list(range(n))
+    import soundfile as sf
+    info = sf.info(str(wav))
+    assert abs(info.frames / info.samplerate - n / 10) < 1 / 10  # the frames cover the audio
 
 
 def test_phoneme_input_and_wav_output(tmp_path):
