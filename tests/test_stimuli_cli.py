@@ -20,6 +20,35 @@ def test_merge_needs_a_folder(capsys):
     assert exc.value.code == 2
 
 
-def test_help_mentions_resume_and_shards():
-    text = cli.stimuli_parser().format_help()
-    assert "--shard" in text and "--jobs" in text and "resumes" in text
+def test_shards_jobs_merge_and_resume_from_the_command_line(tmp_path, capsys):
+    """What the help promises, done: --shard K/N runs its part and says to merge, --jobs runs
+    workers (and refuses a count out of range), merge joins the parts, and a rerun resumes."""
+    import csv
+
+    import pytest
+
+    spec = tmp_path / "x.yaml"
+    spec.write_text("seed: 3\nrender: {fps: 10, size: [160, 192], quality: draft, a_video: black}\n"
+                    "items: [{id: ba, text: ba}, {id: da, text: da}]\nconditions: {modality: [a]}\n")
+    out = tmp_path / "out"
+
+    def say_stimuli(*argv):
+        code = cli.stimuli_main([*argv, "-q"])
+        std = capsys.readouterr()
+        return code, std.out, std.err
+
+    code, text, _ = say_stimuli(str(spec), "-o", str(out), "--shard", "1/2")
+    assert code == 0 and text.startswith("1 stimuli made, 0 already done")
+    assert f"(shard 1/2: run `say-stimuli merge {out}` when all shards are done)" in text
+    assert not (out / "manifest.csv").exists()
+    code, text, _ = say_stimuli(str(spec), "-o", str(out), "--shard", "2/2", "--jobs", "2")
+    assert code == 0 and text.startswith("1 stimuli made, 0 already done")
+    code, text, _ = say_stimuli("merge", str(out))
+    assert code == 0 and text.startswith("merged manifest: ")
+    with open(out / "manifest.csv", newline="") as fh:
+        assert sorted(r["item"] for r in csv.DictReader(fh)) == ["ba", "da"]
+    code, text, _ = say_stimuli(str(spec), "-o", str(out))
+    assert code == 0 and text.startswith("0 stimuli made, 2 already done, 0 no longer in the spec removed")
+    with pytest.raises(SystemExit) as exc:
+        say_stimuli(str(spec), "-o", str(out), "--jobs", "65")
+    assert exc.value.code == 2 and "jobs" in capsys.readouterr().err
