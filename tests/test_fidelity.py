@@ -165,8 +165,57 @@ def test_an_expression_beyond_the_joint_limit_is_refused_by_the_library(tmp_path
     assert not (tmp_path / "m.mp4").exists()
 
 
-@pytest.mark.parametrize("model", ["inertia", "dominance", "keyframe"])
-def test_every_model_renders(scene, model, tmp_path):
-    out = tmp_path / "m.mp4"
-    res = pipeline.say("up", output=out, options=pipeline.Options(coarticulation=model, fps=10))
-    assert res.n_frames > 3 and out.exists()
+MODELS = ("inertia", "dominance", "keyframe")
+
+
+@pytest.fixture(scope="module")
+def model_runs(tmp_path_factory):
+    """'up' (sil AH P sil, 0.64 s) rendered at 25 fps by each coarticulation model: the run's
+    result, its track's phonemes and inner apertures (mm), and the decoded video frames (grey)
+    cropped to the mouth (from 10 px outside the rest corners and upper lip down to the chin)."""
+    import csv
+
+    import av
+
+    folder = tmp_path_factory.mktemp("models")
+    runs = {}
+    for model in MODELS:
+        out, track = folder / f"{model}.mp4", folder / f"{model}.csv"
+        res = pipeline.say("up", output=out, options=pipeline.Options(coarticulation=model, fps=25, track=track,
+                                                                       quality="draft"))
+        rows = list(csv.DictReader(track.open()))
+        aperture = np.array([float(r["upper_inner_y_mm"]) - float(r["lower_inner_y_mm"]) for r in rows])
+        px = {k: round(float(v)) for k, v in rows[0].items() if k.endswith("_px")}
+        box = (slice(px["upper_outer_y_px"] - 10, px["chin_y_px"]), slice(px["corner_left_x_px"] - 10,
+                                                                          px["corner_right_x_px"] + 10))
+        with av.open(str(out)) as c:
+            frames = [f.to_ndarray(format="gray")[box].astype(float) for f in c.decode(video=0)]
+        runs[model] = (res, [r["phoneme"] for r in rows], aperture, frames)
+    return runs
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_every_model_renders_the_mouth_opening_and_closing(model_runs, model):
+    """Measured apertures (mm): AH peaks at 9.0 (inertia), 5.6 (dominance), 9.0 (keyframe);
+    the P's frames reach 0.0, 0.0, 0.2; frame 0 and the last frame are at rest (0.0)."""
+    res, phonemes, aperture, frames = model_runs[model]
+    assert res.n_frames == len(frames) == len(aperture) == int(np.ceil(res.duration_s * 25 - 1e-9)) == 17
+    phonemes = np.array(phonemes)
+    assert aperture[0] <= 0.3 and aperture[-1] <= 0.3
+    assert aperture[phonemes == "AH"].max() >= 5.0
+    assert aperture[phonemes == "P"].min() <= 0.3
+    # the video shows it: the open mouth changes the picture, and the end is back at the start
+    # (mean grey-level change in the mouth box, measured: 37-44 at the peak, 3.2-3.5 at the end,
+    # which is the draft encoding's noise)
+    peak = int(np.argmax(aperture))
+    assert np.abs(frames[peak] - frames[0]).mean() > 20.0
+    assert np.abs(frames[-1] - frames[0]).mean() < 6.0
+
+
+def test_the_models_move_the_mouth_differently(model_runs):
+    """Each model is its own trajectory (the option is not ignored): the apertures of any two
+    differ by more than 2.5 mm at some frame (measured: inertia/dominance 5.0, inertia/keyframe
+    3.4, dominance/keyframe 4.0)."""
+    for i, a in enumerate(MODELS):
+        for b in MODELS[i + 1:]:
+            assert np.abs(model_runs[a][2] - model_runs[b][2]).max() > 2.5, (a, b)
