@@ -219,12 +219,39 @@ def test_every_viseme_keeps_cells_oriented():
 
 
 def test_exports_from_say(tmp_path):
+    """The cues say what the mouth does when it does it: the P's closure is Rhubarb's A, held
+    within a frame of the P, the open vowels are open shapes at their middles (AA wide open,
+    D; the first AH open, C), and the silences are idle (X)."""
     from synth import timing
 
-    cues, weights = tmp_path / "doc.tsv", tmp_path / "doc.csv"
+    cues, weights, phones = tmp_path / "doc.tsv", tmp_path / "doc.csv", tmp_path / "doc.json"
     code = cli.say_main(["what's up doc", "-o", str(tmp_path / "doc.mp4"), "--export-cues", str(cues),
-                         "--export-visemes", str(weights), "-q"])
+                         "--export-visemes", str(weights), "--export-timeline", str(phones), "-q"])
     assert code == 0
+    starts, shapes = zip(*((float(t), shape) for t, shape in (line.split("\t") for line in cues.read_text().split("\n")
+                                                                if line)))
+    spoken = timing.read_timing(phones).phones
+    assert starts[0] == 0.0 and starts[-1] == pytest.approx(spoken[-1].end_s, abs=1e-3)
+
+    def shape_at(t):
+        return shapes[int(np.searchsorted(starts, t, side="right")) - 1]
+
+    def middle(phoneme, nth=0):
+        p = [p for p in spoken if p.phoneme == phoneme][nth]
+        return (p.start_s + p.end_s) / 2
+
+    frame = 1 / 30
+    p = next(p for p in spoken if p.phoneme == "P")
+    closed = [k for k, shape in enumerate(shapes) if shape == "A"]
+    assert len(closed) == 1  # one closure, the P's: measured 0.533-0.633 s for the P's 0.528-0.637 s
+    k = closed[0]
+    assert p.start_s - 1e-3 <= starts[k] <= p.start_s + frame and p.end_s - frame <= starts[k + 1] <= p.end_s + frame
+    assert shape_at(middle("AA")) == "D" and shape_at(middle("AH")) == "C"
+    assert shape_at(0.0) == "X" and shape_at(spoken[-1].end_s - frame) == "X"
+    # The whole sequence as measured, so that any change in what the cues say shows here: the
+    # second AH ("up", 150 ms before the P) stays B (under 6 mm open), the W never looks puckered
+    # (F) between silence and AH, and the K is entered from AA's C.
+    assert shapes[:-1] == tuple("XBCBABCDCBX")
     back = timing.read_timing(cues, fmt="rhubarb")
     assert back.phones[0].start_s == 0.0
     rows = list(csv.DictReader(weights.open()))
