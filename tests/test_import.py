@@ -11,6 +11,7 @@ import pytest
 import cli
 from synth import timing
 from synth.media import read_audio
+from synth.timeline import VOWELS
 
 from shared_data import ALIGNED_DIR as ALIGNED, needs_shared
 
@@ -27,17 +28,11 @@ def _say(tmp_path, args):
 
 
 def _check_track_follows(timeline, rows, fps=30.0):
-    """The track's phoneme at frame k is the imported phoneme at k/fps (within one frame)."""
-    mismatches = 0
-    for r in rows:
-        t = int(r["frame"]) / fps
-        heard = r["phoneme"]
-        if heard != timeline.phoneme_at(t):
-            mismatches += 1
-            # allowed only right at a boundary: the neighbouring frame must agree
-            near = {timeline.phoneme_at(t - 1 / fps), timeline.phoneme_at(t + 1 / fps)}
-            assert heard in near, (t, heard, timeline.phoneme_at(t))
-    assert mismatches == 0
+    """The track has one row per frame k = 0, 1, ..., sampled at k / fps, and its phoneme is the
+    imported phoneme at that instant."""
+    assert [int(r["frame"]) for r in rows] == list(range(len(rows)))
+    assert all(abs(float(r["time_s"]) - k / fps) <= 1e-6 for k, r in enumerate(rows))
+    assert [r["phoneme"] for r in rows] == [timeline.phoneme_at(k / fps) for k in range(len(rows))]
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in FIXTURES.iterdir() if p.name != "README.md"))
@@ -65,9 +60,20 @@ def test_real_alignments_with_their_audio(tmp_path, grid, audio):
     # the video lasts as long as the audio
     assert abs(dv - samples.size / rate) <= 1 / 30 + 1e-6
     assert abs(dv - da) <= 1024 / 48000 + 1 / 30
-    # the mouth moves: it opens somewhere in speech
-    ap = [float(r["upper_inner_y_mm"]) - float(r["lower_inner_y_mm"]) for r in rows]
-    assert max(ap) > 3.0
+    # the mouth follows the phones, at their imported times
+    ap = np.array([float(r["upper_inner_y_mm"]) - float(r["lower_inner_y_mm"]) for r in rows])
+    t = np.arange(len(rows)) / 30.0
+    for p in timeline.phones:
+        if p.phoneme in ("P", "B", "M"):
+            # closed within the phone (or the frame after it: a 30 ms phone may hold no frame).
+            # Every one reaches 0.0 mm but the 30 ms M at 11.34 s of cold_corpus, 0.36 mm
+            # (its closure falls between two frames).
+            assert ap[(t >= p.start_s) & (t < p.end_s + 1 / 30)].min() <= 0.4, p
+        elif p.phoneme in VOWELS - {"ER"} and p.duration_s >= 0.06:
+            # open: every vowel of two frames or more opens 3.7 mm or more (cold_corpus's 80 ms
+            # AH before a B at 14.34 s), most 6-12 mm.  Not ER, whose fitted posture has the
+            # lips together (inner aperture 0.0 mm): mfa_michael's closing 160 ms ER opens 0.85.
+            assert ap[(t >= p.start_s) & (t < p.end_s)].max() >= 3.0, p
 
 
 def test_output_named_after_the_timing_file(tmp_path, monkeypatch):
