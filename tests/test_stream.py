@@ -423,28 +423,38 @@ def closure_timelines():
     return [tts.synthesize(text) for text in CLOSURE_PHRASES]
 
 
-@pytest.mark.parametrize("expression", [{}, {"smile": 0.4}, {"frown": 1.0}])
-def test_streamed_bilabials_close(scene, closure_timelines, expression):
-    """Every P, B and M of at least 40 ms closes the lips (inner aperture <= 0.3 mm at 100 fps)
-    in the stream, neutral and through an expression.  The onset rule has no hold for shorter
-    ones: the 32 ms B of "b seven" stays 1.3-1.8 mm open (say's blend holds it, and closes
-    it).  At smile=1 two 58 ms Bs stay 0.6-0.8 mm open as well."""
+#: The one bilabial of CLOSURE_PHRASES that the stream leaves open (inner aperture > 0.3 mm at
+#: 100 fps), neutral and through smile=0.4 and frown=1: (phrase, phone index, phoneme), with its
+#: measured smallest aperture (mm) per expression.
+STREAM_OPEN_BILABIALS = {("bin blue at b seven please", 9, "B")}
+STREAM_OPEN_MM = {"neutral": 1.28, "smile": 1.48, "frown": 1.77}
+
+
+@pytest.mark.parametrize("name, expression", [("neutral", {}), ("smile", {"smile": 0.4}), ("frown", {"frown": 1.0})])
+def test_streamed_bilabials_close(scene, closure_timelines, name, expression):
+    """Every P, B and M of the six phrases (23, 7 of them under 40 ms) closes the lips (inner
+    aperture <= 0.3 mm at 100 fps) in the stream, neutral and through an expression, but one:
+    the 32 ms B of "b seven", which the onset rule has no hold for (say's blend holds it, and
+    closes it).  The other six under 40 ms (17-38 ms) close.  (At smile=1 two 58 ms Bs stay
+    0.6-0.8 mm open as well.)  The counts and the open B are asserted exactly, so that any
+    change shows."""
     opts = pipeline.Options(expression=expression)
-    closed, short = 0, 0
-    for timeline in closure_timelines:
+    bilabials, short, still_open = 0, 0, {}
+    for text, timeline in zip(CLOSURE_PHRASES, closure_timelines):
         times = np.arange(0.0, timeline.duration_s, 0.01)
         anim = Animator(timeline, scene=scene, options=opts)
         points = np.array([anim.posture_at(t).points_mm for t in times])
         inner = points[:, 4, 1] - points[:, 5, 1]                 # upper_inner - lower_inner
-        for ph in timeline.phones:
+        for i, ph in enumerate(timeline.phones):
             if ph.phoneme in ("P", "B", "M"):
-                if ph.end_s - ph.start_s < 0.04:
-                    short += 1
-                    continue
-                inside = (times >= ph.start_s) & (times < ph.end_s)
-                assert inner[inside].min() <= 0.3, f"{ph.phoneme} at {ph.start_s:.3f} s stays open"
-                closed += 1
-    assert closed >= 15 and short <= 8
+                bilabials += 1
+                short += ph.end_s - ph.start_s < 0.04
+                smallest = float(inner[(times >= ph.start_s) & (times < ph.end_s)].min())
+                if smallest > 0.3:
+                    still_open[(text, i, ph.phoneme)] = smallest
+    assert (bilabials, short) == (23, 7)
+    assert set(still_open) == STREAM_OPEN_BILABIALS
+    assert list(still_open.values()) == [pytest.approx(STREAM_OPEN_MM[name], abs=0.05)]
 
 
 def test_an_expression_adds_to_stepped_controls(scene):
