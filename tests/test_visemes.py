@@ -49,17 +49,47 @@ def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
 # The speaker's median at the target frames of the fitting set (width as a fraction of rest,
 # inner aperture): UW 0.956 / 4.6 mm, OW 0.969, W 0.950, IY 1.018, EY 1.040, AA 9.9 mm, AE 9.1 mm
 # (fitting set, target frames of synth.experiment.target_frame).
-# Rounding and spreading are mild in this speaker, so "narrows" is below 0.98 of rest and
-# "widens" is above rest; the fitted keys are the blend's targets that reproduce whole tracks
-# (synth.experiment._trajectory_targets), which for AE opens less than its peak frames (7.2 mm
-# on the default rest shape), so "opens wide" is 6 mm.  The hand-set table keeps the
-# textbook thresholds (test_hand_set_postures).
-@pytest.mark.parametrize("phoneme", ["UW", "OW", "W"])
-def test_rounded_vowels_narrow_the_mouth(postures, phoneme):
-    assert _width(postures[phoneme]) <= 0.98 * REST_WIDTH_MM
-    assert _width(postures[phoneme]) < _width(postures["IY"])
-    if phoneme != "OW":  # the speaker's OW is only 4.9 % narrower than IY; UW 6.2 %, W 6.8 %
-        assert _width(postures[phoneme]) < _width(postures["IY"]) - 0.05 * REST_WIDTH_MM
+# Rounding and spreading are mild in this speaker; the fitted keys are the blend's targets that
+# reproduce whole tracks (synth.experiment._trajectory_targets), which for AE opens less than its
+# peak frames (7.2 mm on the default rest shape), so "opens wide" is 6 mm.  The hand-set table
+# keeps the textbook thresholds (test_hand_set_postures).
+#
+# Rounded vowels: the bounds sit 0.005 of the rest width (0.25 mm) from what the packaged table
+# gives on the default model (measured: width UW 46.89 mm = 0.938 of rest, OW 48.27 = 0.965,
+# W 47.85 = 0.957, IY 50.72 = 1.014, so UW is 7.7 % of rest narrower than IY, OW 4.9 %, W 5.7 %).
+# Opening the jaw alone narrows the mouth too (AA 0.969, AE 0.962 of rest), so the lips'
+# own rounding is the jaw-corrected ratio of the cue export (synth.exports.shape_features:
+# width + 0.37 mm per mm of jaw): UW 0.960, W 0.957, but OW 1.005, i.e. the packaged OW's
+# narrowing is all its 5.4 mm of jaw; the cue export (rounded below 0.95) calls it unrounded.
+ROUNDED = [  # phoneme, width / rest at most, (IY - width) / rest at least, jaw-corrected at most
+    ("UW", 0.943, 0.072, 0.965),
+    ("OW", 0.970, 0.044, 1.010),
+    ("W", 0.962, 0.052, 0.962),
+]
+
+
+@pytest.fixture(scope="module")
+def rounding(net, table):
+    """Jaw-corrected width ratio (synth.exports.shape_features) of each phoneme's posture."""
+    from synth.exports import shape_features
+
+    rest = net.landmarks(net.rest_positions_mm)
+    out = {}
+    for p in ("UW", "OW", "W", "IY"):
+        X = equilibrium(net, table.vector(p))
+        jaw = net.rest_positions_mm[net.jaw_body, 1] - X[net.jaw_body, 1]
+        out[p] = float(shape_features(net.landmarks(X)[None], rest_points_mm=rest,
+                                      jaw_mm=np.array([jaw]))["rounding_ratio"][0])
+    return out
+
+
+@pytest.mark.parametrize("phoneme, width_max, narrower_min, rounding_max", ROUNDED)
+def test_rounded_vowels_narrow_the_mouth(postures, rounding, phoneme, width_max, narrower_min, rounding_max):
+    width = _width(postures[phoneme])
+    assert width <= width_max * REST_WIDTH_MM
+    assert _width(postures["IY"]) - width >= narrower_min * REST_WIDTH_MM
+    assert rounding[phoneme] <= rounding_max
+    assert rounding[phoneme] <= rounding["IY"] - 0.05  # IY 1.067: 0.062 (OW) to 0.110 (W) above
 
 
 @pytest.mark.parametrize("phoneme", ["AA", "AE"])
