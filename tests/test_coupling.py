@@ -121,14 +121,38 @@ def test_hand_computed_cases(name, corners, point, expected):
     assert np.allclose(uv, expected, atol=1e-12)
 
 
-def test_forward_follows_the_paper_corner_order():
-    q = np.array([[1.0, 2.0], [5.0, 2.5], [6.0, 7.0], [0.5, 6.0]])
-    assert np.allclose(bilinear_forward(q, UNIT), q)
-    # alpha = A + u (B - A), beta = D + u (C - D), S = alpha + v (beta - alpha)
-    u, v = 0.3, 0.8
-    alpha = q[0] + u * (q[1] - q[0])
-    beta = q[3] + u * (q[2] - q[3])
-    assert np.allclose(bilinear_forward(q, [u, v]), alpha + v * (beta - alpha))
+# Forward map by hand: (corners A, B, C, D), (u, v), expected S.  The paper's order: u runs
+# along A->B (and D->C), v from the AB edge to the DC edge:
+# alpha = A + u (B - A), beta = D + u (C - D), S = alpha + v (beta - alpha).
+FORWARD_CASES = [
+    # A=(1,2) B=(5,2.5) C=(6,7) D=(0.5,6), u=0.3, v=0.8:
+    # alpha = (1,2) + 0.3 (4,0.5) = (2.2, 2.15); beta = (0.5,6) + 0.3 (5.5,1) = (2.15, 6.3);
+    # S = (2.2, 2.15) + 0.8 (-0.05, 4.15) = (2.16, 5.47).
+    ("general, u != v", [[1, 2], [5, 2.5], [6, 7], [0.5, 6]], (0.3, 0.8), (2.16, 5.47)),
+    # The same quad with u and v swapped: alpha = (1,2) + 0.8 (4,0.5) = (4.2, 2.4);
+    # beta = (0.5,6) + 0.8 (5.5,1) = (4.9, 6.8); S = (4.2, 2.4) + 0.3 (0.7, 4.4) = (4.41, 3.72).
+    ("general, swapped", [[1, 2], [5, 2.5], [6, 7], [0.5, 6]], (0.8, 0.3), (4.41, 3.72)),
+    # A=(0,0) B=(2,0) C=(3,3) D=(0,1), u=0.25, v=0.5: alpha = (0.5, 0);
+    # beta = (0,1) + 0.25 (3,2) = (0.75, 1.5); S = (0.5, 0) + 0.5 (0.25, 1.5) = (0.625, 0.75).
+    ("kite", [[0, 0], [2, 0], [3, 3], [0, 1]], (0.25, 0.5), (0.625, 0.75)),
+    # Corners: (0,0) -> A, (1,0) -> B, (1,1) -> C, (0,1) -> D.
+    ("corner A", [[1, 2], [5, 2.5], [6, 7], [0.5, 6]], (0.0, 0.0), (1.0, 2.0)),
+    ("corner B", [[1, 2], [5, 2.5], [6, 7], [0.5, 6]], (1.0, 0.0), (5.0, 2.5)),
+    ("corner C", [[1, 2], [5, 2.5], [6, 7], [0.5, 6]], (1.0, 1.0), (6.0, 7.0)),
+    ("corner D", [[1, 2], [5, 2.5], [6, 7], [0.5, 6]], (0.0, 1.0), (0.5, 6.0)),
+    # Triangle C = D = (1,2), u=0, v=0.5: alpha = (0,0), beta = (1,2), S = (0.5, 1).
+    ("triangle", [[0, 0], [2, 0], [1, 2], [1, 2]], (0.0, 0.5), (0.5, 1.0)),
+    # Outside the unit square the map extrapolates (the inverse returns such uv, CASES'
+    # "outside"): rectangle 4 x 2, S = (4u, 2v) = (6, -1) at u=1.5, v=-0.5.
+    ("extrapolated", [[0, 0], [4, 0], [4, 2], [0, 2]], (1.5, -0.5), (6.0, -1.0)),
+]
+
+
+@pytest.mark.parametrize("name, corners, uv, expected", FORWARD_CASES, ids=[c[0] for c in FORWARD_CASES])
+def test_forward_matches_hand_computed_points(name, corners, uv, expected):
+    s = bilinear_forward(np.asarray(corners, float), np.asarray(uv, float))
+    assert s.shape == (2,)
+    np.testing.assert_allclose(s, expected, rtol=0, atol=1e-12)
 
 
 def test_forward_broadcasts_and_weights_agree():
