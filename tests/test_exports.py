@@ -389,22 +389,31 @@ def test_hh_goes_to_the_next_vowels_class(sentence):
     assert w[during, kk].max() < 0.05
 
 
+def _class_rig(net, table, rest):
+    """A blendshape rig of the classes' postures: weights (F, 15) -> seven points from rest (F, 7, 2)."""
+    rep = np.array([(net.landmarks(equilibrium(net, table.vector(members[0]))) - rest).ravel()
+                    for members in VISEME_CLASSES.values()])
+    return lambda w: (np.asarray(w) @ rep).reshape(-1, 7, 2)
+
+
 def test_weights_reconstruct_the_simulated_posture(net, table, rest):
-    """A blendshape rig of the classes' postures, driven by the weights, follows the model."""
+    """A blendshape rig of the classes' postures, driven by the weights, follows the model to
+    within README's 0.3 mm (median of the largest point error per frame), here for an onset
+    schedule (schedule_from_timeline) of class representatives on the hand-set table."""
     # every phone is its class's representative, so the rig's shapes are the model's targets
     phones = [("sil", 0.08), ("P", 0.08), ("AA", 0.15), ("T", 0.05), ("S", 0.07), ("EH", 0.1), ("K", 0.06),
               ("AO", 0.12), ("N", 0.06), ("UW", 0.1), ("F", 0.08), ("IH", 0.1), ("R", 0.06), ("CH", 0.08),
               ("TH", 0.07), ("AA", 0.12), ("sil", 0.2)]
     pts, times, sched, _ = _simulate(net, table, phones, 30)
-    rep = np.array([(net.landmarks(equilibrium(net, table.vector(members[0]))) - rest).ravel()
-                    for members in VISEME_CLASSES.values()])
+    rig = _class_rig(net, table, rest)
 
     def rig_error_mm(w):
-        return np.linalg.norm((w @ rep).reshape(-1, 7, 2) - (pts - rest), axis=2).max(axis=1)
+        return np.linalg.norm(rig(w) - (pts - rest), axis=2).max(axis=1)
 
     err = rig_error_mm(ex.viseme_weights(net, sched, times_s=times, points_mm=pts))
-    # measured: median 0.27 mm, 90th percentile 1.3 mm (largest point error per frame)
-    assert np.median(err) < 0.5 and np.percentile(err, 90) < 2.0
+    # measured: median 0.264 mm, 90th percentile 1.30 mm (largest point error per frame); with
+    # the packaged (fitted) table instead the median is 0.36 mm
+    assert np.median(err) <= 0.3 and np.percentile(err, 90) <= 1.4
     # timing alone (the superposition prior, 0.54 mm median) follows the posture less well
     prior, initial_rest = ex.superposition_weights(sched, times)
     w_prior = np.zeros((times.size, 15))
@@ -412,6 +421,25 @@ def test_weights_reconstruct_the_simulated_posture(net, table, rest):
     for i, label in enumerate(sched.labels):
         w_prior[:, ex.VISEME_COLUMNS.index(PHONEME_CLASS[label])] += prior[:, i]
     assert np.median(err) < 0.75 * np.median(rig_error_mm(w_prior))
+
+
+@pytest.mark.xfail(strict=True, reason="say's --export-visemes unmixes onto the dominance schedule's 10 ms "
+                   "knots (blended targets labelled by the phoneme heard), so a rig of class postures misses "
+                   "the model by 2.2 mm median on 'what's up doc' (4.2 mm on 'bob bought a map'), not "
+                   "README's 0.3 mm: reported in issue 18's note, synth/exports.py to fix")
+def test_says_viseme_export_drives_a_class_rig_to_the_model(tmp_path):
+    """README's claim as say makes it: the weights of ``--export-visemes`` (default table and
+    coarticulation), on a class rig, follow the run's own track to within 0.3 mm (median)."""
+    out, track, weights = tmp_path / "d.mp4", tmp_path / "d.csv", tmp_path / "d_w.csv"
+    pipeline.say("what's up doc", output=out, options=pipeline.Options(track=track, export_visemes=weights,
+                                                                       quality="draft"))
+    scene = pipeline.build_scene()
+    rest = scene.net.landmarks(scene.net.rest_positions_mm)
+    points = np.array([[[float(r[f"{p}_x_mm"]), float(r[f"{p}_y_mm"])] for p in POINT_NAMES]
+                       for r in csv.DictReader(track.open())])
+    w = np.array([[float(r[c]) for c in ex.VISEME_COLUMNS] for r in csv.DictReader(weights.open())])
+    err = np.linalg.norm(_class_rig(scene.net, scene.visemes, rest)(w) - (points - rest), axis=2).max(axis=1)
+    assert np.median(err) <= 0.3
 
 
 @pytest.mark.parametrize("vowel, cls", [("AA", "aa"), ("AE", "aa"), ("IY", "ih"), ("UW", "ou"), ("AO", "oh"),
