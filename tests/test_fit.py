@@ -18,6 +18,8 @@ from synth.fit import (
 )
 from synth.tracks import read_track
 
+from shared_data import GRID_DIR, needs_shared
+
 
 DATA = Path(__file__).resolve().parent / "data" / "tracks"
 #: A cheap search for tests that check bookkeeping, not accuracy.
@@ -117,12 +119,28 @@ def test_registered_rest_pose_fits_exactly():
     assert np.allclose(r.controls[0], net.controls.rest())
 
 
-def test_real_track_frames_fit_within_two_mm():
-    track = read_track(DATA / "bbaf2n.csv")
-    net = network_for_track(track.rest_mm)
-    r = fit_static(net, track.points_mm[30:33], valid=track.valid[30:33], options=QUICK)
-    assert r.fitted.all()
-    assert np.all(r.residual_mm < 2.0)
+#: README's fit figure: `python bench/fit_speed.py --frames 25 --regs 0.3` (static rows), the
+#: mean residual over three GRID s1 tracks.  Measured per track (mm): bbaf2n 0.688, lbid2n 0.830,
+#: pgid4n 0.849; mean 0.789, which README gives as 0.80.
+README_FIT_TRACKS = {"bbaf2n": 0.688, "lbid2n": 0.830, "pgid4n": 0.849}
+
+
+@needs_shared(*(f"grid_s1/tracks/{name}.csv" for name in README_FIT_TRACKS))
+def test_real_tracks_fit_to_readmes_mean_residual():
+    """README: "mean residual 0.80 mm ... on three real tracks", measured as README's command
+    does (first 25 frames of each, static, default regularisation and search).  This is the
+    cheapest faithful measurement: the frames warm-start from each other, so fewer or other
+    frames are a different quantity; it costs 75 static fits (about 20 s at README's 4.1
+    frames/s)."""
+    residuals = {}
+    for name in README_FIT_TRACKS:
+        track = read_track(GRID_DIR / "tracks" / f"{name}.csv")
+        net = network_for_track(track.rest_mm)
+        r = fit_static(net, track.points_mm[:25], valid=track.valid[:25])
+        assert r.fitted.all()
+        residuals[name] = r.mean_residual_mm
+    assert residuals == pytest.approx(README_FIT_TRACKS, abs=0.03)
+    assert np.mean(list(residuals.values())) <= 0.805  # README's 0.80, to its rounding
 
 
 # --------------------------------------------------------------------------------------------
