@@ -151,6 +151,9 @@ def test_each_option_reaches_the_animation(tmp_path, monkeypatch, argv, expected
     ``animate`` (what every say run calls once its timeline is made) is replaced by a spy."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "words.txt").write_text("hi there\n")
+    import shutil  # a real face (the packaged one), since the face is read before any work
+    shutil.copy(REPO / "synth" / "model_data" / "grace_hopper.jpg", tmp_path / "face.jpg")
+    shutil.copy(REPO / "synth" / "model_data" / "grace_hopper_points.yaml", tmp_path / "face.yaml")
     seen = []
 
     def spy(timeline, output, *, options=pipeline.Options(), scene=None, progress=None):
