@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Iterator
 
@@ -288,7 +288,10 @@ def _write_video(staged: StagedOutputs, output: Path, timeline: Timeline, durati
                             duration_s=duration_s, phonemes=recorder.phonemes,
                             source_name=str(options.wav or output), preston_blair=options.dat_preston_blair)
     if options.export_visemes:
-        exports.export_visemes(staged.file(options.export_visemes), scene.net, schedule, times_s=times,
+        # the unmixing's segments are the phones: the inertia model's step schedule, whatever model
+        # drove the postures (the dominance schedule's 10 ms knots are blends, not phones)
+        phones = control_schedule(scene, timeline, replace(options, coarticulation="inertia"))
+        exports.export_visemes(staged.file(options.export_visemes), scene.net, phones, times_s=times,
                                points_mm=points, table=scene.visemes)
     return int(times.size)
 
