@@ -107,7 +107,7 @@ def say_parser() -> argparse.ArgumentParser:
     out.add_argument("--force", action="store_true",
                      help="let --frames DIR replace a folder that is not empty, as a whole")
     out.add_argument("--track", metavar="FILE",
-                     help="also write the posture track, one row per video frame (.csv or .json; see README)")
+                     help="also write the posture track, one row per video frame (.csv or .json; see README's posture track)")
     imp = p.add_argument_group("external timing (instead of espeak-ng)")
     imp.add_argument("--timing", metavar="FILE",
                      help="drive the mouth from a phone timing file: Praat TextGrid, MBROLA .pho, HTK/ESPS .lab "
@@ -126,7 +126,7 @@ def say_parser() -> argparse.ArgumentParser:
                      help="also write the phoneme timeline as JSON (readable again with --timing)")
     out.add_argument("--export-cues", metavar="FILE",
                      help="also write Rhubarb Lip Sync mouth cues read from the lips' geometry "
-                          "(.tsv, .json, .xml, or .dat Moho/OpenToonz switch data; see README)")
+                          "(.tsv, .json, .xml, or .dat Moho/OpenToonz switch data; see docs/exports.md)")
     out.add_argument("--dat-preston-blair", action="store_true",
                      help="with --export-cues FILE.dat: Preston Blair shape names (MBP, etc, E, AI, ...; OpenToonz)")
     out.add_argument("--export-visemes", metavar="FILE.csv",
@@ -255,7 +255,7 @@ def fit_parser() -> argparse.ArgumentParser:
     p.add_argument("--refine-visemes", metavar="TABLE",
                    help="refine a built viseme table in control space through the model over the fitting set "
                    "(one damped Gauss-Newton step, held to the built vectors; --out: where to write it; the "
-                   "packaged table was built, then refined so; see README)")
+                   "packaged table was built, then refined so; see docs/fitting.md)")
     p.add_argument("--grid", help="--refine-visemes: GRID s1 folder (default: shared/data/grid_s1 next to the "
                    "repository)")
     p.add_argument("--write-alignments", metavar="GRID_DIR", help="write <id>.lab phone alignments of GRID")

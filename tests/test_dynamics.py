@@ -68,7 +68,7 @@ def test_damping_ratios_of_known_oscillators(m, K, C, expected):
 
 #: The smallest damping ratio of the rest network's modes: 1.1017 measured (a mode at about
 #: 95 rad/s, on the default network of commit b924875); 1 % less damping everywhere gives 1.091.
-#: README's claim (every mode overdamped) needs 1.0; the bound holds today's margin.
+#: docs/model.md's claim (every mode overdamped) needs 1.0; the bound holds today's margin.
 MIN_REST_DAMPING_RATIO = 1.10
 
 

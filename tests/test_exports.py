@@ -398,7 +398,7 @@ def _class_rig(net, table, rest):
 
 def test_weights_reconstruct_the_simulated_posture(net, table, rest):
     """A blendshape rig of the classes' postures, driven by the weights, follows the model to
-    within README's 0.3 mm (median of the largest point error per frame), here for an onset
+    within docs/exports.md's 0.3 mm (median of the largest point error per frame), here for an onset
     schedule (schedule_from_timeline) of class representatives on the hand-set table."""
     # every phone is its class's representative, so the rig's shapes are the model's targets
     phones = [("sil", 0.08), ("P", 0.08), ("AA", 0.15), ("T", 0.05), ("S", 0.07), ("EH", 0.1), ("K", 0.06),

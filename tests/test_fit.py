@@ -119,7 +119,7 @@ def test_registered_rest_pose_fits_exactly():
     assert np.allclose(r.controls[0], net.controls.rest())
 
 
-#: README's fit figure: `python bench/fit_speed.py --frames 25 --regs 0.3` (static rows), the
+#: The fit figure of docs/fitting.md: `python bench/fit_speed.py --frames 25 --regs 0.3` (static rows), the
 #: mean residual over three GRID s1 tracks.  Measured per track (mm): bbaf2n 0.688, lbid2n 0.830,
 #: pgid4n 0.849; mean 0.789, which README gives as 0.80.
 README_FIT_TRACKS = {"bbaf2n": 0.688, "lbid2n": 0.830, "pgid4n": 0.849}
@@ -127,7 +127,7 @@ README_FIT_TRACKS = {"bbaf2n": 0.688, "lbid2n": 0.830, "pgid4n": 0.849}
 
 @needs_shared(*(f"grid_s1/tracks/{name}.csv" for name in README_FIT_TRACKS))
 def test_real_tracks_fit_to_readmes_mean_residual():
-    """README: "mean residual 0.80 mm ... on three real tracks", measured as README's command
+    """docs/fitting.md: "mean residual 0.80 mm ... on three real tracks", measured as README's command
     does (first 25 frames of each, static, default regularisation and search).  This is the
     cheapest faithful measurement: the frames warm-start from each other, so fewer or other
     frames are a different quantity; it costs 75 static fits (about 20 s at README's 4.1
