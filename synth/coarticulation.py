@@ -221,6 +221,162 @@ def inertia_schedule(timeline: Timeline, table: VisemeTable, *, params: Params =
     return ControlSchedule(knots, values, names, tuple(labels))
 
 
+#: A phone is left out of a sample's blend where its normalised weight there is provably below
+#: this (:func:`dominance_band`).  Not "1e-9 of its own peak": the weights are normalised by
+#: the sum of all the dominances at the sample, so what must be negligible is a phone's share
+#: of that sum.  Inside a long pause every dominance is small (the pause's own, 8e-11 of its
+#: peak 1 s after its centre) and a phone at 1e-9 of its peak can carry most of the weight.
+#: 1e-12, so that the few phones just past the cut (their dominance falls about e-fold every
+#: 0.3 s there) add up to well under 1e-9 of the weight: the band equals the dense blend
+#: within 1e-9 (tests/test_coarticulation.py).
+DOMINANCE_EPS = 1e-12
+#: The dominance schedule is blended this many samples at a time (20 s at 10 ms), so that even
+#: a band widened by a long pause costs a block, not the whole utterance, times its width.
+#: On 1500 phones (131 s): 4096 / 2048 / 1024 samples peaked at 37 / 19 / 11 MB of arrays
+#: (tracemalloc) in 1.1 / 1.5 / 1.9 s; the dense weights took 158 MB per matrix.
+_BLOCK_SAMPLES = 2048
+
+
+@dataclass(frozen=True)
+class DominanceBand:
+    """Blending weights of the phones near each sample: one short sparse row per sample.
+
+    Attributes
+    ----------
+    columns : ndarray of int, shape (F, B)
+        Phone indices (into ``timeline.phones``) of the row's entries; padding entries have
+        weight 0.  ``B`` is the widest row (about 100 phones in connected speech), not the
+        number of phones.
+    weights : ndarray, shape (F, B)
+        Non-negative; each row sums to 1 (0 where every dominance underflows).
+    n_phones : int
+    """
+
+    columns: np.ndarray
+    weights: np.ndarray
+    n_phones: int
+
+    def blend(self, targets: np.ndarray) -> np.ndarray:
+        """``dense() @ targets`` without the dense matrix: (n_phones, m) -> (F, m)."""
+        targets = np.asarray(targets, float)
+        out = np.zeros((self.weights.shape[0],) + targets.shape[1:])
+        for b in range(self.weights.shape[1]):
+            out += self.weights[:, b, None] * targets[self.columns[:, b]]
+        return out
+
+    def dense(self) -> np.ndarray:
+        """The weights as a dense (F, n_phones) matrix (for short utterances: fits, tests)."""
+        out = np.zeros((self.weights.shape[0], self.n_phones))
+        rows = np.broadcast_to(np.arange(self.weights.shape[0])[:, None], self.columns.shape)
+        np.add.at(out, (rows, self.columns), self.weights)
+        return out
+
+
+class _Dominance:
+    """What the dominance blend needs of a timeline, computed once: phone centres in order,
+    the alphas of both control groups, the critical phones' hold windows."""
+
+    def __init__(self, timeline: Timeline, params: Params):
+        phones = timeline.phones
+        self.params = params
+        self.n = len(phones)
+        centres = np.array([0.5 * (p.start_s + p.end_s) for p in phones])
+        # imported phones may overlap, so centres need not be in phone order
+        self.order = np.argsort(centres, kind="stable")
+        self.centres = centres[self.order]
+        groups = [phoneme_group(phones[i].phoneme) for i in self.order]
+        self.alpha = {"lips": np.array([params.alpha_lips[g] for g in groups]),
+                      "jaw": np.array([params.alpha_jaw[g] for g in groups])}
+        # the critical holds: (phone, onset less the leads, release), in phone order
+        holds = []
+        for i, p in enumerate(phones):
+            if p.phoneme in CRITICAL:
+                on = p.start_s - params.bilabial_extra_lead_s
+                after = i > 0 and phones[i - 1].phoneme in CRITICAL
+                wait = phones[i - 1].end_s - release_s(phones[i - 1], params) if after else -np.inf
+                holds.append((i, on, wait, p.end_s - release_s(p, params)))
+        self.holds = holds
+
+    def _dominance(self, tau: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+        p = self.params
+        rate = np.where(tau < 0, p.theta_anticipatory_per_s, p.theta_carryover_per_s)
+        return alpha * np.exp(-rate * np.abs(tau) ** p.exponent)
+
+    def band(self, times_s: np.ndarray, *, lead_s: float, group: str) -> DominanceBand:
+        """Normalised weights of the phones that matter at each time (see :func:`dominance_band`).
+
+        Why the cut is safe: a phone at ``tau`` from the sample has dominance at most
+        ``alpha_max exp(-theta |tau|^c)`` (``theta`` anticipatory for phones ahead, carry-over
+        for those behind), and the sum that normalises the weights is at least ``D_lb``, the
+        largest dominance of the sample's nearest phones (two on each side).  So every phone
+        farther than ``T = ((ln(alpha_max / (eps D_lb))) / theta)^(1/c)`` has a weight below
+        ``eps``; the band is every phone centre within ``T`` ahead and behind, found with
+        ``searchsorted``.  ``T`` is 7 s ahead and 1.4 s behind in connected speech, and widens
+        by itself where every phone is far (a long pause), so the guarantee holds there too.
+        """
+        p = self.params
+        alpha, c = self.alpha[group], self.centres
+        s = np.asarray(times_s, float) - p.response_lag_s + lead_s   # tau = s - centre
+        k = np.searchsorted(c, s)
+        near = np.clip(k[:, None] + np.arange(-2, 2), 0, self.n - 1)
+        lower = self._dominance(s[:, None] - c[near], alpha[near]).max(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            log_ratio = np.where(lower > 0, np.log(alpha.max() / (DOMINANCE_EPS * lower)), np.inf)
+            reach = {theta: np.where(log_ratio > 0, (log_ratio / theta) ** (1.0 / p.exponent), 0.0)
+                     for theta in (p.theta_anticipatory_per_s, p.theta_carryover_per_s)}
+        lo = np.searchsorted(c, s - reach[p.theta_carryover_per_s], side="left")
+        hi = np.searchsorted(c, s + reach[p.theta_anticipatory_per_s], side="right")
+        width = int(max(1, (hi - lo).max(initial=1)))
+        cols = lo[:, None] + np.arange(width)
+        inside = cols < hi[:, None]
+        cols = np.minimum(cols, self.n - 1)
+        d = np.where(inside, self._dominance(s[:, None] - c[cols], alpha[cols]), 0.0)
+        w = d / np.maximum(d.sum(axis=1, keepdims=True), 1e-300)
+        return DominanceBand(self.order[cols], w, self.n)
+
+    def owner(self, times_s: np.ndarray, *, lead_s: float) -> np.ndarray:
+        """The critical phone owning the controls at each time (:func:`critical_holds`), or -1."""
+        t = np.asarray(times_s, float)
+        order = np.argsort(t, kind="stable")
+        ts = t[order]
+        owner = np.full(t.size, -1)
+        for i, on, wait, release in self.holds:
+            start = max(on - lead_s, wait)
+            a, b = np.searchsorted(ts, [start, release], side="left")
+            owner[order[a:b]] = i     # a later phone's hold wins, as it takes over
+        return owner
+
+    def held_band(self, times_s: np.ndarray, *, lead_s: float, group: str) -> DominanceBand:
+        """:meth:`band`, its rows replaced by the owner's alone while a critical phone holds."""
+        band = self.band(times_s, lead_s=lead_s, group=group)
+        owner = self.owner(np.asarray(times_s, float) - self.params.response_lag_s, lead_s=lead_s)
+        held = owner >= 0
+        if held.any():
+            band.columns[held, 0] = owner[held]
+            band.weights[held] = 0.0
+            band.weights[held, 0] = 1.0
+        return band
+
+
+def dominance_band(timeline: Timeline, times_s: np.ndarray, *,
+                   params: Params = DEFAULT) -> tuple[DominanceBand, DominanceBand]:
+    """The blending weights of :func:`dominance_weights`, held as short rows: only the phones
+    whose weight at a sample can reach :data:`DOMINANCE_EPS` (:meth:`_Dominance.band`).
+
+    Memory and time are those of (F, B), B about 100 phones in connected speech, however long
+    the utterance: the dense (F, n_phones) matrices of a 5-minute text took 4 GB.
+
+    Returns
+    -------
+    lips, jaw : DominanceBand
+        Rows of shape (F, B); ``lips.dense()`` is :func:`dominance_weights`' lip matrix within
+        ``DOMINANCE_EPS`` per entry.
+    """
+    dom = _Dominance(timeline, params)
+    return (dom.held_band(times_s, lead_s=params.lips_lead_s, group="lips"),
+            dom.held_band(times_s, lead_s=params.jaw_lead_s, group="jaw"))
+
+
 def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params = DEFAULT) -> tuple[np.ndarray, np.ndarray]:
     """Normalised blending weights of every phone at every time, for the lip and the jaw controls.
 
@@ -231,6 +387,10 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
     their onset minus ``bilabial_extra_lead_s`` (and the group's lead) to their end minus
     :func:`release_s`: a closure that is only dominant would be pulled open by its vowels.
 
+    Dense, for short utterances (the fits of :mod:`synth.experiment`); the schedule blends
+    through :func:`dominance_band`, of which these are the dense matrices, so phones whose
+    weight is below :data:`DOMINANCE_EPS` at a time are 0 there.
+
     Returns
     -------
     lips, jaw : ndarray, shape (F, n_phones)
@@ -238,23 +398,8 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
         ``jaw @ targets`` (jaw); the viseme build fits its key postures through the same
         weights (:func:`synth.experiment.build_visemes`).
     """
-    t = np.asarray(times_s, float)[:, None] - params.response_lag_s
-    centres = np.array([0.5 * (p.start_s + p.end_s) for p in timeline.phones])[None, :]
-    groups = [phoneme_group(p.phoneme) for p in timeline.phones]
-
-    def blend(lead_s: float, alpha: dict) -> np.ndarray:
-        tau = t + lead_s - centres
-        rate = np.where(tau < 0, params.theta_anticipatory_per_s, params.theta_carryover_per_s)
-        d = np.array([alpha[g] for g in groups])[None, :] * np.exp(-rate * np.abs(tau) ** params.exponent)
-        return d / np.maximum(d.sum(axis=1, keepdims=True), 1e-300)
-
-    lips = blend(params.lips_lead_s, params.alpha_lips)
-    jaw = blend(params.jaw_lead_s, params.alpha_jaw)
-    for w, lead_s in ((lips, params.lips_lead_s), (jaw, params.jaw_lead_s)):
-        own = critical_holds(timeline, t[:, 0], lead_s=lead_s, params=params)
-        held = own.any(axis=1)
-        w[held] = own[held].astype(float)
-    return lips, jaw
+    lips, jaw = dominance_band(timeline, times_s, params=params)
+    return lips.dense(), jaw.dense()
 
 
 def release_s(phone, params: Params = DEFAULT) -> float:
@@ -275,41 +420,45 @@ def critical_holds(timeline: Timeline, times_s: np.ndarray, *, lead_s: float, pa
     Returns
     -------
     ndarray of bool, shape (F, n_phones)
-        At most one True per row; False in every column of a non-critical phone.
+        At most one True per row; False in every column of a non-critical phone.  Dense, for
+        short utterances; the schedule uses the owner per time (:class:`_Dominance`).
     """
-    t = np.asarray(times_s, float)
-    phones = timeline.phones
-    own = np.zeros((t.size, len(phones)), bool)
-    for i, p in enumerate(phones):
-        if p.phoneme in CRITICAL:
-            on = p.start_s - params.bilabial_extra_lead_s - lead_s
-            if i > 0 and phones[i - 1].phoneme in CRITICAL:
-                on = max(on, phones[i - 1].end_s - release_s(phones[i - 1], params))
-            window = (t >= on) & (t < p.end_s - release_s(p, params))
-            own[window] = False
-            own[window, i] = True
+    owner = _Dominance(timeline, params).owner(times_s, lead_s=lead_s)
+    own = np.zeros((owner.size, len(timeline.phones)), bool)
+    held = np.flatnonzero(owner >= 0)
+    own[held, owner[held]] = True
     return own
 
 
 def dominance_schedule(timeline: Timeline, table: VisemeTable, *, params: Params = DEFAULT) -> ControlSchedule:
     """Cohen-Massaro blending of the viseme vectors, sampled every ``params.sample_s``; while a
-    bilabial owns the lips (:func:`critical_holds`), its pressed vector (:func:`target_vectors`)."""
+    bilabial owns the lips (:func:`critical_holds`), its pressed vector (:func:`target_vectors`).
+
+    Blended :data:`_BLOCK_SAMPLES` samples at a time through :func:`dominance_band`: memory is
+    linear in the length (no (samples x phones) matrix)."""
     names = table.names
     jaw = np.array([n == JAW for n in names])
     times = np.arange(0.0, timeline.duration_s + params.sample_s, params.sample_s)
-    d_lips, d_jaw = dominance_weights(timeline, times, params=params)
     # The bilabials press harder only while they own the lips: the press blended into the
     # vowels' share around a closure would close them too (the equilibrium of the blend,
     # no dynamics, on the 40 held-out GRID utterances: outer-aperture r 0.824 with the
     # pressed targets blended, 0.837 with none; the P<->vowel transitions carried 70 % of
     # the difference).
     plain = phone_vectors(timeline, table)
-    values = np.where(jaw[None, :], d_jaw @ plain, d_lips @ plain)
-    owned = critical_holds(timeline, times, lead_s=params.lips_lead_s, params=params)
-    pressing = owned[:, [i for i, p in enumerate(timeline.phones) if p.phoneme in BILABIALS]].any(axis=1)
-    values[pressing] = np.where(jaw[None, :], values[pressing], d_lips[pressing] @ target_vectors(timeline, table, params=params))
+    pressed = target_vectors(timeline, table, params=params)
+    bilabial = np.array([p.phoneme in BILABIALS for p in timeline.phones] + [False])  # [-1]: no owner
+    dom = _Dominance(timeline, params)
+    values = np.empty((times.size, len(names)))
+    for start in range(0, times.size, _BLOCK_SAMPLES):
+        t = times[start: start + _BLOCK_SAMPLES]
+        lips = dom.held_band(t, lead_s=params.lips_lead_s, group="lips")
+        block = np.where(jaw[None, :], dom.held_band(t, lead_s=params.jaw_lead_s, group="jaw").blend(plain),
+                         lips.blend(plain))
+        pressing = bilabial[dom.owner(t, lead_s=params.lips_lead_s)]
+        block[pressing] = np.where(jaw[None, :], block[pressing], lips.blend(pressed)[pressing])
+        values[start: start + t.size] = block
     labels = tuple(timeline.phonemes_at(times))
-    return ControlSchedule(times, values, names, labels)
+    return ControlSchedule(times, values, names, tuple(labels))
 
 
 def control_schedule(timeline: Timeline, table: VisemeTable, *, model: str = DEFAULT_MODEL,

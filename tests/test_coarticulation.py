@@ -138,3 +138,109 @@ def test_trajectory_targets_recover_the_keys_that_made_the_tracks(seed):
     got = _trajectory_targets(trajectories, phonemes, prior, ridge=1e-9, fixed=frozenset({"P"}))
     # (exactly, but for rounding: the fixed key comes back through a least-squares solve)
     np.testing.assert_allclose(got[p], prior[p], rtol=1e-7, atol=1e-9)
+
+
+# ---- the banded blend against the dense one -------------------------------------------------
+def _dense_holds(tl, t, lead_s, p):
+    """The dense reference of critical_holds (the code before the band): (F, n_phones) bool."""
+    own = np.zeros((t.size, len(tl.phones)), bool)
+    for i, ph in enumerate(tl.phones):
+        if ph.phoneme in co.CRITICAL:
+            on = ph.start_s - p.bilabial_extra_lead_s - lead_s
+            if i > 0 and tl.phones[i - 1].phoneme in co.CRITICAL:
+                on = max(on, tl.phones[i - 1].end_s - co.release_s(tl.phones[i - 1], p))
+            window = (t >= on) & (t < ph.end_s - co.release_s(ph, p))
+            own[window] = False
+            own[window, i] = True
+    return own
+
+
+def _dense_weights(tl, times, p):
+    """The dense reference of dominance_weights: every phone at every time, (F, n_phones)."""
+    t = np.asarray(times, float)[:, None] - p.response_lag_s
+    centres = np.array([0.5 * (ph.start_s + ph.end_s) for ph in tl.phones])[None, :]
+    groups = [co.phoneme_group(ph.phoneme) for ph in tl.phones]
+    out = []
+    for lead_s, alpha in ((p.lips_lead_s, p.alpha_lips), (p.jaw_lead_s, p.alpha_jaw)):
+        tau = t + lead_s - centres
+        rate = np.where(tau < 0, p.theta_anticipatory_per_s, p.theta_carryover_per_s)
+        d = np.array([alpha[g] for g in groups])[None, :] * np.exp(-rate * np.abs(tau) ** p.exponent)
+        w = d / np.maximum(d.sum(axis=1, keepdims=True), 1e-300)
+        own = _dense_holds(tl, t[:, 0], lead_s, p)
+        held = own.any(axis=1)
+        w[held] = own[held].astype(float)
+        out.append(w)
+    return out
+
+
+def _random_timeline(rng, n_phones, *, long_pause_s=0.0):
+    """Connected speech (20-300 ms phones, pauses up to 0.7 s), optionally one long pause."""
+    inventory = ["sil", "AA", "P", "B", "M", "F", "V", "T", "UW", "IY", "S", "HH", "OW", "K", "N", "L"]
+    phones = [(str(rng.choice(inventory)), float(rng.uniform(0.02, 0.3))) for _ in range(n_phones)]
+    phones = [(ph, d if ph != "sil" else float(rng.uniform(0.05, 0.7))) for ph, d in phones]
+    if long_pause_s:
+        phones.insert(n_phones // 2, ("sil", long_pause_s))
+    return _timeline(("sil", 0.1), *phones, ("sil", 0.1))
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_phones=st.integers(2, 120),
+       long_pause_s=st.sampled_from([0.0, 3.0, 12.0]), lag_s=st.sampled_from([0.0, 0.03]))
+def test_banded_weights_and_schedule_equal_the_dense_blend(seed, n_phones, long_pause_s, lag_s):
+    """Up to 30 s with pauses of 3 and 12 s, where every dominance is tiny and the band widens."""
+    from synth.visemes import VisemeTable, phone_vectors
+
+    rng = np.random.default_rng(seed)
+    tl = _random_timeline(rng, n_phones, long_pause_s=long_pause_s)
+    p = co.Params(response_lag_s=lag_s)
+    t = np.sort(rng.uniform(-0.5, tl.duration_s + 0.5, 1500))
+    for got, want in zip(co.dominance_weights(tl, t, params=p), _dense_weights(tl, t, p)):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(co.critical_holds(tl, t, lead_s=p.lips_lead_s, params=p),
+                                  _dense_holds(tl, t, p.lips_lead_s, p))
+    # the schedule: plain blend, and the press while a bilabial owns the lips
+    phonemes = sorted({ph.phoneme for ph in tl.phones} | {"sil"})
+    vectors = {ph: rng.uniform(0, [1, 1, 12]) for ph in phonemes}
+    table = VisemeTable(names=NAMES, vectors=vectors)
+    sched = co.dominance_schedule(tl, table, params=p)
+    lips, jaw = _dense_weights(tl, sched.times_s, p)
+    plain = phone_vectors(tl, table)                     # (HH takes the next vowel's vector)
+    want = np.where(np.array(NAMES) == JAW, jaw @ plain, lips @ plain)
+    bilabial = [i for i, ph in enumerate(tl.phones) if ph.phoneme in co.BILABIALS]
+    pressing = _dense_holds(tl, sched.times_s, p.lips_lead_s, p)[:, bilabial].any(axis=1)
+    pressed = lips[pressing] @ co.target_vectors(tl, table, params=p)
+    want[pressing, :2] = pressed[:, :2]
+    np.testing.assert_allclose(sched.values, want, rtol=0, atol=1e-9)
+
+
+def test_the_band_is_narrow_where_the_utterance_is_long():
+    """Long enough that the band must leave phones out: it does, and each row still sums to 1."""
+    tl = _random_timeline(np.random.default_rng(7), 400)
+    t = np.arange(0.0, tl.duration_s, 0.01)
+    for band in co.dominance_band(tl, t):
+        assert band.weights.shape == band.columns.shape == (t.size, band.weights.shape[1])
+        assert band.weights.shape[1] < len(tl.phones) / 3
+        np.testing.assert_allclose(band.weights.sum(axis=1), 1.0)
+
+
+def test_no_weight_array_spans_all_samples_and_all_phones():
+    """The schedule of 1500 phones (about 130 s) never allocates a (samples x phones) array:
+    its peak allocation (tracemalloc: numpy reports its buffers) stays under a quarter of one
+    such float matrix.  The dense blend held several of them (158 MB each here)."""
+    import tracemalloc
+    from synth.visemes import VisemeTable
+
+    rng = np.random.default_rng(11)
+    tl = _random_timeline(rng, 1500)
+    table = VisemeTable(names=NAMES, vectors={ph: rng.uniform(0, [1, 1, 12]) for ph in
+                                              {p.phoneme for p in tl.phones} | {"sil"}})
+    n_samples = np.arange(0.0, tl.duration_s + co.DEFAULT.sample_s, co.DEFAULT.sample_s).size
+    dense_bytes = n_samples * len(tl.phones) * 8
+    tracemalloc.start()
+    try:
+        sched = co.dominance_schedule(tl, table)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert sched.values.shape == (n_samples, len(NAMES))
+    assert peak < dense_bytes / 4, (peak / 1e6, dense_bytes / 1e6)
