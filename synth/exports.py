@@ -86,6 +86,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 from scipy.optimize import lsq_linear
+from scipy.special import lambertw
 
 from .controls import ControlSchedule
 from .equilibrium import equilibrium
@@ -171,6 +172,10 @@ _SUM_ROW_WEIGHT = 100.0
 _ENVELOPE_SPEEDUP = 2.0
 #: Segments whose envelope is below this are left out of a frame's unmixing.
 _CANDIDATE_MIN_BOUND = 1e-4
+#: A segment that ended this long before a frame is left out of the frame's unmixing only when
+#: its prior weight there is below this (:func:`_segment_reach_s`): negligible against the
+#: 1e-9 to which the unmixing is reproduced (tests/test_exports.py).
+_PRIOR_NEGLIGIBLE = 1e-12
 
 _P = {name: i for i, name in enumerate(POINT_NAMES)}
 
@@ -527,6 +532,9 @@ def superposition_weights(schedule: ControlSchedule, times_s: np.ndarray, *,
     monotone: every mode of the network is at least critically damped), summing to one with
     the initial rest, continuous in time.
 
+    Dense, for short schedules; :func:`viseme_weights` evaluates each frame's row over the
+    segments near it only (:func:`_segment_reach_s`).
+
     Returns
     -------
     weights : ndarray, shape (F, n_segments)
@@ -534,9 +542,40 @@ def superposition_weights(schedule: ControlSchedule, times_s: np.ndarray, *,
         The share of the rest posture the simulation starts from, ``1 - g(t - t_0)``.
     """
     times = np.asarray(times_s, dtype=float)
-    G = step_response(times[:, None] - schedule.times_s[None, :], omega_rad_s=omega_rad_s)
-    W = G - np.concatenate([G[:, 1:], np.zeros((times.size, 1))], axis=1)
-    return W, 1.0 - G[:, 0]
+    starts, ends = _segment_bounds(schedule)
+    W = _superposition(times, starts, ends, omega_rad_s=omega_rad_s)
+    return W, 1.0 - step_response(times - starts[0], omega_rad_s=omega_rad_s)
+
+
+def _segment_bounds(schedule: ControlSchedule) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end of every schedule segment, (n_segments,) each; the last ends at inf."""
+    return schedule.times_s, np.append(schedule.times_s[1:], np.inf)
+
+
+def _superposition(times_s: np.ndarray, starts: np.ndarray, ends: np.ndarray, *,
+                   omega_rad_s: float) -> np.ndarray:
+    """``g(t - start) - g(t - end)`` for these segments, (F, n) (:func:`superposition_weights`)."""
+    t = np.asarray(times_s, float)[:, None]
+    return (step_response(t - starts[None, :], omega_rad_s=omega_rad_s)
+            - step_response(t - ends[None, :], omega_rad_s=omega_rad_s))
+
+
+def _segment_reach_s(omega_rad_s: float) -> float:
+    """How long after its end a segment can still matter to a frame's unmixing (s).
+
+    A segment that ended ``tau`` ago has prior weight at most ``1 - g(tau) = exp(-w tau)(1 + w
+    tau)``, and the prior weights of all the segments before it sum to at most that too (their
+    weights telescope to ``g(t - t_0) - g(tau)``); its envelope is at most ``1 - g_slow(tau)``.
+    So past the larger of the times where the first falls below :data:`_PRIOR_NEGLIGIBLE` and
+    the second below :data:`_CANDIDATE_MIN_BOUND` (then it is no candidate), it changes
+    nothing.  ``(1 + x) exp(-x) = eps`` solves as ``x = -1 - W_{-1}(-eps / e)`` (Lambert W):
+    0.49 s at the default 64 rad/s.  Segments that start after the frame have weight 0.
+    """
+    def solve(eps: float, omega: float) -> float:
+        return float(-1.0 - lambertw(-eps / math.e, -1).real) / omega
+
+    return max(solve(_PRIOR_NEGLIGIBLE, omega_rad_s),
+               solve(_CANDIDATE_MIN_BOUND, omega_rad_s / _ENVELOPE_SPEEDUP))
 
 
 def viseme_weights(net: Network, schedule: ControlSchedule, *, times_s: np.ndarray,
@@ -603,23 +642,31 @@ def viseme_weights(net: Network, schedule: ControlSchedule, *, times_s: np.ndarr
     classes = _segment_classes(net, schedule, targets, table, rest)
     col = {c: j for j, c in enumerate(VISEME_COLUMNS)}
     is_rest = np.array([c == "sil" for c in classes])
-    prior, initial_rest = superposition_weights(schedule, times, omega_rad_s=omega_rad_s)
-
-    upper = _weight_envelopes(schedule, times, omega_rad_s=omega_rad_s)
+    starts, ends = _segment_bounds(schedule)
+    initial_rest = 1.0 - step_response(times - starts[0], omega_rad_s=omega_rad_s)
+    # each frame sees the segments from _segment_reach_s before it up to its instant: the
+    # dense (frames x segments) prior and envelopes of a 5-minute text took gigabytes
+    first = np.searchsorted(ends, times - _segment_reach_s(omega_rad_s), side="right")
+    last = np.searchsorted(starts, times, side="right")
     out = np.zeros((times.size, len(VISEME_COLUMNS)))
     m = x.shape[1]
     for k in range(times.size):
-        cand = np.flatnonzero((upper[k] > _CANDIDATE_MIN_BOUND) & ~is_rest)
+        seg = slice(first[k], last[k])
+        tk = times[k: k + 1]
+        prior = _superposition(tk, starts[seg], ends[seg], omega_rad_s=omega_rad_s)[0]
+        upper = _weight_envelopes(tk, starts[seg], ends[seg], omega_rad_s=omega_rad_s)[0]
+        near = np.flatnonzero((upper > _CANDIDATE_MIN_BOUND) & ~is_rest[seg])
+        cand = first[k] + near
         n = cand.size
-        rest_prior = initial_rest[k] + prior[k, is_rest].sum()
+        rest_prior = initial_rest[k] + prior[is_rest[seg]].sum()
         # columns: the candidates' targets, then rest (zero displacement); rows: the posture,
         # the pull towards the prior, the sum-to-one row
         A = np.zeros((m + n + 2, n + 1))
         A[:m, :n] = targets[cand].T
         A[m: m + n + 1, :] = prior_weight_mm * np.eye(n + 1)
         A[-1, :] = _SUM_ROW_WEIGHT
-        b = np.concatenate([x[k], prior_weight_mm * np.append(prior[k, cand], rest_prior), [_SUM_ROW_WEIGHT]])
-        w = lsq_linear(A, b, bounds=(np.zeros(n + 1), np.append(upper[k, cand], 1.0)), method="bvls").x
+        b = np.concatenate([x[k], prior_weight_mm * np.append(prior[near], rest_prior), [_SUM_ROW_WEIGHT]])
+        w = lsq_linear(A, b, bounds=(np.zeros(n + 1), np.append(upper[near], 1.0)), method="bvls").x
         w = np.maximum(w, 0.0)
         total = w.sum()
         if total <= 0:  # cannot happen with the sum row; keep the promise of rows summing to 1
@@ -631,8 +678,9 @@ def viseme_weights(net: Network, schedule: ControlSchedule, *, times_s: np.ndarr
     return np.clip(out, 0.0, 1.0)
 
 
-def _weight_envelopes(schedule: ControlSchedule, times_s: np.ndarray, *, omega_rad_s: float) -> np.ndarray:
-    """Largest weight each segment may take at each time, (F, n_segments).
+def _weight_envelopes(times_s: np.ndarray, starts: np.ndarray, ends: np.ndarray, *,
+                      omega_rad_s: float) -> np.ndarray:
+    """Largest weight each of these segments may take at each time, (F, n).
 
     ``min(g_fast(t - t_i), 1 - g_slow(t - t_{i+1}))``: a target cannot show faster than the
     fast response brings it in, nor linger longer than the slow one lets its successor take
@@ -640,10 +688,9 @@ def _weight_envelopes(schedule: ControlSchedule, times_s: np.ndarray, *, omega_r
     without a jump.
     """
     t = np.asarray(times_s, float)[:, None]
-    starts = schedule.times_s[None, :]
-    ends = np.append(schedule.times_s[1:], np.inf)[None, :]
-    rise = step_response(t - starts, omega_rad_s=_ENVELOPE_SPEEDUP * omega_rad_s)
-    fall = 1.0 - step_response(np.where(np.isfinite(ends), t - ends, -1.0), omega_rad_s=omega_rad_s / _ENVELOPE_SPEEDUP)
+    rise = step_response(t - starts[None, :], omega_rad_s=_ENVELOPE_SPEEDUP * omega_rad_s)
+    fall = 1.0 - step_response(np.where(np.isfinite(ends[None, :]), t - ends[None, :], -1.0),
+                               omega_rad_s=omega_rad_s / _ENVELOPE_SPEEDUP)
     return np.minimum(rise, fall)
 
 

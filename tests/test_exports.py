@@ -525,3 +525,42 @@ def test_json_track_holds_the_full_lip_contour(tmp_path, net):
     # the last frame is open on AA: the inner contours are apart at the midline
     last = doc["frames"][-1]["contour_mm"]
     assert last["upper_inner"][mid][1] - last["lower_inner"][mid][1] > 5.0
+
+
+# ---- viseme weights: each frame unmixes only the segments near it ------------------------------
+def test_windowed_unmixing_equals_the_one_over_every_segment(net, sentence, monkeypatch):
+    """The sentence (1.75 s) is longer than the window (0.49 s): the frames at its end leave out
+    the segments before 1.2 s, and get the weights they got with every segment in view."""
+    pts, times, sched, windowed = sentence
+    assert ex._segment_reach_s(ex.RESPONSE_RAD_S) == pytest.approx(0.486, abs=1e-3)
+    monkeypatch.setattr(ex, "_segment_reach_s", lambda omega_rad_s: np.inf)
+    every = ex.viseme_weights(net, sched, times_s=times, points_mm=pts)
+    np.testing.assert_allclose(windowed, every, rtol=0, atol=1e-9)
+
+
+def test_viseme_weights_allocate_no_frames_by_segments_array(net):
+    """3000 segments (30 s of 10 ms knots, as say's schedules have) and 900 frames: the peak
+    allocation stays under a quarter of one (frames x segments) float array, of which the
+    dense prior and envelopes held several."""
+    import tracemalloc
+    from synth.controls import ControlSchedule
+
+    rng = np.random.default_rng(5)
+    space = net.controls
+    vectors = np.array([space.rest(), space.vector(jaw_mm=8.0), space.vector(orbicularis_marginalis=0.5)])
+    n_segments, fps = 3000, 30
+    values = vectors[rng.integers(0, 3, n_segments)]
+    labels = tuple(rng.choice(["sil", "AA", "P"], n_segments))
+    sched = ControlSchedule(np.arange(n_segments) * 0.01, values, space.names, labels)
+    times = np.arange(n_segments // 100 * fps) / fps
+    rest = net.landmarks(net.rest_positions_mm)
+    points = rest[None] + rng.normal(0.0, 0.5, (times.size, 7, 2))
+    ex.viseme_weights(net, sched, times_s=times[:2], points_mm=points[:2])   # warm the model's caches
+    tracemalloc.start()
+    try:
+        w = ex.viseme_weights(net, sched, times_s=times, points_mm=points)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert w.shape == (times.size, 15)
+    assert peak < times.size * n_segments * 8 / 4, peak / 1e6
