@@ -40,12 +40,13 @@ import io
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, OutputError
 from .geometry import POINT_NAMES
-from .fileio import write_text_atomic
+from .fileio import atomic_output
 
 CONTOUR_ROWS = ("upper_inner", "upper_outer", "lower_inner", "lower_outer")
 TRACK_EXTENSIONS = (".csv", ".json")
@@ -98,7 +99,18 @@ class TrackRecorder:
 
     def to_csv(self) -> str:
         buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
+        self._write_csv(buf)
+        return buf.getvalue()
+
+    def to_json(self) -> str:
+        buf = io.StringIO()
+        self._write_json(buf)
+        return buf.getvalue()
+
+    # The writers stream one frame at a time: the whole JSON document as Python objects took
+    # 28 KB a frame (1 GB for 20 minutes at 30 fps), against the 2 KB a frame held here.
+    def _write_csv(self, fh: TextIO) -> None:
+        w = csv.writer(fh, lineterminator="\n")
         w.writerow(self.header())
         for i in range(len(self.frames)):
             row = [self.frames[i], f"{self.times[i]:.6f}", self.phonemes[i]]
@@ -108,21 +120,21 @@ class TrackRecorder:
             u = self.controls[i]
             row += [""] * len(self.control_names) if u is None else [f"{x:.6f}" for x in u]
             w.writerow(row)
-        return buf.getvalue()
 
-    def to_json(self) -> str:
-        frames = []
-        for i in range(len(self.frames)):
-            entry = {
-                "frame": self.frames[i], "time_s": round(self.times[i], 6), "phoneme": self.phonemes[i],
-                "points_mm": {p: [round(float(v), 6) for v in self.points_mm[i][k]] for k, p in enumerate(POINT_NAMES)},
-                "points_px": {p: [round(float(v), 4) for v in self.points_px[i][k]] for k, p in enumerate(POINT_NAMES)},
-                "controls": (None if self.controls[i] is None else
-                             {c: round(float(v), 6) for c, v in zip(self.control_names, self.controls[i])}),
-            }
-            if self.contours:
-                entry["contour_mm"] = {k: np.round(v, 6).tolist() for k, v in self.contours[i].items()}
-            frames.append(entry)
+    def _frame_entry(self, i: int) -> dict:
+        entry = {
+            "frame": self.frames[i], "time_s": round(self.times[i], 6), "phoneme": self.phonemes[i],
+            "points_mm": {p: [round(float(v), 6) for v in self.points_mm[i][k]] for k, p in enumerate(POINT_NAMES)},
+            "points_px": {p: [round(float(v), 4) for v in self.points_px[i][k]] for k, p in enumerate(POINT_NAMES)},
+            "controls": (None if self.controls[i] is None else
+                         {c: round(float(v), 6) for c, v in zip(self.control_names, self.controls[i])}),
+        }
+        if self.contours:
+            entry["contour_mm"] = {k: np.round(v, 6).tolist() for k, v in self.contours[i].items()}
+        return entry
+
+    def _write_json(self, fh: TextIO) -> None:
+        """The text of ``json.dumps(document, indent=1)``, written a frame at a time."""
         doc = {
             "format": "musclemouth-track", "version": 1, "fps": float(self.fps),
             "units": {"points_mm": "model millimetres, origin at the rest mouth centre, y up",
@@ -130,9 +142,19 @@ class TrackRecorder:
                       "controls": "muscle contractions in [0, 1]; jaw_mm in millimetres"},
             "point_names": list(POINT_NAMES), "control_names": list(self.control_names),
             "contour_names": list(CONTOUR_ROWS) if self.contours else [],
-            "frames": frames,
+            "frames": [],
         }
-        return json.dumps(doc, indent=1)
+        head = json.dumps(doc, indent=1)
+        if not self.frames:
+            fh.write(head)
+            return
+        # the frames list is the document's last entry, at depth 1: its items indent by 2
+        empty = "[]\n}"
+        fh.write(head[: -len(empty)] + "[")
+        for i in range(len(self.frames)):
+            item = json.dumps(self._frame_entry(i), indent=1).replace("\n", "\n  ")
+            fh.write(("\n  " if i == 0 else ",\n  ") + item)
+        fh.write("\n ]\n}")
 
     def write(self, path: str | Path) -> Path:
         """Write CSV or JSON by the file's extension, atomically."""
@@ -140,6 +162,10 @@ class TrackRecorder:
         ext = path.suffix.lower()
         if ext not in TRACK_EXTENSIONS:
             raise InputError(f"track file {str(path)!r} has extension {ext!r}; expected .csv or .json")
-        text = self.to_csv() if ext == ".csv" else self.to_json()
-        write_text_atomic(path, text)
+        with atomic_output(path) as tmp:
+            try:
+                with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+                    (self._write_csv if ext == ".csv" else self._write_json)(fh)
+            except OSError as exc:
+                raise OutputError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from exc
         return path
