@@ -227,25 +227,82 @@ def video_frame_count(duration_s: float, *, fps: float | Fraction) -> int:
     return max(1, math.ceil(duration_s * float(rate) - 1e-9))
 
 
-class _AudioFeeder:
-    """Feeds the (already 48 kHz) soundtrack to the AAC encoder in step with the video.
+class _Soundtrack:
+    """:func:`resample_audio` of a whole soundtrack, clipped to [-1, 1], computed a block at a
+    time as the encoder takes it: resampled whole, a 20-minute soundtrack at 48 kHz and its
+    clipped copy held 460 MB.
 
-    Samples past the end of ``samples`` are silence, which pads the soundtrack
-    to the video's length.  Feeding in step keeps the muxer's interleaving
-    queue short, so memory stays flat however long the video is.
+    Each block is ``resample_poly`` of an input stretch that starts on a multiple of the
+    down factor (so its output grid is the whole signal's) and reaches :attr:`_margin` input
+    samples past the filter's half-length on both sides (so no output of the block misses an
+    input the whole signal's has), then trimmed: the samples are those of the whole-signal
+    resampling (tests/test_media.py).
     """
 
-    def __init__(self, container: av.container.OutputContainer, stream: av.AudioStream, samples: np.ndarray):
+    #: Output samples per block: 1.4 s at 48 kHz, 256 kB.  Each block redesigns the filter: on
+    #: 120 s of 22 kHz audio, blocks of 2^14 / 2^16 / 2^19 took 0.58 / 0.31 / 0.24 s against
+    #: 0.13 s whole (1.5 ms a second of speech at 2^16, where say spends 700).
+    _BLOCK_SAMPLES = 1 << 16
+
+    def __init__(self, samples: np.ndarray, *, from_hz: int, to_hz: int):
+        self.samples = samples
+        g = math.gcd(from_hz, to_hz)
+        self.up, self.down = to_hz // g, from_hz // g
+        n = samples.size * self.up
+        self.size = n // self.down + bool(n % self.down)
+        # resample_poly's filter reaches 10 * max(up, down) upsampled samples either side of
+        # its centre, shifted by less than `down` of padding: in input samples, with room
+        self._margin = (10 * max(self.up, self.down) + 2 * self.down) // self.up + 2
+        self._block = np.zeros(0, np.float32)
+        self._block_start = 0
+
+    def take(self, start: int, stop: int) -> np.ndarray:
+        """Output samples ``start:stop`` (float32), silence past :attr:`size`."""
+        out = np.zeros(stop - start, np.float32)
+        pos = start
+        while pos < min(stop, self.size):
+            offset = pos - self._block_start
+            if not 0 <= offset < self._block.size:
+                self._load(pos)
+                offset = 0
+            n = min(stop, self._block_start + self._block.size) - pos
+            out[pos - start: pos - start + n] = self._block[offset: offset + n]
+            pos += n
+        return out
+
+    def _load(self, first: int) -> None:
+        last = min(first + self._BLOCK_SAMPLES, self.size)
+        if self.up == self.down:
+            block = self.samples[first:last].astype(np.float32)
+        else:
+            k0 = max(0, first * self.down // self.up - self._margin) // self.down * self.down
+            k1 = min(self.samples.size, -(-last * self.down // self.up) + self._margin)
+            y = resample_poly(self.samples[k0:k1], self.up, self.down).astype(np.float32, copy=False)
+            j0 = k0 * self.up // self.down      # the output index of y[0]
+            block = y[first - j0: last - j0]
+        if block.size != last - first:   # (a wrong block would leave take() waiting for it)
+            raise OutputError(f"resampling the soundtrack gave {block.size} samples for samples {first} "
+                              f"to {last}; expected {last - first}")
+        self._block = np.clip(block, -1.0, 1.0)
+        self._block_start = first
+
+
+class _AudioFeeder:
+    """Feeds the soundtrack (a :class:`_Soundtrack`) to the AAC encoder in step with the video.
+
+    Samples past the end of the soundtrack are silence, which pads it to the video's length.
+    Feeding in step keeps the muxer's interleaving queue short, and the soundtrack is
+    resampled as it is fed, so memory stays flat however long the video is.
+    """
+
+    def __init__(self, container: av.container.OutputContainer, stream: av.AudioStream, soundtrack: _Soundtrack):
         self.container = container
         self.stream = stream
-        self.samples = samples
+        self.soundtrack = soundtrack
         self.written = 0
 
     def _chunk(self, n: int) -> np.ndarray:
-        chunk = self.samples[self.written : self.written + n]
-        if chunk.size < n:
-            chunk = np.concatenate([chunk, np.zeros(n - chunk.size, np.float32)])
-        return chunk
+        return self.soundtrack.take(self.written, self.written + n)
 
     def _send(self, chunk: np.ndarray) -> None:
         frame = av.AudioFrame.from_ndarray(chunk[np.newaxis, :], format="fltp", layout="mono")
@@ -368,7 +425,7 @@ def write_video(
         if sample_rate_hz is None:
             raise InputError("audio was given without sample_rate_hz; expected its sample rate in Hz")
         src_hz = _as_sample_rate(sample_rate_hz, "sample_rate_hz")
-        soundtrack = np.clip(resample_audio(_as_mono_audio(audio), from_hz=src_hz, to_hz=AUDIO_RATE_HZ), -1.0, 1.0)
+        soundtrack = _Soundtrack(_as_mono_audio(audio), from_hz=src_hz, to_hz=AUDIO_RATE_HZ)
 
     with atomic_output(target) as tmp:
         iterator = iter(frames)
@@ -426,7 +483,7 @@ def _encode_streams(
     width: int,
     height: int,
     scale: bool,
-    soundtrack: np.ndarray | None,
+    soundtrack: _Soundtrack | None,
     preset: str,
     crf: float,
     n_frames: int | None,

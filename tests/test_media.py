@@ -377,10 +377,10 @@ def _python_peak_bytes(tmp_path: Path, n: int, *, with_audio: bool) -> int:
     [
         # Measured: no growth (0.7 MB peak either way).  1.5 MB is ~6 frames.
         (False, 1.5e6),
-        # The soundtrack itself is in memory: 18 s more of it at 48 kHz in
-        # float64 (resample_poly) and float32 copies is ~9 MB; 540 retained
-        # frames would add 124 MB.
-        (True, 16e6),
+        # The soundtrack is resampled a block at a time as it is encoded
+        # (media._Soundtrack): resampled whole, 18 s more of it and its clipped
+        # copy at 48 kHz were 7 MB.  540 retained frames would add 124 MB.
+        (True, 1.5e6),
     ],
 )
 def test_python_memory_does_not_grow_with_frame_count(tmp_path, with_audio, allowed_growth_bytes):
@@ -566,6 +566,29 @@ def test_resample_audio_length(n, rates):
     out = resample_audio(np.zeros(n, np.float32), from_hz=src, to_hz=dst)
     assert out.dtype == np.float32
     assert out.size == -(-n * dst // src)
+
+
+@pytest.mark.parametrize("from_hz", [22050, 16000, 44100, 48000, 11025])
+@pytest.mark.parametrize("n, block", [(0, 1000), (7, 1000), (30011, 1000), (30011, 4096), (200003, 1 << 19)])
+def test_soundtrack_resampled_in_blocks_is_the_whole_signal_resampled(from_hz, n, block, monkeypatch):
+    """Read in random chunk sizes across block boundaries: every sample is the one of
+    resample_audio of the whole signal, clipped, bit for bit, and silence after its end."""
+    from synth.media import _Soundtrack
+
+    rng = np.random.default_rng(n + from_hz)
+    x = rng.normal(0.0, 0.6, n).astype(np.float32)      # some samples beyond [-1, 1]
+    want = np.clip(resample_audio(x, from_hz=from_hz, to_hz=48000), -1.0, 1.0)
+    monkeypatch.setattr(_Soundtrack, "_BLOCK_SAMPLES", block)
+    track = _Soundtrack(x, from_hz=from_hz, to_hz=48000)
+    assert track.size == want.size
+    chunks, pos = [], 0
+    while pos < want.size + 2500:
+        step = int(rng.integers(1, 2500))
+        chunks.append(track.take(pos, pos + step))
+        pos += step
+    got = np.concatenate(chunks)
+    np.testing.assert_array_equal(got[: want.size], want)
+    assert not got[want.size:].any()
 
 
 def test_odd_frame_is_cropped_not_scaled(tmp_path):
