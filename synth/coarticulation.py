@@ -20,7 +20,9 @@ Three models, selected with ``say --coarticulation``:
     owns the lips, not in its dominance tails.  Low
     dominance of alveolars and velars over the lip controls is what lets the rounding of a
     following /u/ spread back over the /t/ of "too".  The blended schedule (sampled every
-    10 ms) then drives the same dynamics.
+    10 ms) then drives the same dynamics.  Each sample blends only the phones whose weight
+    there can reach :data:`DOMINANCE_EPS` (:func:`dominance_band`), so memory and time grow
+    linearly with the utterance.
 
 ``keyframe``
     The parametric baseline the paper argues against: each phone's target posture (the
