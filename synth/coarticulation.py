@@ -289,7 +289,8 @@ class _Dominance:
         groups = [phoneme_group(phones[i].phoneme) for i in self.order]
         self.alpha = {"lips": np.array([params.alpha_lips[g] for g in groups]),
                       "jaw": np.array([params.alpha_jaw[g] for g in groups])}
-        # the critical holds: (phone, onset less the leads, release), in phone order
+        # the critical holds: (phone, onset less the extra lead, the previous critical
+        # phone's release or -inf, its own release), in phone order
         holds = []
         for i, p in enumerate(phones):
             if p.phoneme in CRITICAL:
@@ -315,6 +316,8 @@ class _Dominance:
         ``eps``; the band is every phone centre within ``T`` ahead and behind, found with
         ``searchsorted``.  ``T`` is 7 s ahead and 1.4 s behind in connected speech, and widens
         by itself where every phone is far (a long pause), so the guarantee holds there too.
+        (With each phone's own alpha instead of the largest, a lingual's ``T`` for the lips,
+        alpha 0.05, would be 1.16 times shorter, and the band no longer one run of centres.)
         """
         p = self.params
         alpha, c = self.alpha[group], self.centres
@@ -324,10 +327,10 @@ class _Dominance:
         lower = self._dominance(s[:, None] - c[near], alpha[near]).max(axis=1)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             log_ratio = np.where(lower > 0, np.log(alpha.max() / (DOMINANCE_EPS * lower)), np.inf)
-            reach = {theta: np.where(log_ratio > 0, (log_ratio / theta) ** (1.0 / p.exponent), 0.0)
-                     for theta in (p.theta_anticipatory_per_s, p.theta_carryover_per_s)}
-        lo = np.searchsorted(c, s - reach[p.theta_carryover_per_s], side="left")
-        hi = np.searchsorted(c, s + reach[p.theta_anticipatory_per_s], side="right")
+            ahead_s, behind_s = (np.where(log_ratio > 0, (log_ratio / theta) ** (1.0 / p.exponent), 0.0)
+                                 for theta in (p.theta_anticipatory_per_s, p.theta_carryover_per_s))
+        lo = np.searchsorted(c, s - behind_s, side="left")
+        hi = np.searchsorted(c, s + ahead_s, side="right")
         width = int(max(1, (hi - lo).max(initial=1)))
         cols = lo[:, None] + np.arange(width)
         inside = cols < hi[:, None]
