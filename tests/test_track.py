@@ -13,13 +13,13 @@ from synth.track import CONTOUR_ROWS, TrackRecorder
 CONTROLS = ("risorius", "orbicularis_marginalis", "jaw_mm")
 
 
-def _recorder(n_frames: int, *, with_contour: bool, seed: int = 0) -> TrackRecorder:
+def _recorder(n_frames: int, *, with_contour: bool, seed: int = 0, controls: bool = True) -> TrackRecorder:
     rng = np.random.default_rng(seed)
     rec = TrackRecorder(30.0, CONTROLS, with_contour=with_contour)
     for k in range(n_frames):
         mm = rng.normal(0.0, 5.0, (len(POINT_NAMES), 2))
         rec.add(frame=k, time_s=k / 30.0, phoneme=str(rng.choice(["sil", "AA", "P"])), points_mm=mm,
-                points_px=100.0 + 4.0 * mm, controls=rng.uniform(0.0, 1.0, len(CONTROLS)),
+                points_px=100.0 + 4.0 * mm, controls=rng.uniform(0.0, 1.0, len(CONTROLS)) if controls else None,
                 contour_mm={row: rng.normal(0.0, 5.0, (11, 2)) for row in CONTOUR_ROWS})
     return rec
 
@@ -40,6 +40,18 @@ def test_json_track_is_json_dumps_indent_1_of_the_frames(n_frames, with_contour,
     assert doc["contour_names"] == (list(CONTOUR_ROWS) if with_contour and n_frames else [])
     rec.write(tmp_path / "t.json")
     assert (tmp_path / "t.json").read_text(encoding="utf-8") == text
+
+
+def test_a_track_without_controls_streams_null_and_empty_columns(tmp_path):
+    """The keyframe model's track: JSON "controls": null, CSV u_ columns empty."""
+    rec = _recorder(2, with_contour=False, controls=False)
+    text = rec.to_json()
+    doc = json.loads(text)
+    assert text == json.dumps(doc, indent=1)
+    assert [f["controls"] for f in doc["frames"]] == [None, None]
+    rec.write(tmp_path / "t.csv")
+    rows = (tmp_path / "t.csv").read_text(encoding="utf-8").splitlines()[1:]
+    assert all(row.endswith("," * len(CONTROLS)) for row in rows)
 
 
 def test_csv_track_file_is_to_csv(tmp_path):
