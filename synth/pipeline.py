@@ -425,13 +425,14 @@ def _frames(scene: Scene, timeline: Timeline, schedule: ControlSchedule, times: 
     # the track records the input in force, expression and limits included; the keyframe model's
     # postures are interpolated equilibria that no control vector drives, so it records none
     driven = options.coarticulation != "keyframe"
+    heard = timeline.phonemes_at(times) if recorder is not None else None  # one pass, not a search per frame
     for k, t, X in model_postures(scene, timeline, schedule, times, options):
         frame = render_posture(scene, X)
         if recorder is not None:
             points = net.landmarks(X)
             controls = (net.controls.reduce(net.controls.in_force(net.controls.expand(schedule.at(t)), extra))
                         if driven else None)
-            recorder.add(frame=k, time_s=t, phoneme=timeline.phoneme_at(t), points_mm=points,
+            recorder.add(frame=k, time_s=t, phoneme=heard[k], points_mm=points,
                          points_px=face_out.mm_to_px(points), controls=controls,
                          contour_mm={name: X[net.rows[name]] for name in net.rows})
         if frames_dir is not None:
