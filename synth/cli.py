@@ -47,7 +47,8 @@ def _size(text: str) -> tuple[int, int]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"size {text!r} is not WIDTHxHEIGHT (e.g. 640x480)") from None
     if not (16 <= w <= 7680 and 16 <= h <= 4320) or w % 2 or h % 2:
-        raise argparse.ArgumentTypeError(f"size {text!r}: expected even width and height, 16x16 to 7680x4320")
+        raise argparse.ArgumentTypeError(f"size {text!r}: expected even width and height up to 7680x4320, "
+                                         "and at least 1/8 of the face image (40x48 for the default face)")
     return w, h
 
 
@@ -198,6 +199,8 @@ def say_main(argv: list[str] | None = None) -> int:
     text, phonemes = _read_text(args, parser)
     if (args.face is None) != (args.face_points is None):
         parser.error("--face and --face-points go together")
+    if args.force and args.frames is None:
+        parser.error("--force goes with --frames DIR (it lets DIR replace a folder that is not empty)")
     if args.segments is not None and args.segments % 2:
         parser.error(f"segments {args.segments} must be even")
 

@@ -9,6 +9,7 @@ place together at the end, so that they land together or not at all.
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import secrets
 import shutil
@@ -18,6 +19,8 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from .errors import OutputError
+
+log = logging.getLogger(__name__)
 
 
 @contextlib.contextmanager
@@ -58,7 +61,7 @@ def atomic_output(path: str | os.PathLike, *, suffix: str | None = None) -> Iter
         raise OutputError(f"cannot write {str(target)!r}: it is a folder; expected a file path")
     if not folder.is_dir():
         raise OutputError(f"cannot write {str(target)!r}: folder {str(folder)!r} does not exist")
-    tmp = _reserve_temp_file(folder, f".{target.name}.tmp-", target.suffix if suffix is None else suffix)
+    tmp = _reserve_temp_file(folder, f"{_hidden(target)}.tmp-", target.suffix if suffix is None else suffix)
     try:
         yield tmp
     except BaseException:
@@ -69,6 +72,16 @@ def atomic_output(path: str | os.PathLike, *, suffix: str | None = None) -> Iter
     except OSError as exc:
         _remove_quietly(tmp)
         raise OutputError(f"cannot move the finished file into place at {str(target)!r}: {exc}") from exc
+
+
+def _hidden(target: Path) -> str:
+    """The hidden stem of a temporary name beside ``target``: its name, cut so that a temporary
+    of a temporary still fits in a file name (255 bytes)."""
+    return "." + target.name[:MAX_NAME_IN_TEMP]
+
+
+#: How much of a target's name its temporary names keep (the rest is only for humans to see).
+MAX_NAME_IN_TEMP = 48
 
 
 def _reserve_temp_file(folder: Path, prefix: str, suffix: str) -> Path:
@@ -112,10 +125,11 @@ class StagedOutputs:
     Writers write to the temporary paths that :meth:`file` and :meth:`folder` hand out
     (hidden names in the targets' folders, keeping the real extension);
     :meth:`commit` then renames them all into place.  A set of renames is not atomic by
-    itself, so the commit holds off SIGINT (in the main thread), moves every file or folder
-    it replaces aside first, and rolls back if a rename fails: afterwards either every
-    output is new or every old one is back.  Used as a context manager it commits when the
-    body finishes and discards everything staged when the body raises (Ctrl-C included).
+    itself, so the commit holds off SIGINT, moves every file or folder it replaces aside
+    first, and rolls back if a rename fails or a Ctrl-C arrives before the last rename:
+    afterwards either every output is new or every old one is back.  Used as a context
+    manager it commits when the body finishes and discards everything staged when the body
+    (or the commit) raises, Ctrl-C included.
 
     Examples
     --------
@@ -126,7 +140,8 @@ class StagedOutputs:
 
     def __init__(self) -> None:
         self._staged: list[tuple[Path, Path]] = []  # (temporary, target), in staging order
-        self._done = False
+        self._closed = False     # committed or discarded: nothing more can be staged
+        self._committed = False  # every output is in place
 
     # -- staging ------------------------------------------------------------------------
     def file(self, path: str | os.PathLike) -> Path:
@@ -140,7 +155,7 @@ class StagedOutputs:
         target = self._new_target(path)
         if target.is_dir():
             raise OutputError(f"cannot write {str(target)!r}: it is a folder; expected a file path")
-        tmp = _reserve_temp_file(target.parent, f".{target.name}.tmp-", target.suffix)
+        tmp = _reserve_temp_file(target.parent, f"{_hidden(target)}.tmp-", target.suffix)
         self._staged.append((tmp, target))
         return tmp
 
@@ -159,12 +174,12 @@ class StagedOutputs:
         Raises
         ------
         OutputError
-            ``path`` exists and is not a folder, or is a non-empty folder without ``replace``.
+            See :func:`check_output_folder`.
         """
         target = self._new_target(path)
         check_output_folder(target, replace=replace)
         for _ in range(100):
-            tmp = target.parent / f".{target.name}.tmp-{secrets.token_hex(4)}"
+            tmp = target.parent / f"{_hidden(target)}.tmp-{secrets.token_hex(4)}"
             try:
                 tmp.mkdir()
             except FileExistsError:
@@ -176,7 +191,7 @@ class StagedOutputs:
         raise OutputError(f"cannot create a temporary folder beside {str(target)!r}")
 
     def _new_target(self, path: str | os.PathLike) -> Path:
-        if self._done:
+        if self._closed:
             raise OutputError("these outputs were already committed or discarded; stage a new set")
         target = Path(path)
         if not target.parent.is_dir():
@@ -189,9 +204,10 @@ class StagedOutputs:
     # -- ending -------------------------------------------------------------------------
     def discard(self) -> None:
         """Delete everything staged; the targets are left as they were."""
-        self._done = True
-        for tmp, _ in self._staged:
-            _remove_tree_quietly(tmp)
+        self._closed = True
+        with _SigintHeld():  # a second Ctrl-C must not leave half a temporary frames folder
+            for tmp, _ in self._staged:
+                _remove_tree_quietly(tmp)
 
     def commit(self) -> None:
         """Move every staged output into place, all or none (see the class docstring).
@@ -200,63 +216,98 @@ class StagedOutputs:
         ------
         OutputError
             A rename failed; every target is back as it was and the staged outputs are gone.
+        KeyboardInterrupt
+            A Ctrl-C arrived before the last rename; every target is back as it was.
         """
-        if self._done:
+        if self._closed:
             raise OutputError("these outputs were already committed or discarded")
-        self._done = True
-        moved: list[tuple[Path, Path, Path | None]] = []  # (temporary, target, its old content moved aside)
-        with _sigint_held():
+        self._closed = True
+        held = _SigintHeld()
+        with held:
+            moved: list[tuple[Path, Path, Path | None]] = []  # (temporary, target, old content moved aside)
             try:
                 for tmp, target in self._staged:
                     aside = None
                     if target.exists() or target.is_symlink():
-                        aside = _unused_name(target.parent, f".{target.name}.old-")
+                        aside = _unused_name(target.parent, f"{_hidden(target)}.old-")
                         os.replace(target, aside)
                     moved.append((tmp, target, aside))
                     os.replace(tmp, target)
-            except OSError as exc:
-                self._roll_back(moved)
-                raise OutputError(f"cannot move the finished outputs into place ({exc}); "
-                                  "every output was left as it was") from exc
-        for _, _, aside in moved:
-            if aside is not None:
-                _remove_tree_quietly(aside)
+                if held.caught:
+                    raise KeyboardInterrupt
+            except BaseException as exc:
+                failed = self._roll_back(moved)
+                if not isinstance(exc, OSError):
+                    raise
+                target = moved[-1][1] if moved else self._staged[0][1]
+                raise OutputError(f"cannot move the finished output {str(target)!r} into place "
+                                  f"({exc.strerror or exc}); " + (f"could not restore {'; '.join(failed)}"
+                                  if failed else "every output was left as it was")) from exc
+            self._committed = True
+            # a Ctrl-C from here on comes after every output is in place: the run is done, so it
+            # is not raised (the caller would report that nothing was written)
+            for _, _, aside in moved:
+                if aside is not None:
+                    _remove_tree_quietly(aside)
+        if held.caught:
+            log.warning("Ctrl-C arrived while the finished outputs were being moved into place; they are complete")
 
-    def _roll_back(self, moved: list[tuple[Path, Path, Path | None]]) -> None:
+    def _roll_back(self, moved: list[tuple[Path, Path, Path | None]]) -> list[str]:
+        """Put every target back as it was; return what could not be restored."""
+        failed = []
         for tmp, target, aside in reversed(moved):
             if not tmp.exists() and (target.exists() or target.is_symlink()):
-                with contextlib.suppress(OSError):
+                try:
                     os.replace(target, tmp)  # the new output goes back to its temporary name
+                except OSError as exc:
+                    failed.append(f"{str(target)!r} (the new output stays: {exc.strerror or exc})")
+                    continue
             if aside is not None:
-                with contextlib.suppress(OSError):
+                try:
                     os.replace(aside, target)
+                except OSError as exc:
+                    failed.append(f"{str(target)!r} (its old content is at {str(aside)!r}: {exc.strerror or exc})")
         for tmp, _ in self._staged:
             _remove_tree_quietly(tmp)
+        return failed
 
     def __enter__(self) -> "StagedOutputs":
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
         if exc_type is None:
-            self.commit()
-        elif not self._done:
+            try:
+                self.commit()
+            except BaseException:
+                # commit rolls back after itself; this covers a Ctrl-C before it held SIGINT
+                if not self._committed:
+                    for tmp, _ in self._staged:
+                        _remove_tree_quietly(tmp)
+                raise
+        elif not self._closed:
             self.discard()
 
 
 def check_output_folder(path: str | os.PathLike, *, replace: bool = False) -> Path:
-    """Validate a folder output before any work: its parent exists, and ``path`` is absent,
-    an empty folder, or (with ``replace``) any folder.
+    """Validate a folder output before any work: its parent exists and is writable, and
+    ``path`` is absent, an empty folder, or (with ``replace``) any folder.
 
     Raises
     ------
     OutputError
-        As described.
+        As described; also for a symbolic link (the commit would replace the link, not the
+        folder it points to).
     """
     target = Path(path)
-    if not (target.parent if str(target.parent) else Path(".")).is_dir():
-        raise OutputError(f"cannot write folder {str(target)!r}: folder {str(target.parent)!r} does not exist")
-    if target.exists() or target.is_symlink():
-        if not target.is_dir() or target.is_symlink():
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise OutputError(f"cannot write folder {str(target)!r}: folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise OutputError(f"cannot write folder {str(target)!r}: folder {str(parent)!r} is not writable")
+    if target.is_symlink():
+        raise OutputError(f"{str(target)!r} is a symbolic link; expected a folder or a new name")
+    if target.exists():
+        if not target.is_dir():
             raise OutputError(f"{str(target)!r} exists and is not a folder; expected a folder to write into")
         if not replace and any(target.iterdir()):
             raise OutputError(f"folder {str(target)!r} is not empty; expected an empty or new folder "
@@ -264,20 +315,31 @@ def check_output_folder(path: str | os.PathLike, *, replace: bool = False) -> Pa
     return target
 
 
-@contextlib.contextmanager
-def _sigint_held() -> Iterator[None]:
-    """Hold off SIGINT for the body (main thread only); a Ctrl-C during it is raised after."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if caught:
-        raise KeyboardInterrupt
+class _SigintHeld:
+    """Hold off SIGINT for the body of a ``with`` (main thread only): a Ctrl-C during it sets
+    :attr:`caught` instead of raising.  Where SIGINT is ignored, or its handler was not set
+    from Python, nothing changes."""
+
+    def __init__(self) -> None:
+        self.caught = False
+        self._previous = None
+        self._active = False
+
+    def __enter__(self) -> "_SigintHeld":
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.getsignal(signal.SIGINT)
+            if previous not in (signal.SIG_IGN, None):
+                self._previous = signal.signal(signal.SIGINT, self._catch)
+                self._active = True
+        return self
+
+    def _catch(self, signum, frame) -> None:
+        self.caught = True
+
+    def __exit__(self, *exc) -> None:
+        if self._active:
+            signal.signal(signal.SIGINT, self._previous)
+            self._active = False
 
 
 def _unused_name(folder: Path, prefix: str) -> Path:

@@ -8,6 +8,7 @@ output; this module only wires them together.
 from __future__ import annotations
 
 import logging
+import os
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -164,7 +165,6 @@ def check_output_path(path: str | Path, *, allowed: tuple[str, ...], what: str) 
         raise OutputError(f"{what} {str(path)!r} is a folder; expected a file name")
     if not folder.is_dir():
         raise OutputError(f"cannot write {what} {str(path)!r}: folder {str(folder)!r} does not exist")
-    import os
     if not os.access(folder, os.W_OK):
         raise OutputError(f"cannot write {what} {str(path)!r}: folder {str(folder)!r} is not writable")
     return path
@@ -384,9 +384,10 @@ def check_outputs(output: str | Path, options: Options = Options(), *, has_audio
         if target and not has_audio:
             raise InputError(f"cannot write the {what} {str(target)!r}: the timeline has no audio "
                              "(give --audio FILE, or drop it and use --no-audio)")
-    _extra_paths(options)
+    extras = _extra_paths(options)
     if options.frames_dir:
         check_output_folder(options.frames_dir, replace=options.force)
+    _check_distinct(output, extras, frames_dir=options.frames_dir)
     if options.coarticulation not in coarticulation.MODELS:
         raise InputError(f"coarticulation model {options.coarticulation!r} is unknown; "
                          f"expected one of {', '.join(coarticulation.MODELS)}")
@@ -396,6 +397,27 @@ def check_outputs(output: str | Path, options: Options = Options(), *, has_audio
     if not audio_only:
         parse_quality(options.quality)
     return output
+
+
+def _check_distinct(output: Path, extras: tuple[Path, ...], *, frames_dir) -> None:
+    """Refuse two outputs that are one file, and a frames folder that holds another output or the
+    current folder (it is replaced as a whole at the end)."""
+    named: dict[str, Path] = {}
+    for path in (output, *extras):
+        key = os.path.realpath(path)
+        if key in named:
+            raise InputError(f"{str(path)!r} and {str(named[key])!r} name the same file; expected a "
+                             "distinct path for each output")
+        named[key] = path
+    if frames_dir:
+        folder = Path(os.path.realpath(frames_dir))
+        others = [p for p in (output, *extras) if Path(os.path.realpath(p)) != folder]
+        for path in (*others, Path.cwd()):
+            resolved = Path(os.path.realpath(path))
+            if resolved == folder or folder in resolved.parents:
+                raise InputError(f"--frames {str(frames_dir)!r} would hold {str(path)!r}, and the whole "
+                                 "folder is replaced; expected a frames folder apart from the other outputs "
+                                 "and from the current folder")
 
 
 def _extra_paths(options: Options) -> tuple[Path, ...]:

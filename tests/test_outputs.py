@@ -104,20 +104,71 @@ def test_a_rename_failing_in_the_commit_rolls_every_output_back(tmp_path, monkey
     assert (tmp_path / "a.txt").read_text() == "old a" and (tmp_path / "dir" / "old.png").read_text() == "old png"
 
 
-def test_ctrl_c_during_the_commit_is_held_until_every_output_is_in_place(tmp_path, monkeypatch):
-    out = StagedOutputs()
-    for name in ("a.txt", "b.txt"):
-        out.file(tmp_path / name).write_text("new")
+def _kill_during_renames(monkeypatch) -> None:
+    """Send a Ctrl-C (SIGINT) to this process during the first rename of the commit."""
     real_replace = os.replace
+    sent = []
 
     def replace(src, dst):
-        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C half-way through the renames
+        if not sent:
+            sent.append(True)
+            os.kill(os.getpid(), signal.SIGINT)
         real_replace(src, dst)
 
     monkeypatch.setattr(os, "replace", replace)
+
+
+def _stage_over_old_files(tmp_path) -> StagedOutputs:
+    for name in ("a.txt", "b.txt"):
+        (tmp_path / name).write_text(f"old {name}")
+    out = StagedOutputs()
+    for name in ("a.txt", "b.txt"):
+        out.file(tmp_path / name).write_text("new")
+    return out
+
+
+def test_ctrl_c_during_the_commit_is_held_then_every_old_output_is_put_back(tmp_path, monkeypatch):
+    out = _stage_over_old_files(tmp_path)
+    _kill_during_renames(monkeypatch)
     with pytest.raises(KeyboardInterrupt):
         out.commit()
+    monkeypatch.undo()
+    assert _listing(tmp_path) == {"a.txt", "b.txt"}  # no temporary and no old file moved aside is left
+    assert [(tmp_path / n).read_text() for n in ("a.txt", "b.txt")] == ["old a.txt", "old b.txt"]
+
+
+def test_where_sigint_is_ignored_the_commit_completes(tmp_path, monkeypatch):
+    out = _stage_over_old_files(tmp_path)
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        _kill_during_renames(monkeypatch)
+        out.commit()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert _listing(tmp_path) == {"a.txt", "b.txt"}
+    assert [(tmp_path / n).read_text() for n in ("a.txt", "b.txt")] == ["new", "new"]
+
+
+def test_ctrl_c_before_the_commit_holds_sigint_leaves_no_temporary(tmp_path, monkeypatch):
+    from synth import fileio
+
+    def interrupted(self):
+        raise KeyboardInterrupt  # as if Ctrl-C came between the body's end and the hold
+
+    monkeypatch.setattr(fileio._SigintHeld, "__enter__", interrupted)
+    (tmp_path / "a.txt").write_text("old")
+    with pytest.raises(KeyboardInterrupt):
+        with StagedOutputs() as out:
+            out.file(tmp_path / "a.txt").write_text("new")
+            (out.folder(tmp_path / "dir") / "f.png").write_text("png")
+    assert _listing(tmp_path) == {"a.txt"} and (tmp_path / "a.txt").read_text() == "old"
+
+
+def test_long_names_stage_and_commit(tmp_path):
+    name = "x" * 240 + ".csv"  # a temporary of a temporary must still fit in a file name
+    with StagedOutputs() as out:
+        out.file(tmp_path / name).write_text("new")
+    assert _listing(tmp_path) == {name}
 
 
 def test_a_non_empty_folder_needs_replace(tmp_path):
@@ -164,6 +215,19 @@ def test_a_late_failure_leaves_every_old_output_as_it_was(tmp_path, monkeypatch,
     _assert_untouched(tmp_path, old)
 
 
+def test_a_failure_after_the_track_and_cues_are_staged_leaves_every_old_output(tmp_path, monkeypatch):
+    from synth import exports
+    old = _old_outputs(tmp_path)
+
+    def fail(path, *args, **kwargs):
+        raise OutputError("injected failure in the last export")
+
+    monkeypatch.setattr(exports, "export_visemes", fail)
+    with pytest.raises(OutputError, match="last export"):
+        _run(tmp_path)
+    _assert_untouched(tmp_path, old)
+
+
 @pytest.mark.parametrize("failing", [OUTPUT, *EXTRAS.values()])
 def test_a_rename_failing_leaves_every_old_output_as_it_was(tmp_path, monkeypatch, failing):
     old = _old_outputs(tmp_path)
@@ -201,6 +265,12 @@ def test_wav_without_audio_is_refused_before_the_video_is_written(tmp_path, caps
     (["hi", "--frames", "{dir}"], "not empty"),
     (["hi", "-o", "{tmp}/hi.wav", "--track", "{tmp}/t.csv"], "need a video output"),
     (["hi", "--size", "16x16"], "at least 40x48"),
+    (["hi", "--track", "{tmp}/t.csv", "--export-visemes", "{tmp}/t.csv"], "name the same file"),
+    (["hi", "-o", "{tmp}/hi.wav", "--wav", "{tmp}/hi.wav"], "name the same file"),
+    (["hi", "--frames", "{dir}", "--force", "-o", "{dir}/hi.mp4"], "would hold"),
+    (["hi", "--frames", ".", "--force"], "would hold"),
+    (["hi", "--frames", "{tmp}", "--force", "-o", "{tmp}/../hi_outside.mp4"], "would hold"),
+    (["hi", "--force"], "--force goes with --frames"),
 ])
 def test_preconditions_fail_before_any_work(tmp_path, capsys, monkeypatch, argv, message):
     (tmp_path / "frames").mkdir()
@@ -209,7 +279,11 @@ def test_preconditions_fail_before_any_work(tmp_path, capsys, monkeypatch, argv,
     import synth.tts
     monkeypatch.setattr(synth.tts, "synthesize", lambda *a, **k: pytest.fail("the speech was synthesized"))
     argv = [a.format(dir=tmp_path / "frames", tmp=tmp_path) for a in argv]
-    assert cli.say_main(argv) == 2
+    try:
+        code = cli.say_main(argv)
+    except SystemExit as exc:  # the parser's own errors
+        code = exc.code
+    assert code == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1, err
     assert _listing(tmp_path) == {"frames", "frames/mine.png"}
