@@ -425,9 +425,12 @@ def closure_timelines():
 
 #: The one bilabial of CLOSURE_PHRASES that the stream leaves open (inner aperture > 0.3 mm at
 #: 100 fps), neutral and through smile=0.4 and frown=1: (phrase, phone index, phoneme), with its
-#: measured smallest aperture (mm) per expression.
+#: measured smallest aperture (mm) per expression.  espeak-ng's phone times move by ~0.4 ms
+#: between calls in one process (its state carries over), and the 32 ms B's aperture with them:
+#: 1.28 / 1.48 / 1.77 mm when these phrases are the process's first syntheses, 1.38 / 1.57 /
+#: 1.85 after the module's other tests; the tolerance covers both (a halved press gives 1.9-2.4).
 STREAM_OPEN_BILABIALS = {("bin blue at b seven please", 9, "B")}
-STREAM_OPEN_MM = {"neutral": 1.28, "smile": 1.48, "frown": 1.77}
+STREAM_OPEN_MM = {"neutral": 1.33, "smile": 1.53, "frown": 1.81}
 
 
 @pytest.mark.parametrize("name, expression", [("neutral", {}), ("smile", {"smile": 0.4}), ("frown", {"frown": 1.0})])
@@ -454,7 +457,7 @@ def test_streamed_bilabials_close(scene, closure_timelines, name, expression):
                     still_open[(text, i, ph.phoneme)] = smallest
     assert (bilabials, short) == (23, 7)
     assert set(still_open) == STREAM_OPEN_BILABIALS
-    assert list(still_open.values()) == [pytest.approx(STREAM_OPEN_MM[name], abs=0.05)]
+    assert list(still_open.values()) == [pytest.approx(STREAM_OPEN_MM[name], abs=0.1)]
 
 
 def test_an_expression_adds_to_stepped_controls(scene):
