@@ -2,13 +2,13 @@
 
     python bench/align_check.py [--grid DIR] [--sweep]
 
-For every one of the 240 utterances, the three methods of ``synth.align``
+For every one of the 240 utterances, the three methods of ``synth.fitting.align``
 (``proportional``, ``dtw`` and ``hmm``) are run the reproducible way
 (``write_grid_alignments`` into a temporary folder, one fresh process per
-utterance, read back with ``synth.timing.read_timing``; the dtw files are also
+utterance, read back with ``synth.formats.timing.read_timing``; the dtw files are also
 compared byte for byte with ``data/grid_s1/phones_dtw``, the hmm files with
 ``data/grid_s1/phones``) and compared with the
-inner lip aperture of the MediaPipe track (``synth.tracks.read_track`` +
+inner lip aperture of the MediaPipe track (``synth.fitting.tracks.read_track`` +
 ``inner_aperture_mm``, 25 fps, valid frames only).  A phone belongs to the
 word whose interval holds its midpoint.  Printed figures:
 
@@ -46,7 +46,7 @@ Results on GRID s1 (reproducible route; 318 P/B/M tokens, 1404 words)::
 their own times may cross the GRID word boundaries.  Wall time 211 / 240 / 257 s.)
 
 ``--sweep`` also runs DTW variants (margin, band, deltas, rate matching) in
-this process -- the runs the defaults of ``synth.align`` were chosen from.
+this process -- the runs the defaults of ``synth.fitting.align`` were chosen from.
 espeak-ng's state carries over between syntheses there, so these figures
 wobble by a token or two against the reproducible ones.
 """
@@ -63,11 +63,11 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from synth import align  # noqa: E402
-from synth.media import read_audio  # noqa: E402
-from synth.timeline import SILENCE, VOWELS  # noqa: E402
-from synth.timing import read_timing  # noqa: E402
-from synth.tracks import inner_aperture_mm, read_track, read_word_alignment  # noqa: E402
+from synth.fitting import align  # noqa: E402
+from synth.output.media import read_audio  # noqa: E402
+from synth.core.timeline import SILENCE, VOWELS  # noqa: E402
+from synth.formats.timing import read_timing  # noqa: E402
+from synth.fitting.tracks import inner_aperture_mm, read_track, read_word_alignment  # noqa: E402
 
 COMMITTED = {"hmm": REPO / "data" / "grid_s1" / "phones", "dtw": REPO / "data" / "grid_s1" / "phones_dtw"}
 BILABIALS = frozenset(("P", "B", "M"))
@@ -184,7 +184,7 @@ def run(data, method: str, **options):
 def generate(grid: Path, data, method: str, folder: Path):
     """The reproducible route: write_grid_alignments (fresh process per utterance; the HMMs
     trained on the fitting set, as say-fit --write-alignments does), read back."""
-    from synth.experiment import grid_ids, split_ids
+    from synth.fitting.experiment import grid_ids, split_ids
 
     train = split_ids(grid_ids(grid)).fitting if method == "hmm" else None
     t0 = time.perf_counter()

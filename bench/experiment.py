@@ -8,7 +8,7 @@ onsets through the dynamics (crosses), (c) the key-frame baseline without dynami
 same visemes through the default coarticulation (dominance blend, activation rise) and the
 dynamics, which is what `say` does.  RMSE
 in mm of the seven points against the measured ones minus the face's rest offset
-(synth.fit.rest_offset_mm), valid frames only.  ``--build-seconds`` records the viseme
+(synth.fitting.fit.rest_offset_mm), valid frames only.  ``--build-seconds`` records the viseme
 build's wall time (from ``say-fit --build-visemes``) in the report.
 
 Every run saves the drives' points to ``--fits`` (default /tmp/experiment_results.npz).  The
@@ -30,10 +30,10 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from synth.experiment import (DEFAULT_GRID_DIR, HELDOUT_SEARCH, Split, grid_ids, heldout_experiment,  # noqa: E402
+from synth.fitting.experiment import (DEFAULT_GRID_DIR, HELDOUT_SEARCH, Split, grid_ids, heldout_experiment,  # noqa: E402
                               split_ids, summarise)
-from synth.fileio import atomic_output  # noqa: E402
-from synth.geometry import POINT_NAMES  # noqa: E402
+from synth.core.fileio import atomic_output  # noqa: E402
+from synth.model.geometry import POINT_NAMES  # noqa: E402
 
 OUT = REPO / "data" / "grid_s1" / "experiment.md"
 
@@ -81,7 +81,7 @@ def main(argv=None) -> int:
              + (f" ((a) reused from {args.fits}: {reuse_note(args.fits)})" if args.reuse_fits else "") + ".", "",
              f"Held-out utterances: {s['utterances']} ({split.rule}; `data/grid_s1/split.yaml`), "
              f"{s['frames']} valid frames.  Targets: measured points minus the face's fixed asymmetry "
-             "(`synth.fit.rest_offset_mm`), the same for every drive.  RMSE = sqrt of the mean squared "
+             "(`synth.fitting.fit.rest_offset_mm`), the same for every drive.  RMSE = sqrt of the mean squared "
              "Euclidean point distance (mm).", "",
              "| drive | " + " | ".join(POINT_NAMES) + " | all |",
              "|---|" + "---:|" * (len(POINT_NAMES) + 1)]
@@ -105,7 +105,7 @@ def main(argv=None) -> int:
               "docs/fig5_phase.png (first held-out utterance) and docs/table3_postures.png.", ""]
     per_utt = []
     for r in results:
-        from synth.experiment import rmse_mm
+        from synth.fitting.experiment import rmse_mm
         row = [rmse_mm(getattr(r, k), r.measured, r.valid)[1] for k in ("per_frame", "visemes", "keyframes", "blended")]
         per_utt.append(row)
     per_utt = np.array(per_utt)

@@ -9,7 +9,7 @@ Each held-out utterance is driven from its phone-level alignment (data/grid_s1/p
 the same timing `say --timing` replays), with the model's rest shape fitted to the speaker's
 rest frames, and sampled at the video's 25 fps.  Synthesized and measured tracks are compared
 after the same normalisation (model mm, rest width 50 mm; the model's points shifted by the face's
-fixed asymmetry, synth.fit.rest_offset_mm, as in bench/experiment.py) on four measures: outer aperture
+fixed asymmetry, synth.fitting.fit.rest_offset_mm, as in bench/experiment.py) on four measures: outer aperture
 (upper_outer - lower_outer), inner aperture (upper_inner - lower_inner), mouth width (corner to
 corner) and lower-lip height (lower_outer y).  Printed: Pearson r and RMSE (mm) per measure and
 model, pooled over all valid frames, and the share of bilabial tokens whose lips close
@@ -31,14 +31,14 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from synth import coarticulation  # noqa: E402
-from synth.coarticulation import BILABIALS  # noqa: E402
-from synth.dynamics import simulate  # noqa: E402
-from synth.equilibrium import equilibrium  # noqa: E402
-from synth.fit import network_for_track, rest_offset_mm  # noqa: E402
-from synth.timing import read_timing  # noqa: E402
-from synth.tracks import read_track  # noqa: E402
-from synth.visemes import load_visemes, phone_vectors  # noqa: E402
+from synth.articulation import coarticulation  # noqa: E402
+from synth.articulation.coarticulation import BILABIALS  # noqa: E402
+from synth.model.dynamics import simulate  # noqa: E402
+from synth.model.equilibrium import equilibrium  # noqa: E402
+from synth.fitting.fit import network_for_track, rest_offset_mm  # noqa: E402
+from synth.formats.timing import read_timing  # noqa: E402
+from synth.fitting.tracks import read_track  # noqa: E402
+from synth.articulation.visemes import load_visemes, phone_vectors  # noqa: E402
 
 GRID = REPO.parent / "shared" / "data" / "grid_s1"
 PHONES = REPO / "data" / "grid_s1" / "phones"

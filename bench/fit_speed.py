@@ -1,4 +1,4 @@
-"""Speed and residual of the parameter determination (synth.fit) on real GRID utterances.
+"""Speed and residual of the parameter determination (synth.fitting.fit) on real GRID utterances.
 
     python bench/fit_speed.py [--tracks bbaf2n lbid2n pgid4n] [--frames N] [--modes static dynamic]
                               [--regs 0 0.1] [--registered]
@@ -12,8 +12,8 @@ and each regularisation weight, prints:
 - the control roughness: mean over frames of sum_j |u_j[k] - u_j[k-1]| / range_j, and the
   mean control level (sum_j u_j / range_j), which show what the regularisation buys;
 - with --registered, also the fit of the motion from rest (targets minus
-  synth.fit.rest_offset_mm): the part of the residual that is the face's fixed asymmetry.
-The model's rest shape is fitted to each track's rest pose (synth.fit.network_for_track).
+  synth.fitting.fit.rest_offset_mm): the part of the residual that is the face's fixed asymmetry.
+The model's rest shape is fitted to each track's rest pose (synth.fitting.fit.network_for_track).
 """
 from __future__ import annotations
 
@@ -27,8 +27,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from synth.fit import DEFAULT_REGULARISATION_MM, fit_dynamic, fit_static, network_for_track, rest_offset_mm  # noqa: E402
-from synth.tracks import read_track  # noqa: E402
+from synth.fitting.fit import DEFAULT_REGULARISATION_MM, fit_dynamic, fit_static, network_for_track, rest_offset_mm  # noqa: E402
+from synth.fitting.tracks import read_track  # noqa: E402
 
 TRACKS = Path("/work/shared/data/grid_s1/tracks")
 

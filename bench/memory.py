@@ -8,7 +8,7 @@ and each kind, one fresh child process runs:
 - ``say``: ``synth.pipeline.say`` with default options (30 fps, veryfast / CRF 20, the
   default face; ``--size`` scales the output), writing an .mp4 with its audio;
 - ``baseline``: the work that streams and cannot be avoided: espeak-ng synthesis of the same
-  text (``synth.tts.synthesize``), then PyAV encoding (``synth.media.write_video``: same codec
+  text (``synth.speech.tts.synthesize``), then PyAV encoding (``synth.output.media.write_video``: same codec
   settings, size and audio) of as many frames as ``say`` writes, each a constant grey frame
   made when the encoder asks for it, so no frame is ever held.  (x264 codes a constant picture
   faster than a moving face: the baseline's time is a floor.)
@@ -47,7 +47,9 @@ def _child(kind: str, seconds: float, size: tuple[int, int] | None) -> dict:
 
     sys.path.insert(0, str(REPO))
     from bench.say_e2e import text_for
-    from synth import media, pipeline, tts
+    from synth.output import media
+    from synth import pipeline
+    from synth.speech import tts
 
     text = text_for(seconds)
     tts.synthesize("warm up")           # espeak-ng's start-up is part of neither side
@@ -63,7 +65,7 @@ def _child(kind: str, seconds: float, size: tuple[int, int] | None) -> dict:
         speech_s, n_frames = result.duration_s, result.n_frames
     else:
         import numpy as np
-        from synth.face import load_face
+        from synth.display.face import load_face
 
         timeline = tts.synthesize(text)
         speech_s = timeline.audio.size / timeline.sample_rate_hz

@@ -69,7 +69,9 @@ def main() -> None:
     ap.add_argument("--no-memory", action="store_true")
     args = ap.parse_args()
 
-    from synth import media, pipeline, tts
+    from synth.output import media
+    from synth import pipeline
+    from synth.speech import tts
     
     text = text_for(30)
     tmp = Path(tempfile.mkdtemp())

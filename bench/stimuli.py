@@ -55,8 +55,10 @@ def main() -> None:
     args = ap.parse_args()
     size = tuple(int(v) for v in args.size.split("x")) if args.size else None
 
-    from synth import media, pipeline, tts
-    from synth.stimuli import run
+    from synth.output import media
+    from synth import pipeline
+    from synth.speech import tts
+    from synth.stimuli.runner import run
 
     tmp = Path(tempfile.mkdtemp())
     spec = tmp / "bench.yaml"

@@ -78,10 +78,11 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
 
-    from synth import pipeline, tts
-    from synth.dynamics import Simulator
+    from synth import pipeline
+    from synth.speech import tts
+    from synth.model.dynamics import Simulator
     from synth.stream import Animator
-    from synth.timeline import Timeline
+    from synth.core.timeline import Timeline
 
     words = TEXT.split()
     text = " ".join((words * 10)[: max(8, round(len(words) * args.seconds / 13.0))])

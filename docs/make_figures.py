@@ -17,9 +17,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from synth import pipeline, tts  # noqa: E402
-from synth.equilibrium import equilibrium  # noqa: E402
-from synth.sheet import contact_sheet, mouth_box_px  # noqa: E402
+from synth import pipeline  # noqa: E402
+from synth.speech import tts
+from synth.model.equilibrium import equilibrium  # noqa: E402
+from synth.display.sheet import contact_sheet, mouth_box_px  # noqa: E402
 
 OUT = Path(__file__).resolve().parent
 PHONEMES = ("sil", "P", "F", "TH", "T", "K", "CH", "R", "W", "IY", "EH", "AA", "AO", "OW", "UW")
@@ -49,8 +50,8 @@ def main() -> None:
 
     # a neutral P and a smiling P, as say draws them (the P of "what's up doc", with and without
     # --expression smile=1): the smile's muscles and the closure's add up as forces, and the
-    # bilabial presses harder through the smile (synth.coarticulation.for_expression)
-    from synth.expressions import expression_full
+    # bilabial presses harder through the smile (synth.articulation.coarticulation.for_expression)
+    from synth.articulation.expressions import expression_full
     smiling = {"smile": 1.0}
     pair, labels = [], []
     for expression, name in (({}, "P"), (smiling, "P, smile=1")):

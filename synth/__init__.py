@@ -1,0 +1,51 @@
+"""musclemouth: text to visual speech through a muscle model of the mouth (Waters & Frisbie 1995).
+
+The names a library user needs, imported on first use (PEP 562), so that ``import synth`` stays
+cheap and loads neither OpenCV, PyAV nor espeak-ng::
+
+    import synth
+    synth.say("what's up doc", output="doc.mp4")                  # text -> video with speech
+    timeline = synth.read_timing("speech.TextGrid")               # any supported timing file
+    synth.animate(timeline, "lips.mp4", options=synth.Options(audio="speech.wav"))
+    animator = synth.Animator()                                    # stream postures live
+
+The stages live in subpackages, lowest first: ``core``; ``speech``, ``formats``,
+``articulation``, ``model``; ``display``; ``output``; then :mod:`synth.pipeline`, and on top
+:mod:`synth.stream`, ``stimuli`` and ``fitting``.  Each imports only from the stages below it.
+"""
+from __future__ import annotations
+
+import importlib
+
+#: public name -> module that defines it
+_EXPORTS = {
+    "say": "synth.pipeline",
+    "say_timing": "synth.pipeline",
+    "animate": "synth.pipeline",
+    "Options": "synth.pipeline",
+    "Result": "synth.pipeline",
+    "Animator": "synth.stream",
+    "Posture": "synth.stream",
+    "read_timing": "synth.formats.timing",
+    "parse_timing": "synth.formats.timing",
+    "Phone": "synth.core.timeline",
+    "Timeline": "synth.core.timeline",
+    "SynthError": "synth.core.errors",
+    "InputError": "synth.core.errors",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module 'synth' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

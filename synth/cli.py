@@ -74,7 +74,7 @@ class _ProgressBar:
 
 
 def say_parser() -> argparse.ArgumentParser:
-    from synth import tts
+    from synth.speech import tts
 
     p = _Parser(
         prog="say",
@@ -155,7 +155,7 @@ def say_parser() -> argparse.ArgumentParser:
                            "inertia: each phoneme's vector switched on shortly before its onset, the dynamics "
                            "do the rest; keyframe: postures interpolated between phoneme midpoints without "
                            "dynamics (the paper's parametric baseline)")
-    from synth.expressions import EXPRESSIONS
+    from synth.articulation.expressions import EXPRESSIONS
     listing = "; ".join(f"{n}: " + ", ".join(f"{m} {v:g}" for m, v in c.items()) for n, c in EXPRESSIONS.items())
     face.add_argument("--expression", metavar="NAME=W,...", default="",
                       help="add expressions to the speech, weights 0-1 summing to at most 1, e.g. smile=0.4,frown=0.2; "
@@ -204,8 +204,8 @@ def say_main(argv: list[str] | None = None) -> int:
     if args.segments is not None and args.segments % 2:
         parser.error(f"segments {args.segments} must be even")
 
-    from synth.errors import SynthError
-    from synth.expressions import parse_expression
+    from synth.core.errors import SynthError
+    from synth.articulation.expressions import parse_expression
     from synth.pipeline import Options, default_output_name, say, say_timing
 
     try:
@@ -252,7 +252,7 @@ def fit_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=("static", "dynamic"), default="static",
                    help="static: equilibrium postures; dynamic: one vector per frame through the dynamics")
     p.add_argument("--raw", action="store_true", help="fit absolute points (default: subtract the face's "
-                   "fixed asymmetry, synth.fit.rest_offset_mm)")
+                   "fixed asymmetry, synth.fitting.fit.rest_offset_mm)")
     p.add_argument("-o", "--output", help="per-frame fit CSV to write (with TRACK)")
     p.add_argument("--build-visemes", metavar="GRID_DIR", help="fit the viseme table to GRID s1's fitting set")
     p.add_argument("--refine-visemes", metavar="TABLE",
@@ -291,11 +291,11 @@ def fit_main(argv: list[str] | None = None) -> int:
     if args.track is None and args.out is None:
         parser.error("--build-visemes, --refine-visemes and --write-alignments need --out DIR")
 
-    from synth.errors import SynthError
+    from synth.core.errors import SynthError
     try:
         if args.build_visemes is not None:
             import time
-            from synth.experiment import build_visemes
+            from synth.fitting.experiment import build_visemes
             t0 = time.perf_counter()
             command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
             doc = build_visemes(args.build_visemes, args.out, phones_dir=args.phones, workers=args.workers,
@@ -306,7 +306,7 @@ def fit_main(argv: list[str] | None = None) -> int:
                   f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")
         elif args.refine_visemes is not None:
             import time
-            from synth.experiment import DEFAULT_GRID_DIR, refine_visemes
+            from synth.fitting.experiment import DEFAULT_GRID_DIR, refine_visemes
             t0 = time.perf_counter()
             command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
             doc = refine_visemes(args.grid or DEFAULT_GRID_DIR, args.refine_visemes, args.out, phones_dir=args.phones,
@@ -316,16 +316,16 @@ def fit_main(argv: list[str] | None = None) -> int:
                   f"{doc['generated_by'].count('--refine-visemes')} control-space step(s), this one in "
                   f"{time.perf_counter() - t0:.0f} s")
         elif args.write_alignments is not None:
-            from synth.align import write_grid_alignments
-            from synth.experiment import grid_ids, split_ids
+            from synth.fitting.align import write_grid_alignments
+            from synth.fitting.experiment import grid_ids, split_ids
             train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
             paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,
                                           workers=args.workers,
                                           progress=_ProgressBar(not args.quiet, "aligning", "steps"))
             print(f"{args.out}: {len(paths)} alignments")
         else:
-            from synth.fit import fit_dynamic, fit_static, network_for_track, rest_offset_mm, write_fit_csv
-            from synth.tracks import read_track
+            from synth.fitting.fit import fit_dynamic, fit_static, network_for_track, rest_offset_mm, write_fit_csv
+            from synth.fitting.tracks import read_track
             track = read_track(args.track, align=args.align)
             net = network_for_track(track.rest_mm)
             target = track.points_mm if args.raw else track.points_mm - rest_offset_mm(net, track.rest_mm)
@@ -355,9 +355,9 @@ def plot_parser() -> argparse.ArgumentParser:
 def plot_main(argv: list[str] | None = None) -> int:
     args = plot_parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
-    from synth.errors import SynthError
+    from synth.core.errors import SynthError
     try:
-        from synth.plots import make_figures
+        from synth.fitting.plots import make_figures
         paths = make_figures(args.grid, args.out, uid=args.utterance, viseme_path=args.visemes)
     except (SynthError, KeyboardInterrupt) as exc:
         return _failure("say-plot", exc)
@@ -419,8 +419,8 @@ def stimuli_main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
     import signal
 
-    from synth import stimuli
-    from synth.errors import SynthError
+    from synth.stimuli import runner as stimuli
+    from synth.core.errors import SynthError
 
     # SIGTERM (a batch scheduler's kill) shuts the pool down like Ctrl-C
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))

@@ -16,19 +16,22 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from . import coarticulation, exports, media, timing, tts
-from .controls import ControlSchedule
-from .dynamics import Simulator
-from .errors import InputError, OutputError
-from .fileio import StagedOutputs, check_output_folder
-from .face import Face, load_face
-from .geometry import POINT_NAMES, Network, RestShape, build_network
-from .render import FaceRenderer
-from .timeline import Timeline
-from .track import TRACK_EXTENSIONS, TrackRecorder
-from .equilibrium import equilibrium
-from .expressions import check_expression, expression_full
-from .visemes import VisemeTable, load_visemes, phone_vectors
+from .articulation import coarticulation
+from .output import exports, media
+from .formats import timing
+from .speech import tts
+from .core.controls import ControlSchedule
+from .model.dynamics import Simulator
+from .core.errors import InputError, OutputError
+from .core.fileio import StagedOutputs, check_output_folder
+from .display.face import Face, load_face
+from .model.geometry import POINT_NAMES, Network, RestShape, build_network
+from .display.render import FaceRenderer
+from .core.timeline import Timeline
+from .output.track import TRACK_EXTENSIONS, TrackRecorder
+from .model.equilibrium import equilibrium
+from .articulation.expressions import check_expression, expression_full
+from .articulation.visemes import VisemeTable, load_visemes, phone_vectors
 
 log = logging.getLogger(__name__)
 
@@ -70,7 +73,7 @@ class Options:
     visemes : path or None
         A viseme table YAML; None: the packaged ``visemes/visemes.yaml``.
     export_cues : path or None
-        Rhubarb Lip Sync mouth cues (``.tsv``/``.json``/``.xml``/``.dat``), see :mod:`synth.exports`.
+        Rhubarb Lip Sync mouth cues (``.tsv``/``.json``/``.xml``/``.dat``), see :mod:`synth.output.exports`.
     export_visemes : path or None
         MPEG-4 / Oculus viseme weights per frame (``.csv``).
     dat_preston_blair : bool
@@ -78,11 +81,11 @@ class Options:
     force : bool
         Let ``frames_dir`` replace an existing folder that is not empty (as a whole).
     coarticulation : str
-        ``dominance`` (default), ``inertia`` or ``keyframe`` (see :mod:`synth.coarticulation`).
+        ``dominance`` (default), ``inertia`` or ``keyframe`` (see :mod:`synth.articulation.coarticulation`).
     expression : dict of str -> float
-        Expression weights (see :mod:`synth.expressions`), summed with the speech controls;
+        Expression weights (see :mod:`synth.articulation.expressions`), summed with the speech controls;
         the bilabials press harder and hold longer to close through them
-        (:func:`synth.coarticulation.for_expression`).
+        (:func:`synth.articulation.coarticulation.for_expression`).
     """
 
     voice: str = "en-us"
@@ -239,7 +242,7 @@ def animate(timeline: Timeline, output: str | Path, *, options: Options = Option
 
     Every output of the run (the video or audio, and the extras of ``options``) is staged
     under a temporary name beside its target and moved into place together at the end
-    (:class:`synth.fileio.StagedOutputs`): on an error or Ctrl-C no new file is left, and a
+    (:class:`synth.core.fileio.StagedOutputs`): on an error or Ctrl-C no new file is left, and a
     file that was already there keeps its old content.
     """
     output = check_outputs(output, options, has_audio=timeline.audio is not None)

@@ -75,14 +75,15 @@ from typing import Iterable, Iterator, Mapping
 
 import numpy as np
 
-from . import coarticulation, media
-from .controls import ControlSchedule
-from .dynamics import State, INTEGRATORS, Simulator
-from .errors import InputError
-from .expressions import check_expression, expression_full
-from .geometry import POINT_NAMES, Network
-from .timeline import SILENCE, Phone, Timeline
-from .visemes import VisemeTable, load_visemes, schedule_from_timeline
+from .articulation import coarticulation
+from .output import media
+from .core.controls import ControlSchedule
+from .model.dynamics import State, INTEGRATORS, Simulator
+from .core.errors import InputError
+from .articulation.expressions import check_expression, expression_full
+from .model.geometry import POINT_NAMES, Network
+from .core.timeline import SILENCE, Phone, Timeline
+from .articulation.visemes import VisemeTable, load_visemes, schedule_from_timeline
 
 log = logging.getLogger(__name__)
 
@@ -123,7 +124,7 @@ class Posture:
     positions_mm : ndarray, shape (n_bodies, 2)
         Every body's position (read-only).
     points_mm : ndarray, shape (7, 2)
-        The seven points of :data:`synth.geometry.POINT_NAMES` (read-only).
+        The seven points of :data:`synth.model.geometry.POINT_NAMES` (read-only).
     controls : ndarray, shape (n_controls,)
         The speech control vector in force at ``time_s`` (for a full per-side vector given to
         :meth:`Animator.step`, its least-squares speech vector: each left/right pair's mean),
@@ -299,8 +300,8 @@ class Animator:
     ----------
     source : Timeline, ControlSchedule or None
         A whole timeline (converted with the scene's viseme table by the stream's rule,
-        :func:`synth.visemes.schedule_from_timeline`: each vector switched on at its phone's
-        onset, P, B and M pressing as ``say``'s do, :func:`synth.coarticulation.target_vectors`),
+        :func:`synth.articulation.visemes.schedule_from_timeline`: each vector switched on at its phone's
+        onset, P, B and M pressing as ``say``'s do, :func:`synth.articulation.coarticulation.target_vectors`),
         a control schedule, or None to start empty and take phones with :meth:`append` /
         :meth:`append_phones` (or to be driven by :meth:`step`).  ``say`` blends the vectors
         instead (:func:`synth.pipeline.control_schedule`, the dominance model), whose look-ahead
@@ -313,9 +314,9 @@ class Animator:
         from ``options`` (about 0.1 s).
     options : synth.pipeline.Options, optional
         Where the scene, viseme table, default integrator and expression come from.  The
-        expression's muscles (``options.expression``, :mod:`synth.expressions`) sum with the
+        expression's muscles (``options.expression``, :mod:`synth.articulation.expressions`) sum with the
         speech controls through the same forces, as in ``say``, and the stream's bilabials
-        press harder through it (:func:`synth.coarticulation.for_expression`).  For ``say``'s
+        press harder through it (:func:`synth.articulation.coarticulation.for_expression`).  For ``say``'s
         postures pass :func:`synth.pipeline.control_schedule` with the same options.
     integrator : {"implicit", "euler"}, optional
         Default: ``options.integrator``, else ``"implicit"``.
@@ -331,7 +332,7 @@ class Animator:
         by the integrator's step-size error only (0.02 mm between 30 fps frames on a 100 Hz
         grid and on a 30 Hz one).
     lead_s : float, optional
-        Passed to :func:`synth.visemes.schedule_from_timeline`; None: its default.
+        Passed to :func:`synth.articulation.visemes.schedule_from_timeline`; None: its default.
     closed : bool, optional
         Whether the input is complete.  Default: True when ``source`` is given, False when it
         is None.  ``Animator(timeline, closed=False)`` takes more phones after the timeline's.

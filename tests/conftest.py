@@ -6,8 +6,8 @@ import pytest
 
 import shared_data
 
-from synth.geometry import build_network
-from synth.visemes import load_visemes
+from synth.model.geometry import build_network
+from synth.articulation.visemes import load_visemes
 
 
 @pytest.fixture(scope="session")
@@ -22,7 +22,7 @@ def table(net):
 
 @pytest.fixture(scope="session")
 def hand_set(net):
-    from synth.data import VISEME_PACKAGE, resource_path
+    from synth.core.data import VISEME_PACKAGE, resource_path
     return load_visemes(net.controls, resource_path(VISEME_PACKAGE, "hand_set.yaml"))
 
 

@@ -11,13 +11,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from synth import align as A
-from synth.errors import InputError
-from synth.lexicon import pronounce, split_stress
-from synth.timeline import SILENCE, VOWELS
-from synth.timing import read_timing
-from synth.tracks import read_word_alignment
-from synth.tts import word_phone_durations
+from synth.fitting import align as A
+from synth.core.errors import InputError
+from synth.speech.lexicon import pronounce, split_stress
+from synth.core.timeline import SILENCE, VOWELS
+from synth.formats.timing import read_timing
+from synth.fitting.tracks import read_word_alignment
+from synth.speech.tts import word_phone_durations
 
 from shared_data import GRID_DIR as GRID, needs_shared
 
@@ -313,7 +313,7 @@ def test_dtw_rejects_bad_input(cost, band):
 
 @needs_grid
 def test_dtw_alignment_of_a_grid_utterance():
-    from synth.media import read_audio
+    from synth.output.media import read_audio
 
     words = read_word_alignment(GRID / "tracks" / "bbaf2n.align")
     audio, sr = read_audio(GRID / "audio" / "bbaf2n.flac")
@@ -375,7 +375,7 @@ def test_generated_lab_files_round_trip_and_match_the_alignments():
 @needs_grid
 @needs_phones
 def test_hmm_lab_files_keep_the_phones_and_stay_near_their_dtw_start():
-    from synth.phone_hmm import DEFAULT_BAND_S, HOP_S, N_STATES
+    from synth.fitting.phone_hmm import DEFAULT_BAND_S, HOP_S, N_STATES
 
     files = sorted(PHONES.glob("*.lab"))
     assert [f.stem for f in files] == sorted(u.id for u in A.read_grid_index(GRID))
@@ -412,7 +412,7 @@ def test_regenerating_two_utterances_gives_the_committed_bytes(tmp_path):
         assert p.read_bytes() == (PHONES_DTW / p.name).read_bytes()
     assert not [q for q in (tmp_path / "out").iterdir() if q.suffix != ".lab"]  # no temp files left
     # the HMMs, trained on these two only: same phones, moved boundaries, every step reported
-    from synth.phone_hmm import DEFAULT_ITERATIONS
+    from synth.fitting.phone_hmm import DEFAULT_ITERATIONS
 
     seen.clear()
     paths = A.write_grid_alignments(grid, tmp_path / "hmm", progress=lambda done, total: seen.append((done, total)))

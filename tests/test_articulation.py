@@ -8,13 +8,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from synth import coarticulation as co
-from synth.articulation import MAX_SHIFT_FRACTION, articulatory_timeline, boundary_class, boundary_keys
-from synth.errors import DataFileError, InputError
-from synth.experiment import blend_lip_measures, fit_boundary_shifts
-from synth.geometry import build_network
-from synth.timeline import Phone, Timeline
-from synth.visemes import BOUNDARY_CLASSES, load_visemes
+from synth.articulation import coarticulation as co
+from synth.articulation.boundaries import MAX_SHIFT_FRACTION, articulatory_timeline, boundary_class, boundary_keys
+from synth.core.errors import DataFileError, InputError
+from synth.fitting.experiment import blend_lip_measures, fit_boundary_shifts
+from synth.model.geometry import build_network
+from synth.core.timeline import Phone, Timeline
+from synth.articulation.visemes import BOUNDARY_CLASSES, load_visemes
 
 
 def _timeline(*phones, t0=0.0):
@@ -135,7 +135,7 @@ def test_the_fitted_table_times_the_lips_and_the_schedule_follows():
 ])
 def test_boundary_shift_file_errors(tmp_path, pairs, message):
     import yaml
-    from synth.data import VISEME_PACKAGE, resource_path
+    from synth.core.data import VISEME_PACKAGE, resource_path
     doc = yaml.safe_load(resource_path(VISEME_PACKAGE, "hand_set.yaml").read_text())
     doc["boundary_shifts"] = {"method": "test", "pairs": pairs}
     bad = tmp_path / "v.yaml"

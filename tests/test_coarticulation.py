@@ -6,11 +6,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from synth import coarticulation as co
-from synth.controls import JAW, ControlSchedule, activation_rise
-from synth.errors import InputError
-from synth.experiment import _trajectory_targets
-from synth.timeline import Phone, Timeline
+from synth.articulation import coarticulation as co
+from synth.core.controls import JAW, ControlSchedule, activation_rise
+from synth.core.errors import InputError
+from synth.fitting.experiment import _trajectory_targets
+from synth.core.timeline import Phone, Timeline
 
 NAMES = ("mentalis", "orbicularis_marginalis", JAW)
 
@@ -63,7 +63,7 @@ def test_bilabial_press_acts_only_while_the_bilabial_owns_the_lips():
     """The press (params.bilabial_press) closes the P; blended into the vowels' share around
     it, it would close them too.  Inside P's hold the schedule is P's pressed vector, outside
     it the dominance blend of the plain vectors."""
-    from synth.visemes import VisemeTable
+    from synth.articulation.visemes import VisemeTable
 
     vectors = {"sil": np.zeros(3), "EH": np.array([0.1, 0.05, 8.0]), "P": np.array([0.2, 0.4, 5.0])}
     table = VisemeTable(names=NAMES, vectors=vectors)
@@ -188,7 +188,7 @@ def _random_timeline(rng, n_phones, *, long_pause_s=0.0):
        long_pause_s=st.sampled_from([0.0, 3.0, 12.0]), lag_s=st.sampled_from([0.0, 0.03]))
 def test_banded_weights_and_schedule_equal_the_dense_blend(seed, n_phones, long_pause_s, lag_s):
     """Up to 30 s with pauses of 3 and 12 s, where every dominance is tiny and the band widens."""
-    from synth.visemes import VisemeTable, phone_vectors
+    from synth.articulation.visemes import VisemeTable, phone_vectors
 
     rng = np.random.default_rng(seed)
     tl = _random_timeline(rng, n_phones, long_pause_s=long_pause_s)
@@ -228,7 +228,7 @@ def test_no_weight_array_spans_all_samples_and_all_phones():
     its peak allocation (tracemalloc: numpy reports its buffers) stays under a quarter of one
     such float matrix.  The dense blend held several of them (158 MB each here)."""
     import tracemalloc
-    from synth.visemes import VisemeTable
+    from synth.articulation.visemes import VisemeTable
 
     rng = np.random.default_rng(11)
     tl = _random_timeline(rng, 1500)

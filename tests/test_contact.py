@@ -6,9 +6,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from synth import pipeline
-from synth.controls import ControlSchedule
-from synth.dynamics import Simulator
-from synth.equilibrium import equilibrium
+from synth.core.controls import ControlSchedule
+from synth.model.dynamics import Simulator
+from synth.model.equilibrium import equilibrium
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +53,7 @@ def test_asymmetric_vectors_never_cross_or_fold(scene, data):
 
 
 def test_joint_limit_scales_an_overactive_side(scene):
-    from synth.controls import MAX_SIDE_ACTIVATION
+    from synth.core.controls import MAX_SIDE_ACTIVATION
     cs = scene.net.controls
     full = np.ones(cs.full_size)
     limited = cs.limit_full(full)

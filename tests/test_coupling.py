@@ -6,7 +6,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from synth.coupling import (
+from synth.display.coupling import (
     bilinear_forward,
     bilinear_inverse,
     bilinear_weights,
@@ -14,7 +14,7 @@ from synth.coupling import (
     quad_corner_turns,
     quad_signed_areas,
 )
-from synth.errors import InputError
+from synth.core.errors import InputError
 
 UNIT = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 

@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from synth.controls import ControlSchedule
-from synth.dynamics import (
+from synth.core.controls import ControlSchedule
+from synth.model.dynamics import (
     Simulator, damping_ratios, euler_stability_bound_s, implicit_substep_s, mechanics, modal_damping_ratios,
     simulate, worst_step_overshoot,
 )
-from synth.coarticulation import DEFAULT
-from synth.equilibrium import equilibrium
-from synth.visemes import VISEME_CLASSES
+from synth.articulation.coarticulation import DEFAULT
+from synth.model.equilibrium import equilibrium
+from synth.articulation.visemes import VISEME_CLASSES
 
 
 def _run(net, schedule, times, **kw):
@@ -187,7 +187,7 @@ def test_equilibrium_is_a_force_balance(net, table):
     for _ in range(10):
         u = cs.lower + rng.random(cs.size) * (cs.upper - cs.lower) * 0.7
         # Without the marginal orbicularis: it draws the lips to within tenths of a mm, where
-        # the contour separation (a geometric step after the solve, synth.mechanics) moves
+        # the contour separation (a geometric step after the solve, synth.model.mechanics) moves
         # nodes between the sampled pairs off the balance.  Its postures are checked for
         # contact in tests/test_contact.py.
         u[cs.index("orbicularis_marginalis")] = 0.0
@@ -210,7 +210,7 @@ def _class_representatives():
 
 
 # Both tables meet the allowance.  The fitted table's worst step is S -> TH at 0.96x (table
-# of 2026-12-18, refined: synth.experiment.REFINE_PRIOR; 0.85x before the refinement).
+# of 2026-12-18, refined: synth.fitting.experiment.REFINE_PRIOR; 0.85x before the refinement).
 # The builds with the bilabial release at 10 ms (and releases not lagged in the build) missed it:
 # IH -> S passed by 1.16-1.18x, and the bound was 1.25x; a muscle time constant of
 # 25 / 30 / 35 ms gave 1.22 / 1.16 / 1.13x there.

@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from synth.controls import ControlSchedule
-from synth.dynamics import Simulator, mechanics
-from synth.equilibrium import LOOSE_FACTOR, _newton, equilibrium
-from synth.errors import InputError, ModelError
+from synth.core.controls import ControlSchedule
+from synth.model.dynamics import Simulator, mechanics
+from synth.model.equilibrium import LOOSE_FACTOR, _newton, equilibrium
+from synth.core.errors import InputError, ModelError
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL = 1e-6  # equilibrium's default tol_force (mm of equivalent displacement)
@@ -82,10 +82,10 @@ def test_newton_that_does_not_converge_warns_or_raises(net, table, caplog, max_i
             with pytest.raises(ModelError, match=rf"did not converge in {max_iter} Newton steps: residual "
                                                  rf"[0-9.e-]+ mm .*tolerance 1e-06 mm"):
                 equilibrium(net, u, max_iter=max_iter, **kw)
-            assert _messages(caplog, "synth.equilibrium") == []
+            assert _messages(caplog, "synth.model.equilibrium") == []
             return
         X = equilibrium(net, u, max_iter=max_iter, **kw)
-    (msg,) = _messages(caplog, "synth.equilibrium")
+    (msg,) = _messages(caplog, "synth.model.equilibrium")
     assert "did not converge in 4 Newton steps" in msg and "tolerance 1e-06 mm" in msg
     residual = float(msg.split("residual ")[1].split(" mm")[0])
     assert TOL <= residual < LOOSE_FACTOR * TOL
@@ -117,7 +117,7 @@ def test_held_contact_resolve_out_of_steps_warns_or_raises(net, table, caplog, s
                 equilibrium(net, u, start=start, max_iter=1, strict=True)
             return
         X = equilibrium(net, u, start=start, max_iter=1, strict=False)
-    (msg,) = _messages(caplog, "synth.equilibrium")
+    (msg,) = _messages(caplog, "synth.model.equilibrium")
     assert re.search(expected, msg), msg
     assert float(msg.split("residual ")[1].split(" mm")[0]) > TOL
     # with the steps it needs, the same start converges silently
@@ -140,7 +140,7 @@ def test_unsettled_held_set_warns_or_raises_naming_the_pairs(net, caplog, case, 
                 equilibrium(net, u, strict=True)
             return
         equilibrium(net, u)  # the default warns
-    (msg,) = _messages(caplog, "synth.equilibrium")
+    (msg,) = _messages(caplog, "synth.model.equilibrium")
     assert re.search(expected, msg), msg
     assert "held-contact re-solve did not converge" in msg and "u_full=[" in msg
 
@@ -182,7 +182,7 @@ def test_folded_contour_skips_the_separation_with_a_warning(net, caplog, row):
     nodes = net.rows[row]
     assert f"{row} folds back at 1 of its 8 segments, first between nodes {nodes[4]} " in folded
     assert f"and {nodes[5]} " in folded
-    (msg,) = _messages(caplog, "synth.mechanics")
+    (msg,) = _messages(caplog, "synth.model.mechanics")
     assert folded in msg and "may cross" in msg
     np.testing.assert_array_equal(X, before)  # nothing moved
 
@@ -206,10 +206,10 @@ def test_simulator_warns_once_per_run_when_the_contours_fold(net, caplog):
     sim.X = _folded(net, "upper_inner")
     with caplog.at_level(logging.DEBUG, logger="synth"):
         sim.advance_to(0.05)
-    skipped = [m for m in _messages(caplog, "synth.mechanics", logging.DEBUG) if "separation skipped" in m]
+    skipped = [m for m in _messages(caplog, "synth.model.mechanics", logging.DEBUG) if "separation skipped" in m]
     assert len(skipped) >= 2
-    assert _messages(caplog, "synth.mechanics") == []  # none at warning level
-    (msg,) = _messages(caplog, "synth.dynamics")
+    assert _messages(caplog, "synth.model.mechanics") == []  # none at warning level
+    (msg,) = _messages(caplog, "synth.model.dynamics")
     assert msg.startswith("near t = 0.0000 s the lip contours fold (upper_inner folds back")
     # a new run warns again
     caplog.clear()
@@ -217,7 +217,7 @@ def test_simulator_warns_once_per_run_when_the_contours_fold(net, caplog):
     sim.X = _folded(net, "lower_inner")
     with caplog.at_level(logging.WARNING, logger="synth"):
         sim.advance_to(0.01)
-    assert len(_messages(caplog, "synth.dynamics")) == 1
+    assert len(_messages(caplog, "synth.model.dynamics")) == 1
 
 
 # --------------------------------------------------------------------------------------------

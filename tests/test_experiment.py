@@ -10,15 +10,15 @@ import pytest
 import yaml
 
 import cli
-from synth.errors import InputError
-from synth.experiment import (
+from synth.core.errors import InputError
+from synth.fitting.experiment import (
     BORROWED, DEFAULT_PHONES_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
     heldout_experiment, split_ids, target_frame, write_split,
 )
-from synth.geometry import POINT_NAMES, build_network
-from synth.timing import read_timing
-from synth.tracks import inner_aperture_mm
-from synth.visemes import PHONEMES, load_visemes
+from synth.model.geometry import POINT_NAMES, build_network
+from synth.formats.timing import read_timing
+from synth.fitting.tracks import inner_aperture_mm
+from synth.articulation.visemes import PHONEMES, load_visemes
 
 from shared_data import GRID_DIR, needs_shared
 
@@ -163,9 +163,9 @@ def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp
     corrected table misses the fitting utterances' points by less than driven by the
     uncorrected one; the corrected shifts alone lower its error (same vectors, the corrections
     taken back out); the critical phonemes keep their vectors."""
-    from synth import coarticulation as co
-    from synth import experiment
-    from synth.experiment import _model_residual, lagged_params
+    from synth.articulation import coarticulation as co
+    from synth.fitting import experiment
+    from synth.fitting.experiment import _model_residual, lagged_params
 
     # two utterances see each class pair once or twice: let every pair be corrected
     monkeypatch.setattr(experiment, "SHIFT_CORRECTION_MIN_TOKENS", 1)
@@ -202,7 +202,7 @@ def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_bounded_step_is_least_squares_within_its_bounds(seed):
     from scipy.optimize import lsq_linear
-    from synth.experiment import _bounded_step
+    from synth.fitting.experiment import _bounded_step
     rng = np.random.default_rng(seed)
     A = rng.normal(size=(60, 8)) * rng.uniform(0.1, 10.0, 8)  # badly scaled columns
     r = rng.normal(size=60)
@@ -232,14 +232,14 @@ def test_bounded_step_is_least_squares_within_its_bounds(seed):
     ({"every": True}, "every = True; expected an integer >= 1"),
 ])
 def test_refinement_rejects_bad_settings_before_any_work(tmp_path, kwargs, message):
-    from synth.experiment import refine_visemes
+    from synth.fitting.experiment import refine_visemes
     with pytest.raises(InputError, match=re.escape(message)):
         refine_visemes(tmp_path, REPO_TABLE, tmp_path / "out.yaml", **kwargs)
     assert not (tmp_path / "out.yaml").exists()
 
 
 def test_objective_rows_are_the_points_then_the_weighted_lip_measures():
-    from synth.experiment import _objective_rows, lip_measures
+    from synth.fitting.experiment import _objective_rows, lip_measures
     P = np.random.default_rng(3).normal(size=(5, 7, 2))
     got = P.reshape(5, 14) @ _objective_rows(2.0).T
     np.testing.assert_allclose(got[:, :14], P.reshape(5, 14))
@@ -252,9 +252,9 @@ def test_refinement_lowers_the_models_error_where_it_was_fitted(tmp_path, capsys
     utterances (through the CLI): the model driven by the refined table misses their points
     and lip measures by less; P B M F V and sil keep their vectors; every vector stays in
     bounds; the table records the step and both commands."""
-    from synth import coarticulation as co
-    from synth.experiment import REFINE_EVERY, REFINE_MEASURE_WEIGHT, _model_residual, _objective_rows, lagged_params
-    from synth.visemes import load_visemes
+    from synth.articulation import coarticulation as co
+    from synth.fitting.experiment import REFINE_EVERY, REFINE_MEASURE_WEIGHT, _model_residual, _objective_rows, lagged_params
+    from synth.articulation.visemes import load_visemes
     s = split_ids(grid_ids(GRID_DIR))
     uids = s.fitting[:2]
     grid = tmp_path / "grid"
@@ -356,7 +356,7 @@ def test_say_fit_needs_exactly_one_mode(capsys):
 
 
 def test_median_target_puts_lips_in_contact_only_within_tracker_noise():
-    from synth.experiment import CONTACT_NOISE_MM, _median_target
+    from synth.fitting.experiment import CONTACT_NOISE_MM, _median_target
     rest = np.zeros((7, 2))
     rng = np.random.default_rng(5)
     closed = rng.normal(0.0, 0.05, size=(9, 7, 2))

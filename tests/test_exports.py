@@ -10,16 +10,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from synth import exports as ex
-from synth import pipeline, timing
-from synth.equilibrium import equilibrium
-from synth.errors import InputError
-from synth.geometry import POINT_NAMES
-from synth.render import UPPER_INCISOR_EDGE_MM
-from synth.timeline import Phone, Timeline
-from synth.visemes import PHONEME_CLASS, PHONEMES, VISEME_CLASSES, schedule_from_timeline
+from synth.output import exports as ex
+from synth import pipeline
+from synth.formats import timing
+from synth.model.equilibrium import equilibrium
+from synth.core.errors import InputError
+from synth.model.geometry import POINT_NAMES
+from synth.display.render import UPPER_INCISOR_EDGE_MM
+from synth.core.timeline import Phone, Timeline
+from synth.articulation.visemes import PHONEME_CLASS, PHONEMES, VISEME_CLASSES, schedule_from_timeline
 
-# Rhubarb shape -> the phoneme synth.timing's Rhubarb reader gives it (its _RHUBARB_TABLE)
+# Rhubarb shape -> the phoneme synth.formats.timing's Rhubarb reader gives it (its _RHUBARB_TABLE)
 READER_PHONEME = {"A": "P", "B": "S", "C": "EH", "D": "AA", "E": "AO", "F": "UW", "G": "F", "H": "L", "X": "sil"}
 SHAPE_OF_READER_PHONEME = {v: k for k, v in READER_PHONEME.items()}
 
@@ -503,7 +504,7 @@ def test_viseme_csv_rejects_bad_input(tmp_path, name, times, weights, message):
     assert list(tmp_path.iterdir()) == []
 
 
-# ---- the JSON track's contour (written by synth.track) -----------------------------------------
+# ---- the JSON track's contour (written by synth.output.track) -----------------------------------------
 def test_json_track_holds_the_full_lip_contour(tmp_path, net):
     track = tmp_path / "t.json"
     tl = Timeline([Phone("sil", 0.0, 0.05), Phone("AA", 0.05, 0.3)])
@@ -543,7 +544,7 @@ def test_viseme_weights_allocate_no_frames_by_segments_array(net):
     allocation stays under a quarter of one (frames x segments) float array, of which the
     dense prior and envelopes held several."""
     import tracemalloc
-    from synth.controls import ControlSchedule
+    from synth.core.controls import ControlSchedule
 
     rng = np.random.default_rng(5)
     space = net.controls

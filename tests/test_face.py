@@ -11,8 +11,8 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from synth.errors import DataFileError, InputError
-from synth.face import POINT_NAMES, REST_MOUTH_WIDTH_MM, load_face
+from synth.core.errors import DataFileError, InputError
+from synth.display.face import POINT_NAMES, REST_MOUTH_WIDTH_MM, load_face
 
 from shared_data import FACES_DIR, needs_shared
 

@@ -6,12 +6,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from synth import coarticulation, pipeline, tts
-from synth.equilibrium import equilibrium
-from synth.expressions import EXPRESSIONS, MAX_TOTAL_WEIGHT, expression_full, parse_expression
-from synth.errors import InputError
-from synth.render import UPPER_INCISOR_EDGE_MM
-from synth.timeline import VOWELS
+from synth.articulation import coarticulation
+from synth import pipeline
+from synth.speech import tts
+from synth.model.equilibrium import equilibrium
+from synth.articulation.expressions import EXPRESSIONS, MAX_TOTAL_WEIGHT, expression_full, parse_expression
+from synth.core.errors import InputError
+from synth.display.render import UPPER_INCISOR_EDGE_MM
+from synth.core.timeline import VOWELS
 
 TEXTS = ("what's up doc", "how did the butcher cut the red beef", "bob bought a map",
          "mom put the baby in the boat", "bin blue at b seven please", "maybe the boats come by",

@@ -7,16 +7,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import synth.fit as fit_module
-from synth.controls import ControlSchedule
-from synth.dynamics import State, simulate
-from synth.equilibrium import equilibrium
-from synth.errors import InputError, OutputError
-from synth.fit import (
+import synth.fitting.fit as fit_module
+from synth.core.controls import ControlSchedule
+from synth.model.dynamics import State, simulate
+from synth.model.equilibrium import equilibrium
+from synth.core.errors import InputError, OutputError
+from synth.fitting.fit import (
     PRECISE_SEARCH, FitResult, SearchOptions, fit_dynamic, fit_static, network_for_track, rest_offset_mm,
     write_fit_csv,
 )
-from synth.tracks import read_track
+from synth.fitting.tracks import read_track
 
 from shared_data import GRID_DIR, needs_shared
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import cli
-from synth import timing
-from synth.media import read_audio
-from synth.timeline import VOWELS
+from synth.formats import timing
+from synth.output.media import read_audio
+from synth.core.timeline import VOWELS
 
 from shared_data import ALIGNED_DIR as ALIGNED, needs_shared
 

@@ -1,4 +1,4 @@
-"""Tests for synth.lexicon: curated data, validating loader, lookup chain, phoneme strings."""
+"""Tests for synth.speech.lexicon: curated data, validating loader, lookup chain, phoneme strings."""
 from __future__ import annotations
 
 import importlib.resources
@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from synth.errors import DataFileError, InputError
-from synth.lexicon import (
+from synth.core.errors import DataFileError, InputError
+from synth.speech.lexicon import (
     Lexicon,
     curated_lexicon,
     load_lexicon,
@@ -17,7 +17,7 @@ from synth.lexicon import (
     pronounce,
     split_stress,
 )
-from synth.timeline import ARPABET, VOWELS
+from synth.core.timeline import ARPABET, VOWELS
 
 PAPER_WORDS = "what's up doc when do the boats come into town how did butcher cut red beef".split()
 GRID_WORDS = (

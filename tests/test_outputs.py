@@ -1,4 +1,4 @@
-"""A run's outputs land together or not at all (synth.fileio.StagedOutputs, synth.pipeline).
+"""A run's outputs land together or not at all (synth.core.fileio.StagedOutputs, synth.pipeline).
 
 Every test leaves old files in place first and checks, after a failure injected late, that
 each keeps its old content, that no new output appeared and that no temporary file is left.
@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 
 import cli
-from synth import media
-from synth.errors import OutputError, SynthError
-from synth.fileio import StagedOutputs
+from synth.output import media
+from synth.core.errors import OutputError, SynthError
+from synth.core.fileio import StagedOutputs
 from synth.pipeline import Options, say
 
 PHONEMES = "HH AH0 L OW1  P AA1 P"
@@ -150,7 +150,7 @@ def test_where_sigint_is_ignored_the_commit_completes(tmp_path, monkeypatch):
 
 
 def test_ctrl_c_before_the_commit_holds_sigint_leaves_no_temporary(tmp_path, monkeypatch):
-    from synth import fileio
+    from synth.core import fileio
 
     def interrupted(self):
         raise KeyboardInterrupt  # as if Ctrl-C came between the body's end and the hold
@@ -216,7 +216,7 @@ def test_a_late_failure_leaves_every_old_output_as_it_was(tmp_path, monkeypatch,
 
 
 def test_a_failure_after_the_track_and_cues_are_staged_leaves_every_old_output(tmp_path, monkeypatch):
-    from synth import exports
+    from synth.output import exports
     old = _old_outputs(tmp_path)
 
     def fail(path, *args, **kwargs):
@@ -276,8 +276,8 @@ def test_preconditions_fail_before_any_work(tmp_path, capsys, monkeypatch, argv,
     (tmp_path / "frames").mkdir()
     (tmp_path / "frames" / "mine.png").write_bytes(b"mine")
     monkeypatch.chdir(tmp_path)
-    import synth.tts
-    monkeypatch.setattr(synth.tts, "synthesize", lambda *a, **k: pytest.fail("the speech was synthesized"))
+    import synth.speech.tts
+    monkeypatch.setattr(synth.speech.tts, "synthesize", lambda *a, **k: pytest.fail("the speech was synthesized"))
     argv = [a.format(dir=tmp_path / "frames", tmp=tmp_path) for a in argv]
     try:
         code = cli.say_main(argv)

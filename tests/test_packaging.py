@@ -30,10 +30,10 @@ def _run_uninstalled(code: str) -> subprocess.CompletedProcess:
 
 def test_data_loads_from_a_checkout_that_was_never_installed():
     proc = _run_uninstalled(
-        "from synth.geometry import build_network\n"
-        "from synth.visemes import load_visemes\n"
-        "from synth.lexicon import load_lexicon\n"
-        "from synth.face import load_face\n"
+        "from synth.model.geometry import build_network\n"
+        "from synth.articulation.visemes import load_visemes\n"
+        "from synth.speech.lexicon import load_lexicon\n"
+        "from synth.display.face import load_face\n"
         "net = build_network()\n"
         "print(len(load_visemes(net.controls).vectors), len(load_lexicon()), load_face().name)\n")
     assert proc.returncode == 0, proc.stderr
@@ -43,8 +43,8 @@ def test_data_loads_from_a_checkout_that_was_never_installed():
 
 def test_a_missing_data_package_says_to_install():
     proc = _run_uninstalled(
-        "from synth.data import resource_path\n"
-        "from synth.errors import DataFileError\n"
+        "from synth.core.data import resource_path\n"
+        "from synth.core.errors import DataFileError\n"
         "try:\n"
         "    resource_path('synth.no_such_data', 'x.yaml')\n"
         "except DataFileError as exc:\n"

@@ -1,4 +1,4 @@
-"""Speaker phone HMMs (synth.phone_hmm): Viterbi optimality, training on synthetic speech, input errors."""
+"""Speaker phone HMMs (synth.fitting.phone_hmm): Viterbi optimality, training on synthetic speech, input errors."""
 from __future__ import annotations
 
 import itertools
@@ -9,10 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from synth import phone_hmm as H
-from synth.align import mfcc
-from synth.errors import InputError
-from synth.timeline import Phone, Timeline
+from synth.fitting import phone_hmm as H
+from synth.fitting.align import mfcc
+from synth.core.errors import InputError
+from synth.core.timeline import Phone, Timeline
 
 N = H.N_STATES
 
@@ -177,7 +177,7 @@ def test_an_unseen_phoneme_is_placed_by_its_neighbours(caplog):
     model = H.train_phone_hmm(train)
     assert "S" not in model.phonemes
     x, true, start = next(c for c in corpus if any(p.phoneme == "S" for p in c[1].phones))
-    with caplog.at_level("WARNING", logger="synth.phone_hmm"):
+    with caplog.at_level("WARNING", logger="synth.fitting.phone_hmm"):
         got = H.align_phones(model, x, start)
     assert "S" in caplog.text
     i = [p.phoneme for p in got.phones].index("S")

@@ -14,8 +14,8 @@ import yaml
 
 import cli
 from synth import pipeline
-from synth.geometry import POINT_NAMES
-from synth.visemes import PHONEMES
+from synth.model.geometry import POINT_NAMES
+from synth.articulation.visemes import PHONEMES
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -223,7 +223,7 @@ def test_existing_output_is_replaced(tmp_path):
 
 def test_every_viseme_keeps_cells_oriented():
     """No fold-over: every deformed surface cell keeps its orientation at every viseme."""
-    from synth.equilibrium import equilibrium
+    from synth.model.equilibrium import equilibrium
 
     scene = pipeline.build_scene()
     net = scene.net
@@ -237,7 +237,7 @@ def test_exports_from_say(tmp_path):
     """The cues say what the mouth does when it does it: the P's closure is Rhubarb's A, held
     within a frame of the P, the open vowels are open shapes at their middles (AA wide open,
     D; the first AH open, C), and the silences are idle (X)."""
-    from synth import timing
+    from synth.formats import timing
 
     cues, weights, phones = tmp_path / "doc.tsv", tmp_path / "doc.csv", tmp_path / "doc.json"
     code = cli.say_main(["what's up doc", "-o", str(tmp_path / "doc.mp4"), "--export-cues", str(cues),
@@ -286,10 +286,10 @@ def _track_rows(tmp_path, **options):
 
 
 def test_track_records_the_expression_in_force(tmp_path):
-    from synth.controls import MAX_SIDE_ACTIVATION
-    from synth.equilibrium import equilibrium
-    from synth.expressions import EXPRESSIONS
-    from synth.geometry import POINT_NAMES
+    from synth.core.controls import MAX_SIDE_ACTIVATION
+    from synth.model.equilibrium import equilibrium
+    from synth.articulation.expressions import EXPRESSIONS
+    from synth.model.geometry import POINT_NAMES
     from synth.pipeline import build_scene
     net = build_scene().net  # the model fitted to the default face, as say uses
     plain, smile = _track_rows(tmp_path), _track_rows(tmp_path, expression={"smile": 0.8})
@@ -307,8 +307,8 @@ def test_track_records_the_expression_in_force(tmp_path):
 
 
 def test_track_applies_the_joint_limit():
-    from synth.controls import MAX_SIDE_ACTIVATION
-    from synth.geometry import build_network
+    from synth.core.controls import MAX_SIDE_ACTIVATION
+    from synth.model.geometry import build_network
     controls = build_network().controls
     u = controls.in_force(controls.expand(controls.upper), None)
     left = np.array([n.endswith("_left") for n in controls.full_names[:-1]])

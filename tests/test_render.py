@@ -10,10 +10,10 @@ import cv2
 import numpy as np
 import pytest
 
-from synth.coupling import quad_signed_areas
-from synth.errors import InputError
-from synth.face import load_face
-from synth.render import FaceRenderer, _opening_coverage, mouth_interior_rgb, smooth_contour
+from synth.display.coupling import quad_signed_areas
+from synth.core.errors import InputError
+from synth.display.face import load_face
+from synth.display.render import FaceRenderer, _opening_coverage, mouth_interior_rgb, smooth_contour
 
 # ----------------------------------------------------------------------------
 # Synthetic lattice (model mm, y up, origin at the mouth centre at rest).

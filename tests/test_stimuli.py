@@ -19,11 +19,11 @@ import pytest
 import soundfile as sf
 from hypothesis import given, settings, strategies as st
 
-from synth import stimuli_audio as sa
-from synth.errors import DataFileError, InputError, OutputError
-from synth.stimuli import merge, parse_spec, run
-from synth.stimuli_lists import latin_square_lists, order_without_repeats
-from synth.timeline import Phone, Timeline
+from synth.stimuli import audio as sa
+from synth.core.errors import DataFileError, InputError, OutputError
+from synth.stimuli.runner import merge, parse_spec, run
+from synth.stimuli.lists import latin_square_lists, order_without_repeats
+from synth.core.timeline import Phone, Timeline
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -293,10 +293,10 @@ def test_reproducible_samples_frames_and_bytes(base_runs):
 
 def test_cached_speech_equals_a_fresh_process(base_runs):
     tmp, *_ = base_runs
-    code = ("import hashlib; from synth import tts; tts.synthesize('da'); "
+    code = ("import hashlib; from synth.speech import tts; tts.synthesize('da'); "
             "print(hashlib.sha256(tts.synthesize('ba').audio.tobytes()).hexdigest(), "
             "hashlib.sha256(tts.synthesize(phonemes='B AA1').audio.tobytes()).hexdigest()); ")
-    fresh = subprocess.run([sys.executable, "-c", "import hashlib; from synth import tts; "
+    fresh = subprocess.run([sys.executable, "-c", "import hashlib; from synth.speech import tts; "
                             "print(hashlib.sha256(tts.synthesize('ba').audio.tobytes()).hexdigest())"],
                            capture_output=True, text=True, check=True, cwd=REPO).stdout.split()[0]
     cached = set()
@@ -370,7 +370,7 @@ def kill_clean(tmp_path_factory):
 def test_killed_run_resumes_and_loses_nothing(tmp_path, kill_clean, sig):
     spec, clean_rows = kill_clean
     out = tmp_path / "out"
-    code = f"from synth.stimuli import run; run({str(spec)!r}, {str(out)!r}, jobs=1)"
+    code = f"from synth.stimuli.runner import run; run({str(spec)!r}, {str(out)!r}, jobs=1)"
     # A shell starts background jobs with SIGINT ignored, and Python then installs no handler
     # for it: the child would finish the run (seen with `.ci/run &`).  Give it the default back.
     proc = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, stderr=subprocess.DEVNULL,
@@ -439,7 +439,7 @@ def test_loud_mix_is_scaled_down_with_a_warning_keeping_the_snr(tmp_path, caplog
     spec = _write(tmp_path, "render: {fps: 10, size: [160, 192]}\nlevels: {speech_dbfs: -6}\n"
                             "items: [{id: ba, text: ba}]\n"
                             "conditions: {modality: [a], noise: [none, white], snr_db: [-10]}\n")
-    with caplog.at_level("WARNING", logger="synth.stimuli"):
+    with caplog.at_level("WARNING", logger="synth.stimuli.runner"):
         report = run(spec, tmp_path / "out")
     assert report.scaled >= 1 and "scaled down" in caplog.text
     rows = {r["noise"]: r for r in _rows(tmp_path / "out").values()}

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import cli
-from synth.stimuli import run
+from synth.stimuli.runner import run
 
 
 def test_bad_spec_is_one_line_exit_2(tmp_path, capsys):

@@ -19,15 +19,16 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from synth import media, pipeline, stream
-from synth.coarticulation import target_vectors
-from synth.controls import ControlSchedule
-from synth.dynamics import Simulator
-from synth.errors import InputError
-from synth.geometry import POINT_NAMES
+from synth.output import media
+from synth import pipeline, stream
+from synth.articulation.coarticulation import target_vectors
+from synth.core.controls import ControlSchedule
+from synth.model.dynamics import Simulator
+from synth.core.errors import InputError
+from synth.model.geometry import POINT_NAMES
 from synth.stream import Animator, Posture, phone_from_json
-from synth.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
-from synth.visemes import schedule_from_timeline
+from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
+from synth.articulation.visemes import schedule_from_timeline
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLE = REPO / "examples" / "stream_stdin.py"
@@ -394,7 +395,7 @@ def test_an_expression_streams_as_say_draws_it(scene):
     """With say's schedule for ``--expression smile=0.6`` and the same options, the stream's
     postures on the grid are say's (pipeline.model_postures); the smile widens the mouth at
     every frame of speech, and the closed P of "up" stays closed."""
-    from synth import tts
+    from synth.speech import tts
     opts = pipeline.Options(expression={"smile": 0.6})
     timeline = tts.synthesize("what's up doc")
     schedule = pipeline.control_schedule(scene, timeline, opts)
@@ -419,7 +420,7 @@ CLOSURE_PHRASES = ("what's up doc", "how did the butcher cut the red beef", "bob
 
 @pytest.fixture(scope="module")
 def closure_timelines():
-    from synth import tts
+    from synth.speech import tts
     return [tts.synthesize(text) for text in CLOSURE_PHRASES]
 
 
@@ -463,7 +464,7 @@ def test_streamed_bilabials_close(scene, closure_timelines, name, expression):
 def test_an_expression_adds_to_stepped_controls(scene):
     """step(): the expression's muscles are added to each commanded vector, as to a schedule's,
     and the sum is clipped to the controls' ranges (here the depressor anguli oris: 0.9 + 0.4)."""
-    from synth.expressions import expression_full
+    from synth.articulation.expressions import expression_full
     net = scene.net
     c = net.controls
     u = c.vector(jaw_mm=6.0, depressor_anguli_oris=0.9)

@@ -1,4 +1,4 @@
-"""Tests for synth.text: normalization of raw text into words and pauses."""
+"""Tests for synth.speech.text: normalization of raw text into words and pauses."""
 from __future__ import annotations
 
 import re
@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from synth.errors import InputError
-from synth.text import (
+from synth.core.errors import InputError
+from synth.speech.text import (
     LONG_PAUSE_S,
     SHORT_PAUSE_S,
     Pause,

@@ -1,4 +1,4 @@
-"""Tests for synth.timing: importing external phone timelines."""
+"""Tests for synth.formats.timing: importing external phone timelines."""
 from __future__ import annotations
 
 import json
@@ -14,10 +14,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from synth import timing
-from synth.errors import InputError, OutputError, TimingFormatError
-from synth.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
-from synth.timing import (
+from synth.formats import timing
+from synth.core.errors import InputError, OutputError, TimingFormatError
+from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
+from synth.formats.timing import (
     FORMATS,
     POLLY_LAST_MARK_S,
     detect_format,

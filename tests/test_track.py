@@ -7,8 +7,8 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from synth.geometry import POINT_NAMES
-from synth.track import CONTOUR_ROWS, TrackRecorder
+from synth.model.geometry import POINT_NAMES
+from synth.output.track import CONTOUR_ROWS, TrackRecorder
 
 CONTROLS = ("risorius", "orbicularis_marginalis", "jaw_mm")
 

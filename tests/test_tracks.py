@@ -9,8 +9,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from synth import tracks as T
-from synth.errors import DataFileError, InputError, TimingFormatError
+from synth.fitting import tracks as T
+from synth.core.errors import DataFileError, InputError, TimingFormatError
 
 from shared_data import GRID_DIR as GRID, needs_shared
 

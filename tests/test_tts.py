@@ -1,4 +1,4 @@
-"""Tests for synth.tts: espeak-ng through ctypes, the ARPAbet <-> espeak route, timelines."""
+"""Tests for synth.speech.tts: espeak-ng through ctypes, the ARPAbet <-> espeak route, timelines."""
 from __future__ import annotations
 
 import random
@@ -9,11 +9,11 @@ import time
 import numpy as np
 import pytest
 
-from synth import tts
-from synth.errors import InputError
-from synth.lexicon import curated_lexicon, parse_phoneme_string, pronounce
-from synth.text import LONG_PAUSE_S, SHORT_PAUSE_S
-from synth.timeline import ARPABET, SILENCE, VOWELS, Timeline
+from synth.speech import tts
+from synth.core.errors import InputError
+from synth.speech.lexicon import curated_lexicon, parse_phoneme_string, pronounce
+from synth.speech.text import LONG_PAUSE_S, SHORT_PAUSE_S
+from synth.core.timeline import ARPABET, SILENCE, VOWELS, Timeline
 
 PAPER_SENTENCES = [
     "What's up Doc?",

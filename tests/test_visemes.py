@@ -4,13 +4,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from synth.coarticulation import target_vectors
-from synth.equilibrium import equilibrium
-from synth.errors import DataFileError
-from synth.geometry import build_network, load_muscle_model
-from synth.render import UPPER_INCISOR_EDGE_MM
-from synth.timeline import Phone, Timeline
-from synth.visemes import PHONEMES, load_visemes, schedule_from_timeline
+from synth.articulation.coarticulation import target_vectors
+from synth.model.equilibrium import equilibrium
+from synth.core.errors import DataFileError
+from synth.model.geometry import build_network, load_muscle_model
+from synth.display.render import UPPER_INCISOR_EDGE_MM
+from synth.core.timeline import Phone, Timeline
+from synth.articulation.visemes import PHONEMES, load_visemes, schedule_from_timeline
 
 REST_WIDTH_MM = 50.0
 
@@ -48,9 +48,9 @@ def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
 # The fitted default table is checked against what GRID s1 does, not against textbook shapes.
 # The speaker's median at the target frames of the fitting set (width as a fraction of rest,
 # inner aperture): UW 0.956 / 4.6 mm, OW 0.969, W 0.950, IY 1.018, EY 1.040, AA 9.9 mm, AE 9.1 mm
-# (fitting set, target frames of synth.experiment.target_frame).
+# (fitting set, target frames of synth.fitting.experiment.target_frame).
 # Rounding and spreading are mild in this speaker; the fitted keys are the blend's targets that
-# reproduce whole tracks (synth.experiment._trajectory_targets), which for AE opens less than its
+# reproduce whole tracks (synth.fitting.experiment._trajectory_targets), which for AE opens less than its
 # peak frames (7.2 mm on the default rest shape), so "opens wide" is 6 mm.  The hand-set table
 # keeps the textbook thresholds (test_hand_set_postures).
 #
@@ -58,7 +58,7 @@ def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
 # gives on the default model (measured: width UW 46.89 mm = 0.938 of rest, OW 48.27 = 0.965,
 # W 47.85 = 0.957, IY 50.72 = 1.014, so UW is 7.7 % of rest narrower than IY, OW 4.9 %, W 5.7 %).
 # Opening the jaw alone narrows the mouth too (AA 0.969, AE 0.962 of rest), so the lips'
-# own rounding is the jaw-corrected ratio of the cue export (synth.exports.shape_features:
+# own rounding is the jaw-corrected ratio of the cue export (synth.output.exports.shape_features:
 # width + 0.37 mm per mm of jaw): UW 0.960, W 0.957, but OW 1.005, i.e. the packaged OW's
 # narrowing is all its 5.4 mm of jaw; the cue export (rounded below 0.95) calls it unrounded.
 ROUNDED = [  # phoneme, width / rest at most, (IY - width) / rest at least, jaw-corrected at most
@@ -70,8 +70,8 @@ ROUNDED = [  # phoneme, width / rest at most, (IY - width) / rest at least, jaw-
 
 @pytest.fixture(scope="module")
 def rounding(net, table):
-    """Jaw-corrected width ratio (synth.exports.shape_features) of each phoneme's posture."""
-    from synth.exports import shape_features
+    """Jaw-corrected width ratio (synth.output.exports.shape_features) of each phoneme's posture."""
+    from synth.output.exports import shape_features
 
     rest = net.landmarks(net.rest_positions_mm)
     out = {}
@@ -120,7 +120,7 @@ def test_schedule_switches_at_onsets_and_hh_takes_next_vowel(table):
 
 
 def test_schedule_switches_to_given_vectors_one_per_phone(table):
-    from synth.errors import InputError
+    from synth.core.errors import InputError
     tl = Timeline([Phone("sil", 0, 0.1), Phone("B", 0.1, 0.2), Phone("AA", 0.2, 0.3)])
     vectors = np.stack([table.vector("sil"), table.vector("M"), table.vector("IY")])
     s = schedule_from_timeline(tl, table, vectors=vectors)
@@ -162,7 +162,7 @@ _GOOD = None
 
 
 def _model_text():
-    from synth.data import MODEL_PACKAGE, resource_path
+    from synth.core.data import MODEL_PACKAGE, resource_path
     return resource_path(MODEL_PACKAGE, "muscle_model.yaml").read_text()
 
 
@@ -185,7 +185,7 @@ def test_model_file_errors_name_key_and_line(tmp_path, old, new, message):
 
 
 def test_viseme_file_errors(tmp_path, net):
-    from synth.data import VISEME_PACKAGE, resource_path
+    from synth.core.data import VISEME_PACKAGE, resource_path
     text = resource_path(VISEME_PACKAGE, "hand_set.yaml").read_text()
     bad = tmp_path / "v.yaml"
     bad.write_text(text.replace("jaw_mm: 13.0", "jaw_mm: 99.0"))

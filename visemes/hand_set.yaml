@@ -1,6 +1,6 @@
 # Viseme table: one input vector per ARPAbet phoneme plus silence.
 # Hand-set from phonetic descriptions of English lip and jaw postures (source: hand-set), to be
-# replaced by vectors fitted to GRID s1 (issue 3).  Read through synth.visemes.load_visemes,
+# replaced by vectors fitted to GRID s1 (issue 3).  Read through synth.articulation.visemes.load_visemes,
 # which checks every control name and range against the muscle model.
 # Controls not listed are 0 (relaxed); jaw_mm is the jaw opening in millimetres.
 format: musclemouth-visemes

@@ -1,5 +1,5 @@
 # Muscle-model geometry and material constants (Waters & Frisbie 1995, section 5.1, Figure 1).
-# Hand-written; read through synth.data.load_muscle_model, which validates every key.
+# Hand-written; read through synth.core.data.load_muscle_model, which validates every key.
 #
 # Units: millimetres, seconds, grams (so forces are g*mm/s^2).  x points to the image right,
 # y points UP, the origin is the mouth centre at rest (midpoint of the inner lip points).
@@ -42,7 +42,7 @@ damping:
   # the skin neither oscillates nor overshoots).  Per-node damping (eq. 3) alone, gamma = alpha*m,
   # gives ratio alpha/(2*omega), which falls below 1 for the stiff modes; axial dashpots on every
   # spring, c = beta*k, add beta*omega/2, which rises with omega.  With alpha*beta >= 1 no mode is
-  # underdamped; see synth.dynamics.modal_damping_ratios.
+  # underdamped; see synth.model.dynamics.modal_damping_ratios.
   node_per_s: 110.0              # alpha
   spring_s: 0.011                # beta
 
@@ -55,7 +55,7 @@ jaw:
   # Critically damped second-order jaw: natural frequency chosen so the jaw reaches 90 % of a step
   # in ~55 ms, fast enough for the jaw to rise from an open vowel within a bilabial closure.
   natural_frequency_rad_s: 100.0
-  # 16 mm, not more: beyond it, with a side's muscles at the joint limit (synth.controls.
+  # 16 mm, not more: beyond it, with a side's muscles at the joint limit (synth.core.controls.
   # MAX_SIDE_ACTIVATION), a corner can be pulled down past the upper lip and fold a surface cell.
   range_mm: [0.0, 16.0]
 
