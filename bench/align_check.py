@@ -67,7 +67,8 @@ from synth.fitting import align  # noqa: E402
 from synth.output.media import read_audio  # noqa: E402
 from synth.core.timeline import SILENCE, VOWELS  # noqa: E402
 from synth.formats.timing import read_timing  # noqa: E402
-from synth.fitting.tracks import inner_aperture_mm, read_track, read_word_alignment  # noqa: E402
+from synth.core.landmarks import inner_aperture_mm
+from synth.fitting.tracks import read_track, read_word_alignment  # noqa: E402
 
 COMMITTED = {"hmm": REPO / "data" / "grid_s1" / "phones", "dtw": REPO / "data" / "grid_s1" / "phones_dtw"}
 BILABIALS = frozenset(("P", "B", "M"))

@@ -33,7 +33,7 @@ sys.path.insert(0, str(REPO))
 from synth.fitting.experiment import (DEFAULT_GRID_DIR, HELDOUT_SEARCH, Split, grid_ids, heldout_experiment,  # noqa: E402
                               split_ids, summarise)
 from synth.core.fileio import atomic_output  # noqa: E402
-from synth.model.geometry import POINT_NAMES  # noqa: E402
+from synth.core.landmarks import POINT_NAMES
 
 OUT = REPO / "data" / "grid_s1" / "experiment.md"
 

@@ -25,7 +25,7 @@ timeline's end::
 
     {"time_s": 0.0333, "points_mm": {"corner_left": [x, y], ...}, "phoneme": "AH", "final": true}
 
-with the seven points of ``synth.model.geometry.POINT_NAMES`` in model millimetres (x to the image
+with the seven points of ``synth.core.landmarks.POINT_NAMES`` in model millimetres (x to the image
 right, y up), the phoneme heard at that instant (``"sil"`` outside phones) and whether the
 posture is final (no later input can change it).  The integration grid is the frame rate, so
 the postures are exactly those of ``synth.stream.Animator(timeline, grid_hz=N)`` given the whole
@@ -68,7 +68,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # runnable from a
 from synth.output import media  # noqa: E402
 from synth.core.errors import InputError, SynthError                  # noqa: E402
 from synth.articulation.expressions import parse_expression                   # noqa: E402
-from synth.model.geometry import POINT_NAMES                           # noqa: E402
+from synth.core.landmarks import POINT_NAMES
 from synth.pipeline import Options                               # noqa: E402
 from synth.stream import DEFAULT_LOOKAHEAD_S, Animator, phone_from_json  # noqa: E402
 

@@ -25,7 +25,8 @@ from .model.dynamics import Simulator
 from .core.errors import InputError, OutputError
 from .core.fileio import StagedOutputs, check_output_folder
 from .display.face import Face, load_face
-from .model.geometry import POINT_NAMES, Network, RestShape, build_network
+from .core.landmarks import POINT_NAMES
+from .model.geometry import Network, RestShape, build_network
 from .display.render import FaceRenderer
 from .core.timeline import Timeline
 from .output.track import TRACK_EXTENSIONS, TrackRecorder

@@ -81,7 +81,8 @@ from .core.controls import ControlSchedule
 from .model.dynamics import State, INTEGRATORS, Simulator
 from .core.errors import InputError
 from .articulation.expressions import check_expression, expression_full
-from .model.geometry import POINT_NAMES, Network
+from .core.landmarks import POINT_NAMES
+from .model.geometry import Network
 from .core.timeline import SILENCE, Phone, Timeline
 from .articulation.visemes import VisemeTable, load_visemes, schedule_from_timeline
 
@@ -124,7 +125,7 @@ class Posture:
     positions_mm : ndarray, shape (n_bodies, 2)
         Every body's position (read-only).
     points_mm : ndarray, shape (7, 2)
-        The seven points of :data:`synth.model.geometry.POINT_NAMES` (read-only).
+        The seven points of :data:`synth.core.landmarks.POINT_NAMES` (read-only).
     controls : ndarray, shape (n_controls,)
         The speech control vector in force at ``time_s`` (for a full per-side vector given to
         :meth:`Animator.step`, its least-squares speech vector: each left/right pair's mean),

@@ -15,9 +15,10 @@ from synth.fitting.experiment import (
     BORROWED, DEFAULT_PHONES_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
     heldout_experiment, split_ids, target_frame, write_split,
 )
-from synth.model.geometry import POINT_NAMES, build_network
+from synth.core.landmarks import POINT_NAMES
+from synth.model.geometry import build_network
 from synth.formats.timing import read_timing
-from synth.fitting.tracks import inner_aperture_mm
+from synth.core.landmarks import inner_aperture_mm
 from synth.articulation.visemes import PHONEMES, load_visemes
 
 from shared_data import GRID_DIR, needs_shared

@@ -15,7 +15,7 @@ from synth import pipeline
 from synth.formats import timing
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import InputError
-from synth.model.geometry import POINT_NAMES
+from synth.core.landmarks import POINT_NAMES
 from synth.display.render import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import Phone, Timeline
 from synth.articulation.visemes import PHONEME_CLASS, PHONEMES, VISEME_CLASSES, schedule_from_timeline

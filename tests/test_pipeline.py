@@ -14,7 +14,7 @@ import yaml
 
 import cli
 from synth import pipeline
-from synth.model.geometry import POINT_NAMES
+from synth.core.landmarks import POINT_NAMES
 from synth.articulation.visemes import PHONEMES
 
 REPO = Path(__file__).resolve().parents[1]
@@ -289,7 +289,7 @@ def test_track_records_the_expression_in_force(tmp_path):
     from synth.core.controls import MAX_SIDE_ACTIVATION
     from synth.model.equilibrium import equilibrium
     from synth.articulation.expressions import EXPRESSIONS
-    from synth.model.geometry import POINT_NAMES
+    from synth.core.landmarks import POINT_NAMES
     from synth.pipeline import build_scene
     net = build_scene().net  # the model fitted to the default face, as say uses
     plain, smile = _track_rows(tmp_path), _track_rows(tmp_path, expression={"smile": 0.8})

@@ -25,7 +25,7 @@ from synth.articulation.coarticulation import target_vectors
 from synth.core.controls import ControlSchedule
 from synth.model.dynamics import Simulator
 from synth.core.errors import InputError
-from synth.model.geometry import POINT_NAMES
+from synth.core.landmarks import POINT_NAMES
 from synth.stream import Animator, Posture, phone_from_json
 from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
 from synth.articulation.visemes import schedule_from_timeline

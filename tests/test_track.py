@@ -7,7 +7,7 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from synth.model.geometry import POINT_NAMES
+from synth.core.landmarks import POINT_NAMES
 from synth.output.track import CONTOUR_ROWS, TrackRecorder
 
 CONTROLS = ("risorius", "orbicularis_marginalis", "jaw_mm")

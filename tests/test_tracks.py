@@ -9,13 +9,14 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from synth.core import landmarks as L
 from synth.fitting import tracks as T
 from synth.core.errors import DataFileError, InputError, TimingFormatError
 
 from shared_data import GRID_DIR as GRID, needs_shared
 
 DATA = Path(__file__).resolve().parent / "data" / "tracks"
-LIP = {n: i for i, n in enumerate(T.POINT_NAMES)}
+LIP = {n: i for i, n in enumerate(L.POINT_NAMES)}
 
 HYP = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 
@@ -37,7 +38,7 @@ def grid_arrays(path: Path):
 
 def write_grid(path: Path, times, detected, lip, head=None, *, fmt="%.12f") -> Path:
     """Write a GRID-format track (empty cells where a value is NaN)."""
-    names = list(T.POINT_NAMES) + (list(T.HEAD_POINT_NAMES) if head is not None else [])
+    names = list(L.POINT_NAMES) + (list(T.HEAD_POINT_NAMES) if head is not None else [])
     cols = ["frame", "time_s", "detected"] + [f"{n}_{ax}" for n in names for ax in "xy"]
     pts = lip if head is None else np.concatenate([lip, head], axis=1)
     lines = [",".join(cols)]
@@ -50,7 +51,7 @@ def write_grid(path: Path, times, detected, lip, head=None, *, fmt="%.12f") -> P
 
 def write_mm(path: Path, times, phonemes, points_mm, points_px=None, controls=None) -> Path:
     cols = ["frame", "time_s", "phoneme"]
-    for n in T.POINT_NAMES:
+    for n in L.POINT_NAMES:
         cols += [f"{n}_x_mm", f"{n}_y_mm", f"{n}_x_px", f"{n}_y_px"]
     controls = controls or {}
     cols += [f"u_{k}" for k in controls]
@@ -214,7 +215,7 @@ def test_alignment_missing_file_is_an_input_error(tmp_path):
 
 def test_rest_pose_defines_the_frame(bbaf2n):
     rest = bbaf2n.rest_mm
-    assert T.width_mm(rest) == pytest.approx(T.REST_WIDTH_MM, abs=1e-9)
+    assert L.width_mm(rest) == pytest.approx(T.REST_WIDTH_MM, abs=1e-9)
     np.testing.assert_allclose(0.5 * (rest[LIP["upper_inner"]] + rest[LIP["lower_inner"]]), [0.0, 0.0], atol=1e-9)
     assert rest[LIP["corner_left"], 1] == pytest.approx(rest[LIP["corner_right"], 1], abs=1e-9)
     # y is up and sides are image sides
@@ -228,7 +229,7 @@ def test_rest_pose_defines_the_frame(bbaf2n):
 def test_track_shapes_and_metadata(bbaf2n):
     assert bbaf2n.format == "grid_px"
     assert bbaf2n.points_mm.shape == (75, 7, 2) and bbaf2n.valid.all()
-    assert bbaf2n.point_names == T.POINT_NAMES
+    assert bbaf2n.point_names == L.POINT_NAMES
     assert bbaf2n.fps == 25.0
     np.testing.assert_allclose(bbaf2n.times_s, np.arange(75) / 25.0)
     assert bbaf2n.words[1] == (0.95, 1.18, "bin")  # the sibling .align was found
@@ -266,7 +267,7 @@ def test_rest_frame_choice(kwargs, source, check):
     track = T.read_track(DATA / "bbaf2n.csv", **kwargs)
     assert track.rest_source == source
     assert check(track.times_s[track.rest_frames])
-    assert T.width_mm(track.rest_mm) == pytest.approx(50.0, abs=1e-9)
+    assert L.width_mm(track.rest_mm) == pytest.approx(50.0, abs=1e-9)
 
 
 def test_alignment_given_explicitly_or_in_raw_units_is_the_same(bbaf2n):
@@ -341,7 +342,7 @@ def test_rigid_mouth_on_a_moving_head_becomes_still(tmp_path):
     # Without head points the same motion stays in the track.
     no_head = T.read_track(write_grid(tmp_path / "nohead.csv", np.arange(n) / 25, np.ones(n), lip_f))
     assert no_head.head_motion is None
-    assert np.ptp(T.width_mm(no_head.points_mm)) > 1.0
+    assert np.ptp(L.width_mm(no_head.points_mm)) > 1.0
 
 
 def test_track_without_head_points_is_only_normalised(tmp_path):
@@ -350,7 +351,7 @@ def test_track_without_head_points_is_only_normalised(tmp_path):
     rest_px = np.median(lip[track.rest_frames] * [1, -1], axis=0)
     scale = 50.0 / np.hypot(*(rest_px[1] - rest_px[0]))
     # distances are the pixel distances times the one scale
-    np.testing.assert_allclose(T.inner_aperture_mm(track.points_mm), T.inner_aperture_mm(lip) * scale, atol=1e-9)
+    np.testing.assert_allclose(L.inner_aperture_mm(track.points_mm), L.inner_aperture_mm(lip) * scale, atol=1e-9)
     assert track.rest_width_px == pytest.approx(50.0 / scale)
 
 
@@ -385,7 +386,7 @@ def _bad(tmp_path, text):
     return path
 
 
-GOOD_HEADER = "frame,time_s,detected," + ",".join(f"{n}_{a}" for n in T.POINT_NAMES for a in "xy")
+GOOD_HEADER = "frame,time_s,detected," + ",".join(f"{n}_{a}" for n in L.POINT_NAMES for a in "xy")
 
 
 def good_row(frame: int) -> str:
@@ -457,7 +458,7 @@ def test_musclemouth_fixture():
     assert track.phonemes == ("sil", "sil", "AA", "AA", "M", "sil")
     assert list(track.controls) == ["jaw", "orbicularis"]
     np.testing.assert_allclose(track.controls["jaw"], [0, 0, 0.6, 0.8, 0, 0])
-    np.testing.assert_allclose(T.inner_aperture_mm(track.points_mm[:4]), [0, 0, 7, 10.5])
+    np.testing.assert_allclose(L.inner_aperture_mm(track.points_mm[:4]), [0, 0, 7, 10.5])
     assert track.px_per_mm == pytest.approx(2.0)
     assert track.rest_width_px == pytest.approx(100.0)
     assert track.px_to_mm is None
@@ -494,15 +495,15 @@ POSE = np.array(
 @pytest.mark.parametrize(
     "fn, expected",
     [
-        (T.inner_aperture_mm, 6.0),
-        (T.outer_aperture_mm, math.hypot(0.5, 19.0)),
-        (T.width_mm, math.hypot(50.0, 2.0)),
-        (T.upper_lip_y_mm, 7.0),
-        (T.lower_lip_y_mm, -12.0),
-        (T.chin_y_mm, -40.0),
-        (T.corner_y_mm, 2.0),
-        (T.upper_lip_thickness_mm, 5.0),
-        (T.lower_lip_thickness_mm, 8.0),
+        (L.inner_aperture_mm, 6.0),
+        (L.outer_aperture_mm, math.hypot(0.5, 19.0)),
+        (L.width_mm, math.hypot(50.0, 2.0)),
+        (L.upper_lip_y_mm, 7.0),
+        (L.lower_lip_y_mm, -12.0),
+        (L.chin_y_mm, -40.0),
+        (L.corner_y_mm, 2.0),
+        (L.upper_lip_thickness_mm, 5.0),
+        (L.lower_lip_thickness_mm, 8.0),
     ],
 )
 def test_mouth_measures_on_a_known_pose(fn, expected):
@@ -511,20 +512,20 @@ def test_mouth_measures_on_a_known_pose(fn, expected):
     out = fn(stacked)
     assert out.shape == (3,)
     assert out[0] == pytest.approx(expected) and out[1] == pytest.approx(expected) and np.isnan(out[2])
-    assert T.mouth_measures(POSE)[fn.__name__] == pytest.approx(expected)
+    assert L.mouth_measures(POSE)[fn.__name__] == pytest.approx(expected)
 
 
 @pytest.mark.parametrize("shape", [(7,), (6, 2), (3, 7, 3), ()])
 def test_mouth_measures_reject_wrong_shapes(shape):
     with pytest.raises(InputError, match=r"\(\.\.\., 7, 2\)"):
-        T.inner_aperture_mm(np.zeros(shape))
+        L.inner_aperture_mm(np.zeros(shape))
 
 
 @HYP
 @given(angle=st.floats(-math.pi, math.pi), dx=st.floats(-100, 100), dy=st.floats(-100, 100))
 def test_distance_measures_ignore_rigid_motion(angle, dx, dy):
     moved = T.apply_similarity(POSE, scale=1.0, rotation=rot(angle), translation=np.array([dx, dy]))
-    for fn in (T.inner_aperture_mm, T.outer_aperture_mm, T.width_mm):
+    for fn in (L.inner_aperture_mm, L.outer_aperture_mm, L.width_mm):
         assert fn(moved) == pytest.approx(fn(POSE), abs=1e-9)
 
 
@@ -543,11 +544,11 @@ def test_real_grid_tracks_are_plausible():
     for path in files:
         track = T.read_track(path)
         assert track.words is not None and track.rest_source == "trailing_silence"
-        assert T.width_mm(track.rest_mm) == pytest.approx(50.0, abs=1e-9)
+        assert L.width_mm(track.rest_mm) == pytest.approx(50.0, abs=1e-9)
         assert 30.0 < track.rest_width_px < 50.0  # GRID README: median mouth width 38.4 px
         assert np.nanmedian(track.head_motion.residual_rms_px) < 1.0
-        rest_apertures.append(float(T.inner_aperture_mm(track.rest_mm)))
-        aperture = T.inner_aperture_mm(track.points_mm)
+        rest_apertures.append(float(L.inner_aperture_mm(track.rest_mm)))
+        aperture = L.inner_aperture_mm(track.points_mm)
         t = track.times_s
         in_speech = np.zeros(track.n_frames, bool)
         for start, end, word in track.words:

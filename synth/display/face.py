@@ -29,7 +29,8 @@ import yaml
 
 from ..core.data import MODEL_PACKAGE, resource_path
 from ..core.errors import DataFileError, InputError
-from ..model.geometry import POINT_NAMES, REST_WIDTH_MM
+from ..core.landmarks import POINT_NAMES
+from ..model.geometry import REST_WIDTH_MM
 
 logger = logging.getLogger(__name__)
 

@@ -43,10 +43,12 @@ from ..core.fileio import atomic_output
 from .fit import (DEFAULT_REGULARISATION_MM, SearchOptions, fit_dynamic, fit_static, network_for_track,
                   rest_offset_mm)
 from ..model.dynamics import simulate
-from ..model.geometry import POINT_NAMES, ModelSpec, build_network
+from ..core.landmarks import POINT_NAMES
+from ..model.geometry import ModelSpec, build_network
 from ..core.timeline import SILENCE, VOWELS, Timeline
 from ..formats.timing import read_timing
-from .tracks import LipTrack, inner_aperture_mm, read_track
+from ..core.landmarks import inner_aperture_mm
+from .tracks import LipTrack, read_track
 from ..articulation.visemes import (MAX_BOUNDARY_SHIFT_S, PHONEME_CLASS, PHONEMES, VisemeTable, load_visemes, phone_vectors,
                       schedule_from_timeline)
 

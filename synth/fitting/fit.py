@@ -2,7 +2,7 @@
 
 Section 5.3 of Waters & Frisbie (1995): in every frame the seven digitised points (the
 lip corners, the upper and lower vermilion margins and inner lip edges at the midline,
-the chin; :data:`synth.model.geometry.POINT_NAMES`) are matched by the model, "the Nelder-Mead
+the chin; :data:`synth.core.landmarks.POINT_NAMES`) are matched by the model, "the Nelder-Mead
 optimization procedure then determined the input vector which, when applied to the model,
 best matched the digitized data", best meaning "the minimum total distance between the
 reference points on the digitized frames and the corresponding points on the model".
@@ -83,7 +83,8 @@ from ..core.controls import ControlSchedule
 from ..model.dynamics import INTEGRATORS, Simulator, State
 from ..model.equilibrium import equilibrium
 from ..core.errors import InputError, ModelError, OutputError
-from ..model.geometry import POINT_NAMES, Network, RestShape, build_network
+from ..core.landmarks import POINT_NAMES
+from ..model.geometry import Network, RestShape, build_network
 from ..core.fileio import atomic_output
 
 log = logging.getLogger(__name__)
@@ -195,7 +196,7 @@ class FitResult:
     residual_frac : ndarray, shape (F,)
         ``residual_mm`` divided by the model's rest mouth width (50 mm).
     postures : ndarray, shape (F, 7, 2)
-        The model's seven points (:data:`~synth.model.geometry.POINT_NAMES`) under the fit.
+        The model's seven points (:data:`~synth.core.landmarks.POINT_NAMES`) under the fit.
     n_evaluations : ndarray of int, shape (F,)
         Model evaluations (equilibria or one-frame simulations) spent on each frame.
     seconds : ndarray, shape (F,)
@@ -451,7 +452,7 @@ def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray 
         (:func:`network_for_track`).
     target_points_mm : ndarray, shape (F, 7, 2)
         Normalised points (model frame: mm, y up, rest-centred, rest width 50 mm), in
-        :data:`~synth.model.geometry.POINT_NAMES` order; NaN rows where not measured.
+        :data:`~synth.core.landmarks.POINT_NAMES` order; NaN rows where not measured.
     valid : ndarray of bool, shape (F,), optional
         Frames to fit (default: those whose points are all finite).  Other frames are not
         fitted and their rows stay NaN; the next fitted frame warm-starts from the last

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..core.errors import InputError, OutputError
 from ..core.fileio import atomic_output
-from ..model.geometry import POINT_NAMES
+from ..core.landmarks import POINT_NAMES
 
 log = logging.getLogger(__name__)
 
@@ -126,7 +126,7 @@ def table3_frames(timeline, points: np.ndarray, times_s: np.ndarray, rest_points
     times_s : ndarray, shape (F,)
     rest_points_mm : ndarray, shape (7, 2)
     """
-    from .tracks import inner_aperture_mm
+    from ..core.landmarks import inner_aperture_mm
     phones = timeline.phones
     t = np.asarray(times_s, float)
     seen: dict[str, int] = {}

@@ -21,8 +21,8 @@ scale is fixed by the convention *rest mouth width = 50 mm*
 (:data:`REST_WIDTH_MM`).  A threshold in mm then means the same in every data
 set, whatever the camera distance.
 
-The mouth measures (:func:`inner_aperture_mm`, :func:`width_mm`, ...) are pure
-functions over ``(..., 7, 2)`` point arrays in that frame.
+The mouth measures over ``(..., 7, 2)`` point arrays in that frame are in
+:mod:`synth.core.landmarks`.
 """
 from __future__ import annotations
 
@@ -38,7 +38,8 @@ from types import MappingProxyType
 import numpy as np
 
 from ..core.errors import DataFileError, InputError, TimingFormatError
-from ..model.geometry import POINT_NAMES, REST_WIDTH_MM
+from ..core.landmarks import INDEX, POINT_NAMES, point_distance, width_mm
+from ..model.geometry import REST_WIDTH_MM
 
 logger = logging.getLogger(__name__)
 
@@ -86,7 +87,6 @@ DEFAULT_OFFSET_GUARD_S = 0.12
 #: converged mean and two within 1e-7 px; three cost nothing.
 _GPA_ROUNDS = 3
 
-_LIP = {name: i for i, name in enumerate(POINT_NAMES)}
 _REST_SOURCES = ("trailing", "leading", "both")
 
 
@@ -190,116 +190,6 @@ def _rotation_2d(angle_rad: float) -> np.ndarray:
     c, s = math.cos(angle_rad), math.sin(angle_rad)
     return np.array([[c, -s], [s, c]])
 
-
-# --------------------------------------------------------------------------------------
-# Mouth measures over (..., 7, 2) arrays in the model frame
-# --------------------------------------------------------------------------------------
-
-
-def _check_points(points_mm: np.ndarray) -> np.ndarray:
-    points_mm = np.asarray(points_mm, dtype=float)
-    if points_mm.ndim < 2 or points_mm.shape[-2:] != (len(POINT_NAMES), 2):
-        raise InputError(
-            f"mouth points have shape {points_mm.shape}; expected (..., {len(POINT_NAMES)}, 2) in POINT_NAMES order"
-        )
-    return points_mm
-
-
-def _dist(points_mm: np.ndarray, a: str, b: str) -> np.ndarray:
-    p = _check_points(points_mm)
-    diff = p[..., _LIP[b], :] - p[..., _LIP[a], :]
-    return np.hypot(diff[..., 0], diff[..., 1])
-
-
-def inner_aperture_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Inner lip opening: distance ``upper_inner`` to ``lower_inner``.
-
-    Parameters
-    ----------
-    points_mm : ndarray, shape (..., 7, 2)
-        Points in :data:`POINT_NAMES` order, model frame.
-
-    Returns
-    -------
-    ndarray, shape (...)
-        Euclidean distance (never negative; ~0 at a bilabial closure). NaN
-        where a point is NaN.
-    """
-    return _dist(points_mm, "upper_inner", "lower_inner")
-
-
-def outer_aperture_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Outer lip height: distance ``upper_outer`` to ``lower_outer``, shape (...)."""
-    return _dist(points_mm, "upper_outer", "lower_outer")
-
-
-def width_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Mouth width: distance ``corner_left`` to ``corner_right``, shape (...)."""
-    return _dist(points_mm, "corner_left", "corner_right")
-
-
-def upper_lip_y_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Height of the upper vermilion margin (``upper_outer`` y, up positive), shape (...)."""
-    return _check_points(points_mm)[..., _LIP["upper_outer"], 1]
-
-
-def lower_lip_y_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Height of the lower vermilion margin (``lower_outer`` y, up positive), shape (...)."""
-    return _check_points(points_mm)[..., _LIP["lower_outer"], 1]
-
-
-def chin_y_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Height of the chin point (``chin`` y; more negative = jaw lower), shape (...)."""
-    return _check_points(points_mm)[..., _LIP["chin"], 1]
-
-
-def corner_y_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Mean height of the two lip corners (raised in a smile), shape (...)."""
-    p = _check_points(points_mm)
-    return 0.5 * (p[..., _LIP["corner_left"], 1] + p[..., _LIP["corner_right"], 1])
-
-
-def upper_lip_thickness_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Visible upper-lip red height: ``upper_outer`` y minus ``upper_inner`` y, shape (...)."""
-    p = _check_points(points_mm)
-    return p[..., _LIP["upper_outer"], 1] - p[..., _LIP["upper_inner"], 1]
-
-
-def lower_lip_thickness_mm(points_mm: np.ndarray) -> np.ndarray:
-    """Visible lower-lip red height: ``lower_inner`` y minus ``lower_outer`` y, shape (...)."""
-    p = _check_points(points_mm)
-    return p[..., _LIP["lower_inner"], 1] - p[..., _LIP["lower_outer"], 1]
-
-
-#: Name -> function of every scalar mouth measure, for tables and fidelity reports.
-MOUTH_MEASURES = MappingProxyType(
-    {
-        "inner_aperture_mm": inner_aperture_mm,
-        "outer_aperture_mm": outer_aperture_mm,
-        "width_mm": width_mm,
-        "upper_lip_y_mm": upper_lip_y_mm,
-        "lower_lip_y_mm": lower_lip_y_mm,
-        "chin_y_mm": chin_y_mm,
-        "corner_y_mm": corner_y_mm,
-        "upper_lip_thickness_mm": upper_lip_thickness_mm,
-        "lower_lip_thickness_mm": lower_lip_thickness_mm,
-    }
-)
-
-
-def mouth_measures(points_mm: np.ndarray) -> dict[str, np.ndarray]:
-    """All of :data:`MOUTH_MEASURES` at once.
-
-    Parameters
-    ----------
-    points_mm : ndarray, shape (..., 7, 2)
-
-    Returns
-    -------
-    dict of str to ndarray, each of shape (...)
-    """
-    points_mm = _check_points(points_mm)
-    return {name: fn(points_mm) for name, fn in MOUTH_MEASURES.items()}
 
 
 # --------------------------------------------------------------------------------------
@@ -556,9 +446,9 @@ class LipTrack:
 
     def point_mm(self, name: str) -> np.ndarray:
         """Trajectory of one point, shape (F, 2)."""
-        if name not in _LIP:
+        if name not in INDEX:
             raise InputError(f"unknown lip point {name!r}; expected one of {', '.join(POINT_NAMES)}")
-        return self.points_mm[:, _LIP[name], :]
+        return self.points_mm[:, INDEX[name], :]
 
     def mm_to_px(self, points_mm: np.ndarray) -> np.ndarray:
         """Map model-frame points back to each frame's raw image pixels.
@@ -840,8 +730,8 @@ def _choose_rest_frames(
 
 def _normaliser(rest: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     """Similarity (s, R, t) taking a rest pose (7, 2; y up) to the model frame."""
-    origin = 0.5 * (rest[_LIP["upper_inner"]] + rest[_LIP["lower_inner"]])
-    d = rest[_LIP["corner_right"]] - rest[_LIP["corner_left"]]
+    origin = 0.5 * (rest[INDEX["upper_inner"]] + rest[INDEX["lower_inner"]])
+    d = rest[INDEX["corner_right"]] - rest[INDEX["corner_left"]]
     width = float(np.hypot(*d))
     if not width > 0:
         raise DataFileError(f"rest mouth width is {width} px; expected corners apart")
@@ -1004,7 +894,7 @@ def _read_mm_track(path, header, rows, frames, times_s, fps, words, rest_frames,
     if points_px is not None:
         ok = valid & np.isfinite(points_px).all(axis=(1, 2))
         if ok.any():
-            ratio = _dist(points_px[ok], "corner_left", "corner_right") / width_mm(points_mm[ok])
+            ratio = point_distance(points_px[ok], "corner_left", "corner_right") / width_mm(points_mm[ok])
             px_per_mm = float(np.median(ratio))
             rest_width_px = px_per_mm * REST_WIDTH_MM
     return LipTrack(

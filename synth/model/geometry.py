@@ -31,10 +31,6 @@ from ..core.errors import DataFileError, InputError
 #: value; an image's pixels-per-mm comes from its rest corner-to-corner distance.
 REST_WIDTH_MM = 50.0
 
-#: The seven points digitized in the paper (section 5.3), in this order everywhere.
-POINT_NAMES = (
-    "corner_left", "corner_right", "upper_outer", "lower_outer", "upper_inner", "lower_inner", "chin",
-)
 
 MUSCLE_ROWS = ("upper_outer", "upper_inner", "lower_outer", "lower_inner", "corner", "corner_band")
 SPRING_KINDS = ("row", "rung", "brace", "anchor", "muscle", "jaw")

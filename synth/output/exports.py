@@ -92,7 +92,8 @@ from ..core.controls import ControlSchedule
 from ..model.equilibrium import equilibrium
 from ..core.errors import InputError
 from ..core.fileio import write_text_atomic
-from ..model.geometry import POINT_NAMES, Network
+from ..core.landmarks import POINT_NAMES
+from ..model.geometry import Network
 from ..display.render import UPPER_INCISOR_EDGE_MM
 from ..articulation.visemes import PHONEME_CLASS, VISEME_CLASSES, VisemeTable
 
@@ -199,7 +200,7 @@ def shape_features(points_mm: np.ndarray, *, rest_points_mm: np.ndarray,
     Parameters
     ----------
     points_mm : ndarray, shape (F, 7, 2)
-        The seven points per frame (:data:`~synth.model.geometry.POINT_NAMES` order), model mm.
+        The seven points per frame (:data:`~synth.core.landmarks.POINT_NAMES` order), model mm.
     rest_points_mm : ndarray, shape (7, 2)
         The same points at rest (``net.landmarks(net.rest_positions_mm)``).
     jaw_mm : ndarray, shape (F,), optional

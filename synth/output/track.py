@@ -45,7 +45,7 @@ from typing import TextIO
 import numpy as np
 
 from ..core.errors import InputError, OutputError
-from ..model.geometry import POINT_NAMES
+from ..core.landmarks import POINT_NAMES
 from ..core.fileio import atomic_output
 
 CONTOUR_ROWS = ("upper_inner", "upper_outer", "lower_inner", "lower_outer")
