@@ -43,7 +43,7 @@ def point_distance(points_mm: np.ndarray, a: str, b: str) -> np.ndarray:
     """Euclidean distance from point ``a`` to point ``b`` (names of :data:`POINT_NAMES`), shape (...)."""
     p = _check_points(points_mm)
     diff = p[..., INDEX[b], :] - p[..., INDEX[a], :]
-    return np.hypot(diff[..., 0], diff[..., 1])
+    return np.hypot(diff[..., X], diff[..., Y])
 
 
 def inner_aperture_mm(points_mm: np.ndarray) -> np.ndarray:
@@ -75,35 +75,35 @@ def width_mm(points_mm: np.ndarray) -> np.ndarray:
 
 def upper_lip_y_mm(points_mm: np.ndarray) -> np.ndarray:
     """Height of the upper vermilion margin (``upper_outer`` y, up positive), shape (...)."""
-    return _check_points(points_mm)[..., INDEX["upper_outer"], 1]
+    return _check_points(points_mm)[..., UPPER_OUTER, Y]
 
 
 def lower_lip_y_mm(points_mm: np.ndarray) -> np.ndarray:
     """Height of the lower vermilion margin (``lower_outer`` y, up positive), shape (...)."""
-    return _check_points(points_mm)[..., INDEX["lower_outer"], 1]
+    return _check_points(points_mm)[..., LOWER_OUTER, Y]
 
 
 def chin_y_mm(points_mm: np.ndarray) -> np.ndarray:
     """Height of the chin point (``chin`` y; more negative = jaw lower), shape (...)."""
-    return _check_points(points_mm)[..., INDEX["chin"], 1]
+    return _check_points(points_mm)[..., CHIN, Y]
 
 
 def corner_y_mm(points_mm: np.ndarray) -> np.ndarray:
     """Mean height of the two lip corners (raised in a smile), shape (...)."""
     p = _check_points(points_mm)
-    return 0.5 * (p[..., INDEX["corner_left"], 1] + p[..., INDEX["corner_right"], 1])
+    return 0.5 * (p[..., CORNER_LEFT, Y] + p[..., CORNER_RIGHT, Y])
 
 
 def upper_lip_thickness_mm(points_mm: np.ndarray) -> np.ndarray:
     """Visible upper-lip red height: ``upper_outer`` y minus ``upper_inner`` y, shape (...)."""
     p = _check_points(points_mm)
-    return p[..., INDEX["upper_outer"], 1] - p[..., INDEX["upper_inner"], 1]
+    return p[..., UPPER_OUTER, Y] - p[..., UPPER_INNER, Y]
 
 
 def lower_lip_thickness_mm(points_mm: np.ndarray) -> np.ndarray:
     """Visible lower-lip red height: ``lower_inner`` y minus ``lower_outer`` y, shape (...)."""
     p = _check_points(points_mm)
-    return p[..., INDEX["lower_inner"], 1] - p[..., INDEX["lower_outer"], 1]
+    return p[..., LOWER_INNER, Y] - p[..., LOWER_OUTER, Y]
 
 
 #: Name -> function of every scalar mouth measure, for tables and fidelity reports.

@@ -45,7 +45,7 @@ from typing import TextIO
 import numpy as np
 
 from ..core.errors import InputError, OutputError
-from ..core.landmarks import POINT_NAMES
+from ..core.landmarks import POINT_NAMES, X, Y
 from ..core.fileio import atomic_output
 
 CONTOUR_ROWS = ("upper_inner", "upper_outer", "lower_inner", "lower_outer")
@@ -116,7 +116,7 @@ class TrackRecorder:
             row = [self.frames[i], f"{self.times[i]:.6f}", self.phonemes[i]]
             mm, px = self.points_mm[i], self.points_px[i]
             for k in range(len(POINT_NAMES)):
-                row += [f"{mm[k, 0]:.6f}", f"{mm[k, 1]:.6f}", f"{px[k, 0]:.4f}", f"{px[k, 1]:.4f}"]
+                row += [f"{mm[k, X]:.6f}", f"{mm[k, Y]:.6f}", f"{px[k, X]:.4f}", f"{px[k, Y]:.4f}"]
             u = self.controls[i]
             row += [""] * len(self.control_names) if u is None else [f"{x:.6f}" for x in u]
             w.writerow(row)
