@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from synth.articulation import coarticulation as co
 from synth.core.controls import JAW, ControlSchedule, activation_rise
 from synth.core.errors import InputError
+from synth.core.landmarks import CHIN
 from synth.fitting.experiment import _trajectory_targets
 from synth.core.timeline import Phone, Timeline
 
@@ -126,7 +127,7 @@ def test_trajectory_targets_recover_the_keys_that_made_the_tracks(seed):
         lips, jaw = co.dominance_weights(tl, t)
         K = np.array([keys[phonemes.index(p)] if p != "sil" else np.zeros((7, 2)) for p in seq])
         motion = np.einsum("fi,ijk->fjk", lips, K)
-        motion[:, 6] = np.einsum("fi,ik->fk", jaw, K[:, 6])
+        motion[:, CHIN] = np.einsum("fi,ik->fk", jaw, K[:, CHIN])
         trajectories.append((tuple(seq), lips, jaw, motion))
     p = phonemes.index("P")
     prior = keys + 1.0                    # wrong everywhere but at the fixed P

@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from synth import pipeline
 from synth.core.controls import ControlSchedule
+from synth.core.landmarks import LOWER_INNER, UPPER_INNER, Y
 from synth.model.dynamics import Simulator
 from synth.model.equilibrium import equilibrium
 
@@ -105,14 +106,14 @@ def test_marginalis_closes_the_lips_against_an_open_jaw(net, jaw_mm):
     cs = net.controls
     open_X = equilibrium(net, cs.vector(jaw_mm=jaw_mm))
     shut_X = equilibrium(net, cs.vector(jaw_mm=jaw_mm, orbicularis_marginalis=0.8))
-    aperture = lambda X: float(np.diff(net.landmarks(X)[[5, 4], 1])[0])  # noqa: E731
+    aperture = lambda X: float(np.diff(net.landmarks(X)[[LOWER_INNER, UPPER_INNER], Y])[0])  # noqa: E731
     assert aperture(open_X) > 0.5 * jaw_mm
     assert -1e-9 <= aperture(shut_X) <= 0.05
     assert _crossing_mm(net, shut_X) >= -1e-6
     # closing harder keeps the contact (no crossing) and moves the upper lip further down
     harder = equilibrium(net, cs.vector(jaw_mm=jaw_mm, orbicularis_marginalis=1.0))
     assert _crossing_mm(net, harder) >= -1e-6
-    assert net.landmarks(harder)[4, 1] <= net.landmarks(shut_X)[4, 1] + 1e-9
+    assert net.landmarks(harder)[UPPER_INNER, Y] <= net.landmarks(shut_X)[UPPER_INNER, Y] + 1e-9
 
 
 def test_marginalis_narrows_a_wide_opening_monotonically(net):
@@ -120,7 +121,7 @@ def test_marginalis_narrows_a_wide_opening_monotonically(net):
     touch, and then holds them at contact."""
     cs = net.controls
     apertures = [float(np.diff(net.landmarks(equilibrium(net, cs.vector(jaw_mm=16.0, orbicularis_marginalis=u)))
-                               [[5, 4], 1])[0]) for u in (0.0, 0.25, 0.5, 0.75, 1.0)]
+                               [[LOWER_INNER, UPPER_INNER], Y])[0]) for u in (0.0, 0.25, 0.5, 0.75, 1.0)]
     assert all(b < a for a, b in zip(apertures[:-1], apertures[1:-1]))
     assert apertures[-2] > 0.0 and abs(apertures[-1]) <= 1e-6
 
@@ -130,4 +131,4 @@ def test_marginalis_alone_leaves_the_rest_pose_at_rest_but_pressed(net):
     X = equilibrium(net, net.controls.vector(orbicularis_marginalis=0.5))
     assert _crossing_mm(net, X) >= -1e-6
     L = net.landmarks(X)
-    assert abs(L[4, 1] - L[5, 1]) <= 1e-6
+    assert abs(L[UPPER_INNER, Y] - L[LOWER_INNER, Y]) <= 1e-6

@@ -15,16 +15,16 @@ from synth.fitting.experiment import (
     BORROWED, DEFAULT_PHONES_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
     heldout_experiment, split_ids, target_frame, write_split,
 )
-from synth.core.landmarks import POINT_NAMES
 from synth.model.geometry import build_network
 from synth.formats.timing import read_timing
-from synth.core.landmarks import inner_aperture_mm
+from synth.core.landmarks import (
+    CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER, X, Y, inner_aperture_mm,
+)
 from synth.articulation.visemes import PHONEMES, load_visemes
 
 from shared_data import GRID_DIR, needs_shared
 
 needs_grid = needs_shared("grid_s1/index.csv", "grid_s1/tracks")
-UP, LO = POINT_NAMES.index("upper_inner"), POINT_NAMES.index("lower_inner")
 REPO_TABLE = Path(__file__).resolve().parents[1] / "visemes" / "visemes.yaml"
 
 
@@ -64,7 +64,7 @@ def test_grid_split_is_200_40_and_matches_the_recorded_file():
 # ---- target frames -------------------------------------------------------------------------
 def _toy_track(F=10):
     rest = np.zeros((7, 2))
-    rest[:, 0] = np.arange(7)
+    rest[:, X] = np.arange(7)
     pts = np.repeat(rest[None], F, axis=0).copy()
     times = np.arange(F) * 0.04
     return rest, pts, times
@@ -73,10 +73,10 @@ def _toy_track(F=10):
 @pytest.mark.parametrize("phoneme, expected", [("AA", 6), ("P", 3), ("S", 3)])
 def test_target_frame_extreme_or_closure(phoneme, expected):
     rest, pts, times = _toy_track()
-    pts[3, LO, 1] = pts[3, UP, 1] - 0.0     # frame 3: lips touching (least aperture)
-    pts[:, LO, 1] -= 2.0                   # lips apart everywhere else
-    pts[3, LO, 1] += 2.0
-    pts[6, :, 1] -= 5.0                    # frame 6: furthest from rest
+    pts[3, LOWER_INNER, Y] = pts[3, UPPER_INNER, Y] - 0.0   # frame 3: lips touching (least aperture)
+    pts[:, LOWER_INNER, Y] -= 2.0                           # lips apart everywhere else
+    pts[3, LOWER_INNER, Y] += 2.0
+    pts[6, :, Y] -= 5.0                                     # frame 6: furthest from rest
     valid = np.ones(10, bool)
     k = target_frame(pts, rest, times, valid, start_s=0.1, end_s=0.3, phoneme=phoneme)
     assert k == expected
@@ -86,7 +86,7 @@ def test_target_frame_extreme_or_closure(phoneme, expected):
 
 def test_target_frame_skips_invalid_and_handles_short_phones():
     rest, pts, times = _toy_track()
-    pts[6, :, 1] -= 5.0
+    pts[6, :, Y] -= 5.0
     valid = np.ones(10, bool)
     valid[6] = False
     assert target_frame(pts, rest, times, valid, start_s=0.1, end_s=0.3, phoneme="AA") != 6
@@ -101,7 +101,7 @@ def test_keyframe_baseline_interpolates_and_holds():
     keys = np.zeros((2, 7, 2))
     keys[1] += 4.0
     out = keyframe_baseline(mids, keys, np.array([0.0, 0.1, 0.2, 0.3, 0.5]))
-    np.testing.assert_allclose(out[:, 0, 0], [0.0, 0.0, 2.0, 4.0, 4.0])
+    np.testing.assert_allclose(out[:, CORNER_LEFT, X], [0.0, 0.0, 2.0, 4.0, 4.0])
     assert out.shape == (5, 7, 2)
     with pytest.raises(InputError, match="strictly increasing"):
         keyframe_baseline(np.array([0.2, 0.2]), keys, np.array([0.0]))
@@ -111,8 +111,8 @@ def test_rmse_is_root_mean_square_point_distance():
     rng = np.random.default_rng(3)
     B = rng.normal(size=(20, 7, 2))
     A = B.copy()
-    A[:, :, 0] += 3.0
-    A[:, :, 1] += 4.0                 # every point 5 mm off
+    A[:, :, X] += 3.0
+    A[:, :, Y] += 4.0                 # every point 5 mm off
     per, overall = rmse_mm(A, B)
     np.testing.assert_allclose(per, 5.0)
     assert overall == pytest.approx(5.0)
@@ -361,11 +361,12 @@ def test_median_target_puts_lips_in_contact_only_within_tracker_noise():
     rest = np.zeros((7, 2))
     rng = np.random.default_rng(5)
     closed = rng.normal(0.0, 0.05, size=(9, 7, 2))
-    closed[:, 4, 1] += 0.1          # upper lip a little above the lower: tracker noise
+    closed[:, UPPER_INNER, Y] += 0.1    # upper lip a little above the lower: tracker noise
     target = _median_target(rest, closed)
-    assert target[4, 1] == target[5, 1]
-    np.testing.assert_allclose(target[[0, 1, 2, 3, 6]], np.median(closed, axis=0)[[0, 1, 2, 3, 6]])
+    assert target[UPPER_INNER, Y] == target[LOWER_INNER, Y]
+    others = [CORNER_LEFT, CORNER_RIGHT, UPPER_OUTER, LOWER_OUTER, CHIN]
+    np.testing.assert_allclose(target[others], np.median(closed, axis=0)[others])
     apart = closed.copy()
-    apart[:, 4, 1] += 2 * CONTACT_NOISE_MM
+    apart[:, UPPER_INNER, Y] += 2 * CONTACT_NOISE_MM
     target = _median_target(rest, apart)
-    assert target[4, 1] - target[5, 1] > CONTACT_NOISE_MM
+    assert target[UPPER_INNER, Y] - target[LOWER_INNER, Y] > CONTACT_NOISE_MM

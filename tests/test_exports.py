@@ -15,7 +15,7 @@ from synth import pipeline
 from synth.formats import timing
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import InputError
-from synth.core.landmarks import POINT_NAMES
+from synth.core.landmarks import CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, POINT_NAMES, UPPER_INNER, X, Y
 from synth.display.render import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import Phone, Timeline
 from synth.articulation.visemes import PHONEME_CLASS, PHONEMES, VISEME_CLASSES, schedule_from_timeline
@@ -87,10 +87,10 @@ def test_the_label_never_decides_anything_else(targets, rest):
 def _posture(rest, *, aperture=0.0, width_scale=1.0, upper_lift=0.0, chin_drop=0.0):
     """A synthetic posture: the rest points with the inner lips parted and the corners scaled."""
     p = rest.copy()
-    p[[0, 1], 0] *= width_scale
-    p[4, 1] += upper_lift
-    p[5, 1] = p[4, 1] - aperture
-    p[6, 1] -= chin_drop
+    p[[CORNER_LEFT, CORNER_RIGHT], X] *= width_scale
+    p[UPPER_INNER, Y] += upper_lift
+    p[LOWER_INNER, Y] = p[UPPER_INNER, Y] - aperture
+    p[CHIN, Y] -= chin_drop
     return p
 
 
@@ -129,7 +129,7 @@ def test_any_posture_gets_one_shape_and_contact_means_closed(rest, noise, apertu
     p = _posture(rest, aperture=aperture) + np.reshape(noise, (7, 2))
     shape = ex.classify_shapes(p[None], rest_points_mm=rest)[0]
     assert shape in ex.SHAPES and shape != "H"
-    closed = p[4, 1] - p[5, 1] <= ex.CONTACT_MM
+    closed = p[UPPER_INNER, Y] - p[LOWER_INNER, Y] <= ex.CONTACT_MM
     assert (shape in ("A", "X")) == closed
 
 

@@ -12,6 +12,7 @@ from synth.speech import tts
 from synth.model.equilibrium import equilibrium
 from synth.articulation.expressions import EXPRESSIONS, MAX_TOTAL_WEIGHT, expression_full, parse_expression
 from synth.core.errors import InputError
+from synth.core.landmarks import CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, UPPER_INNER, X, Y
 from synth.display.render import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import VOWELS
 
@@ -43,7 +44,7 @@ def test_every_bilabial_closes_at_100_fps(scene, rate):
     closed = []
     for text in TEXTS:
         timeline, times, P = _run(scene, text, rate)
-        aperture = P[:, 4, 1] - P[:, 5, 1]
+        aperture = P[:, UPPER_INNER, Y] - P[:, LOWER_INNER, Y]
         for ph in timeline.phones:
             if ph.phoneme in ("P", "B", "M"):
                 inside = (times >= ph.start_s) & (times < ph.end_s)
@@ -60,7 +61,7 @@ def test_labiodentals_reach_the_upper_teeth(scene, rate):
         for ph in timeline.phones:
             if ph.phoneme in ("F", "V"):
                 inside = (times >= ph.start_s) & (times < ph.end_s)
-                assert P[inside, 5, 1].max() >= UPPER_INCISOR_EDGE_MM - 0.2, (text, ph)
+                assert P[inside, LOWER_INNER, Y].max() >= UPPER_INCISOR_EDGE_MM - 0.2, (text, ph)
 
 
 def _undershoot(scene, rate):
@@ -75,7 +76,8 @@ def _undershoot(scene, rate):
         vowels = [p for p in timeline.phones if p.phoneme in VOWELS]
         for k, i in enumerate(order):
             target = net.landmarks(equilibrium(net, scene.visemes.vector(vowels[i].phoneme)))
-            short.append(abs((target[4, 1] - target[5, 1]) - (P[k, 4, 1] - P[k, 5, 1])))
+            short.append(abs((target[UPPER_INNER, Y] - target[LOWER_INNER, Y])
+                             - (P[k, UPPER_INNER, Y] - P[k, LOWER_INNER, Y])))
     return float(np.mean(short))
 
 
@@ -88,7 +90,7 @@ def _width_at_t(scene, word):
     t = next(p for p in timeline.phones if p.phoneme == "T")
     mid = 0.5 * (t.start_s + t.end_s)
     P = _points(scene, timeline, np.array([0.0, mid]))
-    return P[-1, 1, 0] - P[-1, 0, 0]
+    return P[-1, CORNER_RIGHT, X] - P[-1, CORNER_LEFT, X]
 
 
 @pytest.mark.parametrize("rounded,spread", [("too", "tee"), ("two", "tea"), ("stew", "steep")])
@@ -113,7 +115,7 @@ def test_bilabials_close_while_smiling(scene, timelines, expression):
     for (text, rate), timeline in timelines.items():
         times = np.arange(0.0, timeline.duration_s, 0.01)
         P = _points(scene, timeline, times, opts)
-        aperture = P[:, 4, 1] - P[:, 5, 1]
+        aperture = P[:, UPPER_INNER, Y] - P[:, LOWER_INNER, Y]
         for ph in timeline.phones:
             if ph.phoneme in ("P", "B", "M"):
                 inside = (times >= ph.start_s) & (times < ph.end_s)
@@ -123,7 +125,7 @@ def test_bilabials_close_while_smiling(scene, timelines, expression):
 def test_the_smile_shows(scene):
     """Corners higher and wider than at rest."""
     rest = scene.net.landmarks(equilibrium(scene.net, u_full=expression_full(scene.net.controls, {"smile": 0.6})))
-    assert rest[1, 1] > 0.5 and rest[1, 0] - rest[0, 0] > 50.5
+    assert rest[CORNER_RIGHT, Y] > 0.5 and rest[CORNER_RIGHT, X] - rest[CORNER_LEFT, X] > 50.5
 
 
 def test_speaking_through_an_expression_presses_harder_and_holds_longer():

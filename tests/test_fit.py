@@ -12,6 +12,7 @@ from synth.core.controls import ControlSchedule
 from synth.model.dynamics import State, simulate
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import InputError, OutputError
+from synth.core.landmarks import CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, X, Y
 from synth.fitting.fit import (
     PRECISE_SEARCH, FitResult, SearchOptions, fit_dynamic, fit_static, network_for_track, rest_offset_mm,
     write_fit_csv,
@@ -72,8 +73,8 @@ def test_every_tried_vector_is_within_bounds(net, monkeypatch):
 
     monkeypatch.setattr(fit_module, "equilibrium", spy)
     target = net.landmarks(net.rest_positions_mm).copy()
-    target[0, 0], target[1, 0] = -40.0, 40.0
-    target[[3, 5, 6], 1] -= 30.0
+    target[CORNER_LEFT, X], target[CORNER_RIGHT, X] = -40.0, 40.0
+    target[[LOWER_OUTER, LOWER_INNER, CHIN], Y] -= 30.0
     r = fit_static(net, np.stack([target, target]), regularisation=0.0)
     tried = np.array(seen)
     lo, hi = net.controls.lower, net.controls.upper

@@ -25,7 +25,7 @@ from synth.articulation.coarticulation import target_vectors
 from synth.core.controls import ControlSchedule
 from synth.model.dynamics import Simulator
 from synth.core.errors import InputError
-from synth.core.landmarks import POINT_NAMES
+from synth.core.landmarks import CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, POINT_NAMES, UPPER_INNER, X, Y
 from synth.stream import Animator, Posture, phone_from_json
 from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
 from synth.articulation.visemes import schedule_from_timeline
@@ -405,11 +405,11 @@ def test_an_expression_streams_as_say_draws_it(scene):
     got = [smiling.posture_at(t) for t in times]
     assert max(float(np.abs(p.positions_mm - X).max()) for p, X in zip(got, ref)) <= 1e-9
     neutral = Animator(pipeline.control_schedule(scene, timeline), scene=scene)
-    def width(p):                                             # corner_right - corner_left
-        return p.points_mm[1, 0] - p.points_mm[0, 0]
+    def width(p):
+        return p.points_mm[CORNER_RIGHT, X] - p.points_mm[CORNER_LEFT, X]
     wider = [width(p) - width(neutral.posture_at(t)) for p, t in zip(got, times)]
     assert min(wider[len(wider) // 4:]) > 1.0                 # mm, once the smile has risen
-    inner = np.array([p.points_mm[4, 1] - p.points_mm[5, 1] for p in got])
+    inner = np.array([p.points_mm[UPPER_INNER, Y] - p.points_mm[LOWER_INNER, Y] for p in got])
     in_p = np.array([p.phoneme == "P" for p in got])
     assert inner[in_p].min() <= 0.3
 
@@ -448,7 +448,7 @@ def test_streamed_bilabials_close(scene, closure_timelines, name, expression):
         times = np.arange(0.0, timeline.duration_s, 0.01)
         anim = Animator(timeline, scene=scene, options=opts)
         points = np.array([anim.posture_at(t).points_mm for t in times])
-        inner = points[:, 4, 1] - points[:, 5, 1]                 # upper_inner - lower_inner
+        inner = points[:, UPPER_INNER, Y] - points[:, LOWER_INNER, Y]
         for i, ph in enumerate(timeline.phones):
             if ph.phoneme in ("P", "B", "M"):
                 bilabials += 1
@@ -623,7 +623,8 @@ def test_the_stdin_example_speaks_through_an_expression(scene, timeline):
     neutral = Animator(timeline, scene=scene, grid_hz=25)
     last = rows[-1]["points_mm"]
     plain = neutral.posture_at(rows[-1]["time_s"]).points_mm
-    assert (last["corner_right"][0] - last["corner_left"][0]) - (plain[1, 0] - plain[0, 0]) > 1.0   # mm wider
+    wider_mm = (last["corner_right"][0] - last["corner_left"][0]) - (plain[CORNER_RIGHT, X] - plain[CORNER_LEFT, X])
+    assert wider_mm > 1.0
 
 
 @pytest.fixture(scope="module")

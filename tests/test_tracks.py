@@ -16,7 +16,6 @@ from synth.core.errors import DataFileError, InputError, TimingFormatError
 from shared_data import GRID_DIR as GRID, needs_shared
 
 DATA = Path(__file__).resolve().parent / "data" / "tracks"
-LIP = {n: i for i, n in enumerate(L.POINT_NAMES)}
 
 HYP = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 
@@ -216,11 +215,11 @@ def test_alignment_missing_file_is_an_input_error(tmp_path):
 def test_rest_pose_defines_the_frame(bbaf2n):
     rest = bbaf2n.rest_mm
     assert L.width_mm(rest) == pytest.approx(T.REST_WIDTH_MM, abs=1e-9)
-    np.testing.assert_allclose(0.5 * (rest[LIP["upper_inner"]] + rest[LIP["lower_inner"]]), [0.0, 0.0], atol=1e-9)
-    assert rest[LIP["corner_left"], 1] == pytest.approx(rest[LIP["corner_right"], 1], abs=1e-9)
+    np.testing.assert_allclose(0.5 * (rest[L.UPPER_INNER] + rest[L.LOWER_INNER]), [0.0, 0.0], atol=1e-9)
+    assert rest[L.CORNER_LEFT, L.Y] == pytest.approx(rest[L.CORNER_RIGHT, L.Y], abs=1e-9)
     # y is up and sides are image sides
-    assert rest[LIP["corner_left"], 0] < 0 < rest[LIP["corner_right"], 0]
-    assert rest[LIP["upper_outer"], 1] > 0 > rest[LIP["lower_outer"], 1] > rest[LIP["chin"], 1]
+    assert rest[L.CORNER_LEFT, L.X] < 0 < rest[L.CORNER_RIGHT, L.X]
+    assert rest[L.UPPER_OUTER, L.Y] > 0 > rest[L.LOWER_OUTER, L.Y] > rest[L.CHIN, L.Y]
     assert bbaf2n.px_per_mm == pytest.approx(bbaf2n.rest_width_px / 50.0)
     # the per-frame median over the rest frames is close to the rest pose (lips still)
     np.testing.assert_allclose(np.median(bbaf2n.points_mm[bbaf2n.rest_frames], axis=0), rest, atol=0.5)
@@ -349,7 +348,7 @@ def test_track_without_head_points_is_only_normalised(tmp_path):
     times, detected, lip, _ = grid_arrays(DATA / "bbaf2n.csv")
     track = T.read_track(write_grid(tmp_path / "lips.csv", times, detected, lip), align=DATA / "bbaf2n.align")
     rest_px = np.median(lip[track.rest_frames] * [1, -1], axis=0)
-    scale = 50.0 / np.hypot(*(rest_px[1] - rest_px[0]))
+    scale = 50.0 / np.hypot(*(rest_px[L.CORNER_RIGHT] - rest_px[L.CORNER_LEFT]))
     # distances are the pixel distances times the one scale
     np.testing.assert_allclose(L.inner_aperture_mm(track.points_mm), L.inner_aperture_mm(lip) * scale, atol=1e-9)
     assert track.rest_width_px == pytest.approx(50.0 / scale)

@@ -7,6 +7,7 @@ import pytest
 from synth.articulation.coarticulation import target_vectors
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import DataFileError
+from synth.core.landmarks import CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, UPPER_INNER, X, Y
 from synth.model.geometry import build_network, load_muscle_model
 from synth.display.render import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import Phone, Timeline
@@ -21,11 +22,11 @@ def postures(net, table):
 
 
 def _aperture(pts):
-    return pts[4, 1] - pts[5, 1]
+    return pts[UPPER_INNER, Y] - pts[LOWER_INNER, Y]
 
 
 def _width(pts):
-    return pts[1, 0] - pts[0, 0]
+    return pts[CORNER_RIGHT, X] - pts[CORNER_LEFT, X]
 
 
 def test_table_covers_every_phoneme_with_provenance(table):
@@ -40,7 +41,7 @@ def test_bilabials_close(postures, phoneme):
 
 @pytest.mark.parametrize("phoneme", ["F", "V"])
 def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
-    lower_lip = postures[phoneme][5, 1]
+    lower_lip = postures[phoneme][LOWER_INNER, Y]
     assert abs(lower_lip - UPPER_INCISOR_EDGE_MM) <= 1.0
     assert _aperture(postures[phoneme]) > 0.5  # the upper lip is lifted off the teeth
 
