@@ -63,12 +63,18 @@ sys.path.insert(0, str(REPO / "bench"))
 from fidelity import GRID, MEASURES, PHONES, measures, split_ids  # noqa: E402
 from synth.articulation import coarticulation  # noqa: E402
 from synth.articulation.boundaries import articulatory_timeline, with_boundaries  # noqa: E402
+from synth.core.landmarks import CHIN  # noqa: E402
 from synth.fitting.experiment import (blend_lip_measures, lagged_params, lip_fitted_boundaries,  # noqa: E402
                               lip_measure_keys, phone_onehot)
 from synth.model.geometry import build_network  # noqa: E402
 from synth.articulation.visemes import load_visemes  # noqa: E402
 from synth.formats.timing import read_timing  # noqa: E402
 from synth.fitting.tracks import read_track  # noqa: E402
+
+#: Columns of the flattened (F, 14) point motion: the six lip points' x and y, which the lip
+#: weights blend, then the chin's (the last point), which the jaw's weights blend.
+LIP_COLS = slice(0, 2 * CHIN)
+CHIN_COLS = slice(2 * CHIN, 2 * CHIN + 2)
 
 
 def load(uid: str, phones: Path = PHONES):
@@ -242,12 +248,12 @@ def report(F, H, fitting, held, phonemes, lagged, *, diagnostics: bool) -> None:
     def seven_points(per_utterance, ridge=None) -> float:
         """RMSE (mm) on the held-out frames of the seven points' least-squares keys for the
         design ``per_utterance((t, m, tl)) -> matrix``, blended by the lip weights (the jaw's
-        for the chin, point 6, as the viseme build)."""
+        for the chin, as the viseme build)."""
         pred = np.empty_like(Z_held)
         for w in (0, 1):
             A = np.concatenate([weights[w] @ per_utterance(d) for d, weights in zip(F, wF)])
             B = np.concatenate([weights[w] @ per_utterance(d) for d, weights in zip(H, wH)])
-            cols = slice(12, 14) if w else slice(0, 12)
+            cols = CHIN_COLS if w else LIP_COLS
             if ridge is None:
                 keys = np.linalg.lstsq(A, Z_fit[:, cols], rcond=None)[0]
             else:
@@ -269,8 +275,8 @@ def report(F, H, fitting, held, phonemes, lagged, *, diagnostics: bool) -> None:
         for (t, _, tl), (lips, jaw), u in zip(H, wH, held):
             Z = motion(u)
             pred = np.empty_like(Z)
-            pred[:, :12] = lips @ np.linalg.lstsq(lips, Z[:, :12], rcond=None)[0]
-            pred[:, 12:] = jaw @ np.linalg.lstsq(jaw, Z[:, 12:], rcond=None)[0]
+            pred[:, LIP_COLS] = lips @ np.linalg.lstsq(lips, Z[:, LIP_COLS], rcond=None)[0]
+            pred[:, CHIN_COLS] = jaw @ np.linalg.lstsq(jaw, Z[:, CHIN_COLS], rcond=None)[0]
             d2.append(((pred - Z) ** 2).reshape(-1, 7, 2).sum(axis=2).ravel())
         print(f"seven points, a key per token (fitted to the answer): RMSE "
               f"{np.sqrt(np.concatenate(d2).mean()):.3f} mm")

@@ -33,6 +33,9 @@ sys.path.insert(0, str(REPO))
 
 from synth.articulation import coarticulation  # noqa: E402
 from synth.articulation.coarticulation import BILABIALS  # noqa: E402
+from synth.core.landmarks import (  # noqa: E402
+    CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER, X, Y,
+)
 from synth.model.dynamics import simulate  # noqa: E402
 from synth.model.equilibrium import equilibrium  # noqa: E402
 from synth.fitting.fit import network_for_track, rest_offset_mm  # noqa: E402
@@ -47,8 +50,9 @@ MEASURES = ("outer_aperture", "inner_aperture", "width", "lower_lip_y")
 
 
 def measures(P: np.ndarray) -> dict[str, np.ndarray]:
-    return {"outer_aperture": P[..., 2, 1] - P[..., 3, 1], "inner_aperture": P[..., 4, 1] - P[..., 5, 1],
-            "width": P[..., 1, 0] - P[..., 0, 0], "lower_lip_y": P[..., 3, 1]}
+    return {"outer_aperture": P[..., UPPER_OUTER, Y] - P[..., LOWER_OUTER, Y],
+            "inner_aperture": P[..., UPPER_INNER, Y] - P[..., LOWER_INNER, Y],
+            "width": P[..., CORNER_RIGHT, X] - P[..., CORNER_LEFT, X], "lower_lip_y": P[..., LOWER_OUTER, Y]}
 
 
 def split_ids() -> tuple[list[str], list[str]]:

@@ -33,6 +33,7 @@ sys.path.insert(0, str(REPO))
 
 from synth.articulation.coarticulation import DEFAULT  # noqa: E402
 from synth.core.data import VISEME_PACKAGE, resource_path  # noqa: E402
+from synth.core.landmarks import LOWER_INNER, UPPER_INNER, Y  # noqa: E402
 from synth.model.dynamics import worst_step_overshoot  # noqa: E402
 from synth.model.equilibrium import equilibrium  # noqa: E402
 from synth.fitting.experiment import DEFAULT_GRID_DIR, build_visemes  # noqa: E402
@@ -67,7 +68,7 @@ def main(argv=None) -> int:
             aps = []
             for ph in ("P", "B", "M"):
                 L = net.landmarks(equilibrium(net, fitted.vector(ph), strict=True))
-                aps.append(L[4, 1] - L[5, 1])
+                aps.append(L[UPPER_INNER, Y] - L[LOWER_INNER, Y])
             fo, fstep = worst_overshoot(net, fitted)
             ho, hstep = worst_overshoot(net, hand)
             print(f"{factor:6g} {aps[0]:6.2f} {aps[1]:6.2f} {aps[2]:6.2f} {fo:17.2f} {'->'.join(fstep):>9s} "

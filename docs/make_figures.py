@@ -19,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from synth import pipeline  # noqa: E402
 from synth.speech import tts
+from synth.core.landmarks import LOWER_INNER, UPPER_INNER, Y  # noqa: E402
 from synth.model.equilibrium import equilibrium  # noqa: E402
 from synth.display.sheet import contact_sheet, mouth_box_px  # noqa: E402
 
@@ -70,7 +71,7 @@ def _extreme_frame(net, timeline, schedule, times, phoneme, *, smallest, extra_f
         if timeline.phoneme_at(t) != phoneme:
             continue
         p = net.landmarks(X)
-        aperture = p[4, 1] - p[5, 1]
+        aperture = p[UPPER_INNER, Y] - p[LOWER_INNER, Y]
         if (aperture < best[0]) if smallest else (aperture > best[0]):
             best = (aperture, k, X.copy())
     return best
