@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from synth.core.landmarks import POINT_NAMES
+
 SYNTH = Path(__file__).resolve().parents[1] / "synth"
 
 #: Stage -> rank; a module may import its own stage or a stage of lower rank.
@@ -237,3 +239,153 @@ def test_unknown_attribute_is_an_attribute_error():
     import synth
     with pytest.raises(AttributeError, match="no_such_name"):
         synth.no_such_name
+
+
+# ---------------------------------------------------------------------------------------------
+# the seven lip points are indexed by name (synth.core.landmarks), never by number
+# ---------------------------------------------------------------------------------------------
+REPO = SYNTH.parent
+#: Folders whose sources index lip-point arrays: the package, the tests, the benches, the
+#: figure script and the examples.
+LANDMARK_SCAN = ("synth", "tests", "bench", "docs", "examples")
+#: The accessor itself, which builds its name -> index table from the names.
+LANDMARKS_MODULE = "synth/core/landmarks.py"
+
+
+def _int_in(node, values) -> bool:
+    return isinstance(node, ast.Constant) and type(node.value) is int and node.value in values
+
+
+def _bare_point(node) -> bool:
+    """A number on the points axis: an int 0-6, or a list of two or more of them."""
+    return _int_in(node, range(7)) or (
+        isinstance(node, ast.List) and len(node.elts) > 1 and all(_int_in(e, range(7)) for e in node.elts))
+
+
+def _is_bare_point_index(node) -> bool:
+    """``a[..., point, coordinate]`` with both bare numbers.
+
+    A stack of postures (``P[..., 4, 1]``, ``P[:, 4, 1]``, ``P[frames, 4, 1]``) is flagged at any
+    point; one posture (``p[4, 1]``, ``p[[0, 1], 0]``) at points 2-6 or a list of points, as
+    ``c[0, 1]`` of a matrix (a correlation, a cost table) looks like a corner's y."""
+    if not (isinstance(node, ast.Subscript) and isinstance(node.slice, ast.Tuple)):
+        return False
+    elts = node.slice.elts
+    if len(elts) < 2 or not _int_in(elts[-1], (0, 1)) or not _bare_point(elts[-2]):
+        return False
+    return len(elts) > 2 or not _int_in(elts[-2], (0, 1))
+
+
+def _is_width_by_number(node) -> bool:
+    """``p[1, 0] - p[0, 0]``: corner_right x minus corner_left x of one posture."""
+    if not (isinstance(node, ast.BinOp) and isinstance(node.op, ast.Sub)):
+        return False
+    sides = []
+    for side in (node.left, node.right):
+        if not (isinstance(side, ast.Subscript) and isinstance(side.slice, ast.Tuple) and len(side.slice.elts) == 2):
+            return False
+        sides.append((ast.dump(side.value), side.slice.elts))
+    (left, (i, c)), (right, (j, d)) = sides
+    return left == right and _int_in(i, (1,)) and _int_in(j, (0,)) and _int_in(c, (0,)) and _int_in(d, (0,))
+
+
+def _edge(node):
+    """(array, coordinate) of an edge component ``v[..., i, c] - v[..., k, c]``, else None."""
+    if not (isinstance(node, ast.BinOp) and isinstance(node.op, ast.Sub)):
+        return None
+    ends = [side for side in (node.left, node.right)
+            if isinstance(side, ast.Subscript) and isinstance(side.slice, ast.Tuple) and len(side.slice.elts) >= 2]
+    if len(ends) != 2 or ast.dump(ends[0].value) != ast.dump(ends[1].value):
+        return None
+    coords = {ast.dump(side.slice.elts[-1]) for side in ends}
+    return (ast.dump(ends[0].value), coords.pop()) if len(coords) == 1 else None
+
+
+def _cross_product_operands(tree) -> set[int]:
+    """ids of the subscripts in the terms ``(v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1])``
+    of a triangle's (or quad's) edge cross product: vertices, not lip points."""
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Mult):
+            a, b = _edge(node.left), _edge(node.right)
+            if a and b and a[0] == b[0] and a[1] != b[1]:
+                out |= {id(n) for edge in (node.left, node.right) for n in (edge.left, edge.right)}
+    return out
+
+
+def _is_index_by_name(node) -> bool:
+    """``names.index("upper_inner")``: a number looked up by name."""
+    return (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "index"
+            and len(node.args) == 1 and isinstance(node.args[0], ast.Constant) and node.args[0].value in POINT_NAMES)
+
+
+def _is_local_index_table(node) -> bool:
+    """``{n: i for i, n in enumerate(POINT_NAMES)}``: a second name -> index table."""
+    if not (isinstance(node, ast.DictComp) and len(node.generators) == 1):
+        return False
+    gen = node.generators[0]
+    if not (isinstance(gen.iter, ast.Call) and isinstance(gen.iter.func, ast.Name) and gen.iter.func.id == "enumerate"
+            and gen.iter.args and isinstance(gen.target, ast.Tuple) and isinstance(gen.target.elts[0], ast.Name)):
+        return False
+    names = gen.iter.args[0]
+    over_point_names = getattr(names, "id", getattr(names, "attr", None)) == "POINT_NAMES"
+    return over_point_names and isinstance(node.value, ast.Name) and node.value.id == gen.target.elts[0].id
+
+
+def bare_landmark_indices(source: str) -> list[str]:
+    """'line: what' for every lip point indexed by number in ``source``: ``P[..., 4, 1]``,
+    ``p[[0, 1], 0]``, ``p[1, 0] - p[0, 0]``, ``names.index("upper_inner")`` and a local
+    name -> index table ``{n: i for i, n in enumerate(POINT_NAMES)}``."""
+    tree = ast.parse(source)
+    vertices = _cross_product_operands(tree)
+    checks = (_is_bare_point_index, _is_width_by_number, _is_index_by_name, _is_local_index_table)
+    found = {(node.lineno, node.col_offset, f"{node.lineno}: {ast.unparse(node)}") for node in ast.walk(tree)
+             if id(node) not in vertices and any(check(node) for check in checks)}
+    return [what for *_, what in sorted(found)]
+
+
+def landmark_sources() -> dict[str, str]:
+    """Relative path -> source of every scanned file but the accessor."""
+    out = {}
+    for folder in LANDMARK_SCAN:
+        for path in sorted((REPO / folder).rglob("*.py")):
+            rel = path.relative_to(REPO).as_posix()
+            if rel != LANDMARKS_MODULE:
+                out[rel] = path.read_text(encoding="utf-8")
+    return out
+
+
+LANDMARK_SOURCES = landmark_sources()
+
+
+@pytest.mark.parametrize("source, flagged", [
+    # a stack of postures, at any point and any leading index
+    ("a = P[..., 4, 1] - P[:, 5, 1]\n", ["1: P[..., 4, 1]", "1: P[:, 5, 1]"]),
+    ("a = P[-1, 0, 0] + P[inside, 6, 1]\n", ["1: P[-1, 0, 0]", "1: P[inside, 6, 1]"]),
+    # one posture: points 2-6, lists of points, the width by number
+    ("p[4, 1] += 1\np[[0, 1], 0] *= 2\n", ["1: p[4, 1]", "2: p[[0, 1], 0]"]),
+    ("w = rest[1, 0] - rest[0, 0]\n", ["1: rest[1, 0] - rest[0, 0]"]),
+    # numbers looked up by name, and local name -> index tables
+    ('UP = POINT_NAMES.index("upper_inner")\n', ["1: POINT_NAMES.index('upper_inner')"]),
+    ("LIP = {n: i for i, n in enumerate(L.POINT_NAMES)}\n", ["1: {n: i for i, n in enumerate(L.POINT_NAMES)}"]),
+    # named indices, a matrix's [0, 1], coordinates only, frames, slices and contours are fine
+    ("a = P[..., UPPER_INNER, Y] - P[..., LOWER_INNER, Y]\n", []),
+    ("r = np.corrcoef(x, y)[0, 1]\nc = cost[0, 0]\n", []),
+    ("pts[6, :, 1] -= 5.0\nA[:, :, 0] += 3.0\nx = P[4]\n", []),
+    ("d = up[-1, 0] - lo[0, 0]\nk = values[0, 2]\n", []),
+    ("row = [mm[k, 0] for k in range(7)]\n", []),
+    # a triangle's edge cross product indexes vertices, not lip points
+    ("area = 0.5 * ((v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1])\n"
+     "              - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0]))\n", []),
+    ("a = (v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 0] - v[:, 0, 0])\n",
+     ["1: v[:, 1, 0]", "1: v[:, 0, 0]", "1: v[:, 2, 0]", "1: v[:, 0, 0]"]),
+])
+def test_the_landmark_check_finds_bare_point_numbers(source, flagged):
+    assert bare_landmark_indices(source) == flagged
+
+
+@pytest.mark.parametrize("path", sorted(LANDMARK_SOURCES))
+def test_lip_points_are_indexed_by_name(path):
+    """``P[..., UPPER_INNER, Y]`` and ``INDEX[name]`` (synth.core.landmarks), not ``P[..., 4, 1]``."""
+    found = bare_landmark_indices(LANDMARK_SOURCES[path])
+    assert found == [], f"{path} indexes lip points by number; use synth.core.landmarks' names: {found}"
