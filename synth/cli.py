@@ -74,7 +74,7 @@ class _ProgressBar:
 
 
 def say_parser() -> argparse.ArgumentParser:
-    from synth.speech import tts
+    from synth.speech import espeak
 
     p = _Parser(
         prog="say",
@@ -135,10 +135,10 @@ def say_parser() -> argparse.ArgumentParser:
     voice = p.add_argument_group("speech")
     voice.add_argument("--voice", default="en-us",
                        help="espeak-ng voice (default en-us, which matches the ARPAbet lexicon)")
-    voice.add_argument("--rate", type=_ranged(float, tts.RATE_MIN_WPM, tts.RATE_MAX_WPM, "rate"),
-                       default=float(tts.RATE_NORMAL_WPM), metavar="WPM",
-                       help=f"speaking rate in words per minute, {tts.RATE_MIN_WPM}-{tts.RATE_MAX_WPM} "
-                            f"(default {tts.RATE_NORMAL_WPM})")
+    voice.add_argument("--rate", type=_ranged(float, espeak.RATE_MIN_WPM, espeak.RATE_MAX_WPM, "rate"),
+                       default=float(espeak.RATE_NORMAL_WPM), metavar="WPM",
+                       help=f"speaking rate in words per minute, {espeak.RATE_MIN_WPM}-{espeak.RATE_MAX_WPM} "
+                            f"(default {espeak.RATE_NORMAL_WPM})")
     face = p.add_argument_group("face and model")
     face.add_argument("--face", metavar="IMAGE", help="a frontal portrait to animate (default: Grace Hopper)")
     face.add_argument("--face-points", metavar="YAML",

@@ -19,7 +19,7 @@ import numpy as np
 from .articulation import coarticulation
 from .output import exports, media
 from .formats import timing
-from .speech import tts
+from .speech import espeak, tts
 from .core.controls import ControlSchedule
 from .model.dynamics import Simulator
 from .core.errors import InputError, OutputError
@@ -91,7 +91,7 @@ class Options:
 
     voice: str = "en-us"
     export_timeline: str | Path | None = None
-    rate_wpm: float = tts.RATE_NORMAL_WPM
+    rate_wpm: float = espeak.RATE_NORMAL_WPM
     fps: float = 30.0
     size: tuple[int, int] | None = None
     quality: str = "default"

@@ -224,7 +224,7 @@ def test_function_size(module):
 def test_import_synth_is_cheap_and_exports_resolve():
     """``import synth`` loads no heavy library; each exported name resolves on first use."""
     code = ("import sys, synth\n"
-            "heavy = [m for m in ('cv2', 'av', 'scipy', 'synth.speech.tts') if m in sys.modules]\n"
+            "heavy = [m for m in ('cv2', 'av', 'scipy', 'synth.speech.tts', 'synth.speech.espeak') if m in sys.modules]\n"
             "assert not heavy, heavy\n"
             "for name in synth.__all__:\n"
             "    assert getattr(synth, name).__name__ == name, name\n"

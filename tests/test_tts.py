@@ -1,4 +1,4 @@
-"""Tests for synth.speech.tts: espeak-ng through ctypes, the ARPAbet <-> espeak route, timelines."""
+"""Tests for synth.speech.tts and synth.speech.espeak: espeak-ng through ctypes, the ARPAbet <-> espeak route, timelines."""
 from __future__ import annotations
 
 import random
@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from synth.speech import tts
+from synth.speech import espeak, tts
 from synth.core.errors import InputError
 from synth.speech.lexicon import curated_lexicon, parse_phoneme_string, pronounce
 from synth.speech.text import LONG_PAUSE_S, SHORT_PAUSE_S
@@ -35,7 +35,7 @@ def event_names(raw):
 
 
 def events_as_arpabet(raw):
-    return bases(tts.espeak_to_arpabet("|".join(event_names(raw))))
+    return bases(espeak.espeak_to_arpabet("|".join(event_names(raw))))
 
 
 # espeak-ng's pitch "flutter" keeps running between calls, so speaking the same input
@@ -62,7 +62,7 @@ def assert_contiguous(timeline: Timeline):
 
 
 def test_sample_rate_is_what_espeak_initialize_returns():
-    assert tts.sample_rate_hz() == 22050
+    assert espeak.sample_rate_hz() == 22050
 
 
 def test_whats_up_doc_timeline():
@@ -99,7 +99,7 @@ def test_every_phoneme_round_trips_through_espeak(phoneme):
     for context in _contexts(phoneme):
         words = parse_phoneme_string(context)
         expected = bases(words)
-        raw = tts.synthesize_raw("[[" + tts.arpabet_to_espeak(words) + "]]")
+        raw = espeak.synthesize_raw("[[" + tts.arpabet_to_espeak(words) + "]]")
         # espeak-ng's events, read back through the reverse table, give the ARPAbet we sent ...
         assert events_as_arpabet(raw) == expected, (context, event_names(raw))
         # ... and the timeline shows exactly those phonemes, each audible.
@@ -112,7 +112,7 @@ def test_every_phoneme_round_trips_through_espeak(phoneme):
 def test_every_curated_word_round_trips_through_espeak():
     for word, prons in curated_lexicon().entries.items():
         expected = bases([prons[0]])
-        raw = tts.synthesize_raw("[[" + tts.arpabet_to_espeak([prons[0]]) + "]]")
+        raw = espeak.synthesize_raw("[[" + tts.arpabet_to_espeak([prons[0]]) + "]]")
         assert events_as_arpabet(raw) == expected, (word, event_names(raw))
         tl = tts.synthesize(word)
         assert speech(tl) == expected, word
@@ -137,18 +137,18 @@ def _g2p_words():
 
 def test_espeak_g2p_maps_to_arpabet_that_gives_the_same_events():
     for text in _g2p_words():
-        own = tts.synthesize_raw(text)
-        with tts._LOCK:
-            spelled = tts._engine().text_to_phonemes(text)
-        arpabet = tts.espeak_to_arpabet(spelled)
-        fed_back = tts.synthesize_raw("[[" + tts.arpabet_to_espeak(arpabet) + "]]")
+        own = espeak.synthesize_raw(text)
+        with espeak._LOCK:
+            spelled = espeak._engine().text_to_phonemes(text)
+        arpabet = espeak.espeak_to_arpabet(spelled)
+        fed_back = espeak.synthesize_raw("[[" + tts.arpabet_to_espeak(arpabet) + "]]")
         assert _equivalent(events_as_arpabet(own), events_as_arpabet(fed_back)), (
             text, spelled, event_names(own), event_names(fed_back)
         )
 
 
 @pytest.mark.parametrize(
-    "arpabet, espeak",
+    "arpabet, mnemonics",
     [
         ("W AH1 T S  AH1 P  D AA1 K", "w|'V|t|s 'V|p d|'A:|k"),
         ("DH AH0", "D|@"),
@@ -163,12 +163,12 @@ def test_espeak_g2p_maps_to_arpabet_that_gives_the_same_events():
         ("B IH N", "b|I|n"),  # no stress given: no marks, espeak-ng decides
     ],
 )
-def test_arpabet_to_espeak(arpabet, espeak):
-    assert tts.arpabet_to_espeak(arpabet) == espeak
+def test_arpabet_to_espeak(arpabet, mnemonics):
+    assert tts.arpabet_to_espeak(arpabet) == mnemonics
 
 
 @pytest.mark.parametrize(
-    "espeak, arpabet",
+    "mnemonics, arpabet",
     [
         ("w|,V|t|s ,V|p d|'0|k", (("W", "AH2", "T", "S"), ("AH2", "P"), ("D", "AA1", "K"))),
         ("b|'0|t#|@L", (("B", "AA1", "T", "AH0", "L"),)),
@@ -180,34 +180,34 @@ def test_arpabet_to_espeak(arpabet, espeak):
         ("_: _", ()),
     ],
 )
-def test_espeak_to_arpabet(espeak, arpabet):
-    assert tts.espeak_to_arpabet(espeak) == arpabet
+def test_espeak_to_arpabet(mnemonics, arpabet):
+    assert espeak.espeak_to_arpabet(mnemonics) == arpabet
 
 
 def test_espeak_to_arpabet_names_unknown_mnemonic():
     with pytest.raises(InputError, match="'Q'"):
-        tts.espeak_to_arpabet("b|Q|d")
+        espeak.espeak_to_arpabet("b|Q|d")
 
 
 def test_reverse_table_covers_every_planned_mnemonic():
-    planned = {m for pair in tts.VOWEL_TO_ESPEAK.values() for m in pair}
-    planned |= {m for pair in tts.R_COLOURED_TO_ESPEAK.values() for m in pair}
-    planned |= set(tts.CONSONANT_TO_ESPEAK.values()) | {tts.R_AFTER_OTHER_VOWEL}
-    assert planned <= set(tts.ESPEAK_TO_ARPABET)
-    for base, (stressed, unstressed) in tts.VOWEL_TO_ESPEAK.items():
-        assert tts.ESPEAK_TO_ARPABET[stressed] == (base,) and tts.ESPEAK_TO_ARPABET[unstressed] == (base,)
-    for base, mnemonic in tts.CONSONANT_TO_ESPEAK.items():
-        assert tts.ESPEAK_TO_ARPABET[mnemonic] == (base,)
+    planned = {m for pair in espeak.VOWEL_TO_ESPEAK.values() for m in pair}
+    planned |= {m for pair in espeak.R_COLOURED_TO_ESPEAK.values() for m in pair}
+    planned |= set(espeak.CONSONANT_TO_ESPEAK.values()) | {espeak.R_AFTER_OTHER_VOWEL}
+    assert planned <= set(espeak.ESPEAK_TO_ARPABET)
+    for base, (stressed, unstressed) in espeak.VOWEL_TO_ESPEAK.items():
+        assert espeak.ESPEAK_TO_ARPABET[stressed] == (base,) and espeak.ESPEAK_TO_ARPABET[unstressed] == (base,)
+    for base, mnemonic in espeak.CONSONANT_TO_ESPEAK.items():
+        assert espeak.ESPEAK_TO_ARPABET[mnemonic] == (base,)
 
 
 def test_espeak_g2p_for_unknown_word():
-    phonemes = tts.espeak_g2p("blorptastic")
+    phonemes = espeak.espeak_g2p("blorptastic")
     assert phonemes[:3] == ("B", "L", "AO1") or phonemes[0] == "B"
     assert all(re.sub(r"\d", "", p) in ARPABET for p in phonemes)
 
 
 def test_event_stream_has_word_end_and_phoneme_events():
-    raw = tts.synthesize_raw("[[_: " + tts.arpabet_to_espeak("W AH1 T S  AH1 P  D AA1 K") + "]]?", end_pause=True)
+    raw = espeak.synthesize_raw("[[_: " + tts.arpabet_to_espeak("W AH1 T S  AH1 P  D AA1 K") + "]]?", end_pause=True)
     kinds = [e.kind for e in raw.events]
     assert kinds.count("word") == 4  # the lead-in pause counts as a word
     assert "end" in kinds
@@ -220,7 +220,7 @@ def test_event_stream_has_word_end_and_phoneme_events():
 
 def test_final_liquid_gets_a_share_of_the_vowel():
     # espeak-ng reports a pre-pausal word-final l with zero duration (it lengthens the vowel instead).
-    raw = tts.synthesize_raw("[[b|'A:|l]]")
+    raw = espeak.synthesize_raw("[[b|'A:|l]]")
     names = [e.name for e in raw.phoneme_events]
     samples = [e.sample for e in raw.phoneme_events]
     assert samples[names.index("l") + 1] - samples[names.index("l")] == 0
@@ -322,7 +322,7 @@ def test_english_voices_work_and_show_what_they_say(voice, expected):
 
 
 def test_english_voices_are_listed():
-    voices = tts.english_voices()
+    voices = espeak.english_voices()
     assert "en-us" in voices and all(v.startswith("en") for v in voices)
 
 

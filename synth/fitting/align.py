@@ -605,7 +605,8 @@ def _speech_span(rows: list[WordInterval]) -> tuple[float, float] | None:
 
 
 def _espeak_reference(prons, *, voice: str, speech_s: float, match_rate: bool):
-    from ..speech.tts import RATE_NORMAL_WPM, synthesize
+    from ..speech.espeak import RATE_NORMAL_WPM
+    from ..speech.tts import synthesize
 
     words = [[p + ("" if s is None else str(s)) for p, s in pron] for pron in prons]
     rate = float(RATE_NORMAL_WPM)

@@ -45,6 +45,7 @@ from dataclasses import dataclass
 from typing import Callable, Iterable, Union
 
 from ..core.errors import InputError
+from .lexicon import is_known_word
 
 logger = logging.getLogger(__name__)
 
@@ -243,12 +244,6 @@ def _number_words(token: str) -> list[str]:
     return words
 
 
-def _default_is_known(word: str) -> bool:
-    from .lexicon import is_known_word  # deferred: loads cmudict only when a contraction appears
-
-    return is_known_word(word)
-
-
 def normalize_text(text: str, *, is_known: Callable[[str], bool] | None = None) -> tuple[Word | Pause, ...]:
     """Normalize text into words and pauses.
 
@@ -274,7 +269,7 @@ def normalize_text(text: str, *, is_known: Callable[[str], bool] | None = None) 
         raise InputError(f"text must be a str, got {type(text).__name__}")
     if not text.strip():
         raise InputError(f"text {text!r} is empty; expected at least one word")
-    known = is_known if is_known is not None else _default_is_known
+    known = is_known if is_known is not None else is_known_word
     prepared = unicodedata.normalize("NFKC", text)
     for ch in _APOSTROPHES:
         prepared = prepared.replace(ch, "'")

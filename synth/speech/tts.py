@@ -1,41 +1,16 @@
-"""Speech and the phoneme timeline, from espeak-ng driven through ctypes.
+"""The TTS front end: text or ARPAbet to speech and its phoneme timeline.
 
 Route
 -----
 The phonemes the video shows must be the phonemes the audio says, so espeak-ng is
 never left to guess a pronunciation on its own: every word is looked up first
 (:func:`synth.speech.lexicon.pronounce`), its ARPAbet is converted to espeak-ng's en-us
-phoneme mnemonics (:func:`arpabet_to_espeak`) and spoken through espeak-ng's
-``[[...]]`` phoneme input.  espeak-ng reports one ``espeakEVENT_PHONEME`` per
-phoneme it renders; those events are aligned back onto the planned mnemonics and
-each planned ARPAbet phoneme gets the interval [onset, next onset) of its event.
-
-ARPAbet -> espeak-ng (en-us) table
-----------------------------------
-Vowels (stressed / unstressed form)::
-
-    AA A:   AE a    AH V/@   AO O:   AW aU   AY aI   EH E    ER 3:/3
-    EY eI   IH I    IY i:/i  OW oU   OY OI   UH U    UW u:
-
-Consonants::
-
-    B b  CH tS  D d  DH D  F f  G g  HH h  JH dZ  K k  L l  M m  N n  NG N
-    P p  R r  S s  SH S  T t  TH T  V v  W w  Y j  Z z  ZH Z
-
-Stress 1 -> ``'`` before the vowel, 2 -> ``,``, 0 -> no mark (and the reduced
-form for AH, ER, IY).  A vowel given without a stress digit gets its full form and
-no mark, and espeak-ng's own stress assignment is reported back.
-
-Post-vocalic R (an R after a vowel and not followed by a vowel of the same word)
-is *merged* into espeak-ng's r-coloured vowel: AA R -> ``A@``, AO R / OW R ->
-``o@``, EH R / EY R -> ``e@``, IH R / IY R -> ``i@3``, UH R / UW R -> ``U@``,
-AY R -> ``aI3``, ER R / AH R -> ``3:`` (``3`` unstressed); after AE, AW, OY the
-R becomes ``3`` (a separate r-coloured schwa).  Reason: espeak-ng renders a
-plain ``r`` in that position with zero duration (measured: ``[[b'A:r]]`` gives
-``r`` 0 ms) and the audio is non-rhotic; the r-coloured vowels are what its own
-en-us rules produce ("card" -> ``k'A@d``).  The merged event is split between the
-vowel and the R at :data:`R_VOWEL_FRACTION`.  Mnemonics are separated by ``|``,
-espeak-ng's separator, so ``t`` + ``S`` (T SH) is not read as ``tS`` (CH).
+phoneme mnemonics (:func:`arpabet_to_espeak`, with the tables of
+:mod:`synth.speech.espeak`) and spoken through espeak-ng's ``[[...]]`` phoneme
+input.  espeak-ng reports one ``espeakEVENT_PHONEME`` per phoneme it renders; those
+events are aligned back onto the planned mnemonics and each planned ARPAbet phoneme
+gets the interval [onset, next onset) of its event.  A post-vocalic R merged into an
+r-coloured vowel shares that vowel's event, split at :data:`R_VOWEL_FRACTION`.
 
 Events back to ARPAbet
 ----------------------
@@ -65,12 +40,6 @@ timeline exactly once and in order:
 Stress comes from the lexicon; for vowels given without a digit, from espeak-ng's
 stress marks in the events.
 
-The context-free reverse table :data:`ESPEAK_TO_ARPABET` (used for espeak-ng's
-own grapheme-to-phoneme output, :func:`espeak_g2p`) maps every planned mnemonic
-back to its ARPAbet, except that the merged r-coloured vowels of EY R, IY R,
-OW R, UW R, AY R map to their nearest CMUdict spelling (EH R, IH R, AO R, UH R,
-AY ER).
-
 Timing and pauses
 -----------------
 Phoneme onsets are the events' ``sample`` field (the absolute output sample
@@ -83,107 +52,35 @@ intonation (question rise for ``?``).  The leading silence is espeak-ng's
 ``_:`` pause phoneme (about 55 ms at 175 wpm) and the trailing silence is
 espeak-ng's end-of-sentence pause (``espeakENDPAUSE``, about 0.3 s at 175 wpm).
 
-Voices and limits
------------------
-Any English espeak-ng voice is accepted (:func:`english_voices`; variants such as
-``en-us+f3`` too); the table is made for en-us and each voice is checked once for
-the mnemonics it uses.  ``rate_wpm`` 450 is spoken at 449: at exactly 450 espeak-ng
-1.52 switches to its "sonic" time-stretcher and its event stamps stop matching the
-audio.  espeak-ng's pitch flutter keeps running between calls, so synthesizing the
-same input twice gives the same phones, words and stress but boundaries that can
-differ, usually by < 1 ms, occasionally by one ~10 ms frame of a long vowel.
-
-espeak-ng is initialized lazily, once per process; every call into it holds one
-process-wide lock, so the functions here are thread-safe (calls are serialized).
+Voices, rate limits and thread safety are those of :mod:`synth.speech.espeak`.
 """
 from __future__ import annotations
 
-import ctypes
 import logging
 import os
-import threading
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 
 from ..core.errors import InputError, SpeechEngineError
+from ..core.timeline import SILENCE, VOWELS, Phone, Timeline
+from .espeak import (CONSONANT_TO_ESPEAK, ESPEAK_TO_ARPABET, R_AFTER_OTHER_VOWEL, R_COLOURED_TO_ESPEAK, RATE_NORMAL_WPM,
+                     VOWEL_TO_ESPEAK, EspeakEvent, RawSynthesis, check_rate_wpm, select_voice, strip_stress_mark,
+                     synthesize_raw)
 from .lexicon import Lexicon, cmudict_lookup, parse_phoneme_string, pronounce, resolve_lexicon, split_stress
 from .text import Pause, Word, normalize_text
-from ..core.timeline import SILENCE, VOWELS, Phone, Timeline
 
 logger = logging.getLogger(__name__)
 
 __all__ = [
-    "RATE_MIN_WPM",
-    "RATE_MAX_WPM",
-    "RATE_NORMAL_WPM",
-    "VOWEL_TO_ESPEAK",
-    "CONSONANT_TO_ESPEAK",
-    "R_COLOURED_TO_ESPEAK",
-    "ESPEAK_TO_ARPABET",
+    "R_VOWEL_FRACTION",
+    "LIQUID_FRACTION",
     "ALLOPHONES",
-    "EspeakEvent",
-    "RawSynthesis",
     "arpabet_to_espeak",
-    "espeak_to_arpabet",
-    "espeak_g2p",
-    "synthesize_raw",
     "synthesize",
     "word_phone_durations",
-    "english_voices",
-    "sample_rate_hz",
 ]
-
-# --- espeak-ng API constants (speak_lib.h, API revision 12) -----------------------
-_AUDIO_OUTPUT_SYNCHRONOUS = 2
-_INITIALIZE_PHONEME_EVENTS = 0x0001
-_CHARS_UTF8 = 1
-_PHONEMES = 0x100
-_ENDPAUSE = 0x1000
-_POS_CHARACTER = 1
-_RATE_PARAMETER = 1  # espeakRATE
-_EVENT_NAMES = {
-    1: "word", 2: "sentence", 3: "mark", 4: "play", 5: "end", 6: "msg_terminated",
-    7: "phoneme", 8: "samplerate",
-}
-_EVENT_PHONEME = 7
-# Audio buffer per callback.  Event positions are exact whatever this is; 100 ms
-# keeps the number of Python callbacks low (30 s of speech = 300 calls).
-_BUFFER_MS = 100
-
-#: espeak-ng's rate limits (espeakRATE_MINIMUM / _MAXIMUM / _NORMAL), words per minute.
-RATE_MIN_WPM = 80
-RATE_MAX_WPM = 450
-RATE_NORMAL_WPM = 175
-# At exactly 450 wpm espeak-ng 1.52 hands the audio to its "sonic" time-stretcher and
-# the event stamps stop matching the audio (measured: out of order, and 235 samples
-# past the end of a 0.59 s utterance).  449 wpm is the fastest rate with exact
-# stamps, so 450 is spoken at 449 (0.2 % slower).
-_RATE_MAX_RELIABLE_WPM = 449
-
-# --- alphabet tables ------------------------------------------------------------
-#: ARPAbet vowel -> (stressed form, unstressed form) in espeak-ng en-us mnemonics.
-VOWEL_TO_ESPEAK = {
-    "AA": ("A:", "A:"), "AE": ("a", "a"), "AH": ("V", "@"), "AO": ("O:", "O:"),
-    "AW": ("aU", "aU"), "AY": ("aI", "aI"), "EH": ("E", "E"), "ER": ("3:", "3"),
-    "EY": ("eI", "eI"), "IH": ("I", "I"), "IY": ("i:", "i"), "OW": ("oU", "oU"),
-    "OY": ("OI", "OI"), "UH": ("U", "U"), "UW": ("u:", "u:"),
-}
-#: ARPAbet consonant -> espeak-ng mnemonic.
-CONSONANT_TO_ESPEAK = {
-    "B": "b", "CH": "tS", "D": "d", "DH": "D", "F": "f", "G": "g", "HH": "h", "JH": "dZ",
-    "K": "k", "L": "l", "M": "m", "N": "n", "NG": "N", "P": "p", "R": "r", "S": "s",
-    "SH": "S", "T": "t", "TH": "T", "V": "v", "W": "w", "Y": "j", "Z": "z", "ZH": "Z",
-}
-#: vowel + post-vocalic R -> one r-coloured espeak-ng vowel (stressed, unstressed).
-R_COLOURED_TO_ESPEAK = {
-    "AA": ("A@", "A@"), "AO": ("o@", "o@"), "OW": ("o@", "o@"), "EH": ("e@", "e@"),
-    "EY": ("e@", "e@"), "IH": ("i@3", "i@3"), "IY": ("i@3", "i@3"), "UH": ("U@", "U@"),
-    "UW": ("U@", "U@"), "AY": ("aI3", "aI3"), "ER": ("3:", "3"), "AH": ("3:", "3"),
-}
-#: R after a vowel with no r-coloured form (AE, AW, OY) is spoken as this mnemonic.
-R_AFTER_OTHER_VOWEL = "3"
 
 #: Share of a merged r-coloured vowel's interval given to the vowel (the rest is R).
 #: Tuned against espeak-ng 1.52 en-us at 175 wpm: an r-coloured vowel is 4-50 %
@@ -197,30 +94,6 @@ R_VOWEL_FRACTION = 0.7
 LIQUID_FRACTION = 0.2
 # A liquid event shorter than this is treated as "zero length" (espeak-ng reports 0).
 _LIQUID_MIN_S = 0.005
-
-#: espeak-ng mnemonic -> ARPAbet (context free).  Covers everything espeak-ng's en-us
-#: rules produced for 20 000 random CMUdict words, plus the planned mnemonics.
-ESPEAK_TO_ARPABET: dict[str, tuple[str, ...]] = {
-    # vowels
-    "A:": ("AA",), "0": ("AA",), "a": ("AE",), "aa": ("AE",), "V": ("AH",), "@": ("AH",),
-    "@2": ("AH",), "@5": ("AH",), "@-": ("AH",), "a#": ("AH",), "O:": ("AO",), "O2": ("AO",),
-    "O": ("AO",), "aU": ("AW",), "aI": ("AY",), "E": ("EH",), "e": ("EH",), "E:": ("EH",),
-    "3:": ("ER",), "3": ("ER",), "eI": ("EY",), "I": ("IH",), "I2": ("IH",), "I#": ("IH",),
-    "i:": ("IY",), "i": ("IY",), "oU": ("OW",), "o": ("OW",), "OI": ("OY",), "U": ("UH",),
-    "u:": ("UW",), "u": ("UW",), "a:": ("AA",),
-    # r-coloured and other two-phoneme vowels
-    "A@": ("AA", "R"), "o@": ("AO", "R"), "O@": ("AO", "R"), "e@": ("EH", "R"),
-    "i@3": ("IH", "R"), "U@": ("UH", "R"), "aI3": ("AY", "ER"), "i@": ("IY", "AH"),
-    "aI@": ("AY", "AH"), "aU@": ("AW", "AH"), "@L": ("AH", "L"), "n-": ("AH", "N"),
-    # consonants
-    "b": ("B",), "tS": ("CH",), "d": ("D",), "D": ("DH",), "f": ("F",), "g": ("G",),
-    "h": ("HH",), "dZ": ("JH",), "k": ("K",), "x": ("K",), "l": ("L",), "l#": ("L",),
-    "m": ("M",), "n": ("N",), "N": ("NG",), "p": ("P",), "r": ("R",), "r-": ("R",),
-    "s": ("S",), "S": ("SH",), "t": ("T",), "t#": ("T",), "t2": ("T",), "?": ("T",),
-    "T": ("TH",), "v": ("V",), "w": ("W",), "j": ("Y",), "z": ("Z",), "Z": ("ZH",),
-    # espeak-ng's hiatus glide between vowels: no ARPAbet phoneme of its own
-    ";": (),
-}
 
 #: Realized event mnemonic -> planned mnemonics it is an allophone of (espeak-ng's
 #: own context rules applied to phoneme input).
@@ -241,306 +114,6 @@ ALLOPHONES: dict[str, frozenset[str]] = {
 _RELABELLED_ALLOPHONES = {("N", "n"): "NG", ("i", "I"): "IY"}
 _LIQUIDS = frozenset(("L", "R"))
 _SONORANTS = VOWELS | _LIQUIDS
-_STRESS_MARKS = {"'": 1, ",": 2}
-_IGNORED_MARKS = "%=~"
-
-
-# --- ctypes binding -------------------------------------------------------------
-class _EventId(ctypes.Union):
-    _fields_ = [("number", ctypes.c_int), ("name", ctypes.c_char_p), ("string", ctypes.c_char * 8)]
-
-
-class _Event(ctypes.Structure):
-    _fields_ = [
-        ("type", ctypes.c_int),
-        ("unique_identifier", ctypes.c_uint),
-        ("text_position", ctypes.c_int),
-        ("length", ctypes.c_int),
-        ("audio_position", ctypes.c_int),
-        ("sample", ctypes.c_int),
-        ("user_data", ctypes.c_void_p),
-        ("id", _EventId),
-    ]
-
-
-class _Voice(ctypes.Structure):
-    _fields_ = [
-        ("name", ctypes.c_char_p),
-        ("languages", ctypes.c_char_p),
-        ("identifier", ctypes.c_char_p),
-        ("gender", ctypes.c_ubyte),
-        ("age", ctypes.c_ubyte),
-        ("variant", ctypes.c_ubyte),
-        ("xx1", ctypes.c_ubyte),
-        ("score", ctypes.c_int),
-        ("spare", ctypes.c_void_p),
-    ]
-
-
-_SynthCallback = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctypes.c_int, ctypes.POINTER(_Event))
-
-
-@dataclass(frozen=True)
-class EspeakEvent:
-    """One espeak-ng synthesis event.
-
-    Attributes
-    ----------
-    kind : str
-        ``"phoneme"``, ``"word"``, ``"sentence"``, ``"end"``, ``"msg_terminated"``, ...
-    sample : int
-        Output sample index at which the event occurs.
-    audio_position_ms : int
-        espeak-ng's own millisecond position.
-    text_position : int
-        Character position in the input (1-based, espeak-ng's convention).
-    name : str or None
-        Phoneme mnemonic with its stress mark (``"'V"``) for phoneme events.
-    number : int or None
-        Word/sentence number for word and sentence events.
-    """
-
-    kind: str
-    sample: int
-    audio_position_ms: int
-    text_position: int
-    name: str | None = None
-    number: int | None = None
-
-
-@dataclass(frozen=True)
-class RawSynthesis:
-    """espeak-ng's output for one input string.
-
-    Attributes
-    ----------
-    audio : ndarray of int16, shape (n_samples,)
-    events : tuple of EspeakEvent
-    sample_rate_hz : int
-    """
-
-    audio: np.ndarray
-    events: tuple[EspeakEvent, ...]
-    sample_rate_hz: int
-
-    @property
-    def phoneme_events(self) -> tuple[EspeakEvent, ...]:
-        return tuple(e for e in self.events if e.kind == "phoneme")
-
-
-class _Engine:
-    """The process-wide espeak-ng instance.  Every call must hold :data:`_LOCK`."""
-
-    def __init__(self) -> None:
-        try:
-            import espeakng_loader
-        except ImportError as exc:
-            raise SpeechEngineError("espeakng_loader is not installed; pip install espeakng-loader") from exc
-        lib_path = espeakng_loader.get_library_path()
-        data_path = espeakng_loader.get_data_path()
-        try:
-            lib = ctypes.CDLL(lib_path)
-        except OSError as exc:
-            raise SpeechEngineError(f"cannot load espeak-ng library {lib_path!r}: {exc}") from exc
-        lib.espeak_Initialize.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_char_p, ctypes.c_int]
-        lib.espeak_Initialize.restype = ctypes.c_int
-        lib.espeak_SetSynthCallback.argtypes = [_SynthCallback]
-        lib.espeak_SetSynthCallback.restype = None
-        lib.espeak_Synth.argtypes = [
-            ctypes.c_void_p, ctypes.c_size_t, ctypes.c_uint, ctypes.c_int, ctypes.c_uint, ctypes.c_uint,
-            ctypes.POINTER(ctypes.c_uint), ctypes.c_void_p,
-        ]
-        lib.espeak_Synth.restype = ctypes.c_int
-        lib.espeak_Synchronize.restype = ctypes.c_int
-        lib.espeak_SetVoiceByName.argtypes = [ctypes.c_char_p]
-        lib.espeak_SetVoiceByName.restype = ctypes.c_int
-        lib.espeak_GetCurrentVoice.restype = ctypes.POINTER(_Voice)
-        lib.espeak_ListVoices.argtypes = [ctypes.c_void_p]
-        lib.espeak_ListVoices.restype = ctypes.POINTER(ctypes.POINTER(_Voice))
-        lib.espeak_SetParameter.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int]
-        lib.espeak_SetParameter.restype = ctypes.c_int
-        lib.espeak_TextToPhonemes.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.c_int, ctypes.c_int]
-        lib.espeak_TextToPhonemes.restype = ctypes.c_char_p
-        rate = lib.espeak_Initialize(
-            _AUDIO_OUTPUT_SYNCHRONOUS, _BUFFER_MS, os.fsencode(data_path), _INITIALIZE_PHONEME_EVENTS
-        )
-        if rate <= 0:
-            raise SpeechEngineError(f"espeak_Initialize failed (returned {rate}) with data path {data_path!r}")
-        self.lib = lib
-        self.sample_rate_hz = int(rate)
-        self._chunks: list[bytes] = []
-        self._events: list[EspeakEvent] = []
-        self._callback_error: BaseException | None = None
-        self._callback = _SynthCallback(self._on_synth)  # kept alive: espeak-ng holds the pointer
-        lib.espeak_SetSynthCallback(self._callback)
-        self.voice: str | None = None
-        # espeak-ng needs a voice before any synthesis or TextToPhonemes call
-        # (without one, espeak_TextToPhonemes dereferences a null translator).
-        if lib.espeak_SetVoiceByName(b"en-us") != 0:
-            raise SpeechEngineError(f"espeak-ng data at {data_path!r} has no 'en-us' voice")
-        self.voice = "en-us"
-        self.checked_voices: set[str] = set()
-        logger.debug("espeak-ng initialized from %s: %d Hz", lib_path, rate)
-
-    def _on_synth(self, wav, n_samples, events) -> int:
-        try:
-            if n_samples > 0 and wav:
-                self._chunks.append(ctypes.string_at(wav, n_samples * 2))
-            i = 0
-            while events and events[i].type != 0:
-                ev = events[i]
-                kind = _EVENT_NAMES.get(ev.type, f"type{ev.type}")
-                name = number = None
-                if ev.type == _EVENT_PHONEME:
-                    name = bytes(ev.id.string).split(b"\0", 1)[0].decode("utf-8", "replace")
-                elif ev.type in (1, 2, 5, 6, 8):
-                    number = int(ev.id.number)
-                self._events.append(
-                    EspeakEvent(kind, int(ev.sample), int(ev.audio_position), int(ev.text_position), name, number)
-                )
-                i += 1
-        except BaseException as exc:  # never let an exception cross the C boundary
-            self._callback_error = exc
-            return 1
-        return 0
-
-    def voices(self) -> list[tuple[str, str, str]]:
-        """(name, language, identifier) of every installed voice."""
-        out = []
-        table = self.lib.espeak_ListVoices(None)
-        i = 0
-        while table[i]:
-            v = table[i].contents
-            langs = v.languages or b""
-            out.append(
-                (
-                    (v.name or b"").decode("utf-8", "replace"),
-                    langs[1:].decode("utf-8", "replace"),
-                    (v.identifier or b"").decode("utf-8", "replace"),
-                )
-            )
-            i += 1
-        return out
-
-    def _set_voice(self, voice: str) -> bool:
-        """Select ``voice`` by name, language or identifier (plus ``+variant``)."""
-        if self.lib.espeak_SetVoiceByName(voice.encode("utf-8")) == 0:
-            return True
-        # espeak_SetVoiceByName matches file names, which differ from some languages
-        # ("en-gb" lives in the file "gmw/en"): resolve through the voice list.
-        base, plus, variant = voice.partition("+")
-        for name, language, identifier in self.voices():
-            if base.lower() in (language.lower(), name.lower(), identifier.lower()):
-                return self.lib.espeak_SetVoiceByName((identifier + plus + variant).encode("utf-8")) == 0
-        return False
-
-    def select_voice(self, voice: str) -> None:
-        if voice == self.voice:
-            return
-        if not isinstance(voice, str) or not voice.strip() or "\0" in voice:
-            raise InputError(f"voice {voice!r} must be a non-empty string such as 'en-us'")
-        if not self._set_voice(voice):
-            self._restore_voice()
-            raise InputError(f"unknown espeak-ng voice {voice!r}; expected one of {', '.join(english_voices())}")
-        current = self.lib.espeak_GetCurrentVoice()
-        language = (current.contents.languages or b"  ")[1:].decode("utf-8", "replace") if current else ""
-        if not language.startswith("en"):
-            self._restore_voice()
-            raise InputError(
-                f"voice {voice!r} speaks {language!r}; the ARPAbet tables need an English voice,"
-                f" one of {', '.join(english_voices())}"
-            )
-        if voice not in self.checked_voices:
-            missing = self._missing_mnemonics()
-            if missing:
-                self._restore_voice()
-                raise InputError(
-                    f"voice {voice!r} lacks the espeak-ng phonemes {' '.join(missing)} that the ARPAbet"
-                    f" table uses; expected one of {', '.join(english_voices())}"
-                )
-            self.checked_voices.add(voice)
-        self.voice = voice
-
-    def _restore_voice(self) -> None:
-        previous = self.voice or "en-us"
-        self.voice = None
-        if self._set_voice(previous):
-            self.voice = previous
-
-    def _missing_mnemonics(self) -> list[str]:
-        """Table mnemonics the current voice does not know.
-
-        espeak-ng silently drops an unknown mnemonic *and the rest of its word*, so each
-        mnemonic is spoken in a word that ends in a sentinel ``s``; a lost sentinel means
-        an unknown mnemonic.  Accent rules that merely realize a mnemonic differently
-        (en-gb ``aI3`` -> ``aI@``, h-dropping) are not failures: the alignment copes.
-        """
-        vowels = {m for pair in (*VOWEL_TO_ESPEAK.values(), *R_COLOURED_TO_ESPEAK.values()) for m in pair}
-        vowels.add(R_AFTER_OTHER_VOWEL)
-        words = [f"'{m}|s" for m in sorted(vowels)]
-        words += [f"'A:|{m}|s" for m in sorted(set(CONSONANT_TO_ESPEAK.values()))]
-        missing = []
-        for word in words:
-            raw = self.synth(f"[[{word}]]", flags=_PHONEMES, rate_wpm=RATE_NORMAL_WPM)
-            if "s" not in [_strip_mark(e.name or "")[0] for e in raw.phoneme_events]:
-                missing.append(word.split("|")[-2].lstrip("'"))
-        return missing
-
-    def synth(self, text: str, *, flags: int, rate_wpm: int) -> RawSynthesis:
-        self.lib.espeak_SetParameter(_RATE_PARAMETER, min(int(rate_wpm), _RATE_MAX_RELIABLE_WPM), 0)
-        self._chunks, self._events, self._callback_error = [], [], None
-        data = text.encode("utf-8") + b"\0"
-        buf = ctypes.create_string_buffer(data, len(data))
-        status = self.lib.espeak_Synth(buf, len(data), 0, _POS_CHARACTER, 0, flags | _CHARS_UTF8, None, None)
-        if status != 0:
-            raise SpeechEngineError(f"espeak_Synth returned {status} for {text[:80]!r}")
-        status = self.lib.espeak_Synchronize()
-        if self._callback_error is not None:
-            raise SpeechEngineError(f"espeak-ng callback failed: {self._callback_error}") from self._callback_error
-        if status != 0:
-            raise SpeechEngineError(f"espeak_Synchronize returned {status}")
-        audio = np.frombuffer(b"".join(self._chunks), dtype=np.int16).copy()
-        events = tuple(self._events)
-        self._chunks, self._events = [], []
-        return RawSynthesis(audio, events, self.sample_rate_hz)
-
-    def text_to_phonemes(self, text: str) -> str:
-        data = text.encode("utf-8") + b"\0"
-        buf = ctypes.create_string_buffer(data, len(data))
-        ptr = ctypes.c_void_p(ctypes.addressof(buf))
-        # phonememode: bits 8-23 hold the separator between phonemes ('|').
-        mode = ord("|") << 8
-        parts = []
-        for _ in range(10_000):  # one clause per call; bounded in case of a library bug
-            if not ptr.value:
-                break
-            result = self.lib.espeak_TextToPhonemes(ctypes.byref(ptr), _CHARS_UTF8, mode)
-            if result:
-                parts.append(result.decode("utf-8", "replace"))
-        return " ".join(p.strip() for p in parts if p.strip())
-
-
-_LOCK = threading.RLock()
-_ENGINE: _Engine | None = None
-
-
-def _engine() -> _Engine:
-    global _ENGINE
-    if _ENGINE is None:
-        _ENGINE = _Engine()
-    return _ENGINE
-
-
-def sample_rate_hz() -> int:
-    """espeak-ng's output sample rate (initializes espeak-ng if needed)."""
-    with _LOCK:
-        return _engine().sample_rate_hz
-
-
-def english_voices() -> tuple[str, ...]:
-    """Languages of the installed English espeak-ng voices (valid ``voice=`` values), sorted."""
-    with _LOCK:
-        return tuple(sorted({lang for _, lang, _ in _engine().voices() if lang.startswith("en")}))
 
 
 # --- planning: ARPAbet -> espeak-ng ---------------------------------------------
@@ -636,117 +209,8 @@ def arpabet_to_espeak(words: Sequence[Sequence[str]] | str) -> str:
     return _plan(_validated_words(words))[1]
 
 
-def espeak_to_arpabet(phonemes: str) -> tuple[tuple[str, ...], ...]:
-    """ARPAbet (with stress) for espeak-ng mnemonics.
 
-    Parameters
-    ----------
-    phonemes : str
-        Words separated by spaces, mnemonics by ``|`` (the format of
-        :func:`arpabet_to_espeak` and of ``espeak_TextToPhonemes`` with ``|`` as
-        separator).  Pause mnemonics (``_``, ``_:``) are skipped.
-
-    Returns
-    -------
-    tuple of tuple of str
-        One tuple per word that has phonemes.  Vowels get stress 1 after ``'``,
-        2 after ``,``, else 0.
-
-    Raises
-    ------
-    InputError
-        For a mnemonic with no ARPAbet equivalent (named).
-    """
-    out: list[tuple[str, ...]] = []
-    for word in phonemes.split():
-        arpa: list[str] = []
-        tokens = word.split("|")
-        for token_index, token in enumerate(tokens):
-            stress = 0
-            while token and (token[0] in _STRESS_MARKS or token[0] in _IGNORED_MARKS):
-                stress = _STRESS_MARKS.get(token[0], stress)
-                token = token[1:]
-            if not token or token.startswith("_"):
-                continue
-            if token not in ESPEAK_TO_ARPABET:
-                raise InputError(
-                    f"espeak-ng phoneme {token!r} (in {phonemes!r}) has no ARPAbet equivalent;"
-                    f" known: {' '.join(sorted(ESPEAK_TO_ARPABET))}"
-                )
-            if token == "r-" and arpa and arpa[-1] in ("R", "ER", "ER0", "ER1", "ER2"):
-                continue  # linking r after an r-coloured vowel: already there
-            bases = ESPEAK_TO_ARPABET[token]
-            following = _strip_mark(tokens[token_index + 1])[0] if token_index + 1 < len(tokens) else ""
-            if token == "i@" and following in ("r", "r-"):
-                bases = ("IH",)  # the NEAR vowel before r: "zero" z'i@roU = Z IH1 R OW0
-            for k, base in enumerate(bases):
-                # In two-vowel mnemonics (aI3, i@) only the first vowel carries the stress.
-                arpa.append(f"{base}{stress if k == 0 else 0}" if base in VOWELS else base)
-        if arpa:
-            out.append(tuple(arpa))
-    return tuple(out)
-
-
-def espeak_g2p(word: str, *, voice: str = "en-us") -> tuple[str, ...]:
-    """espeak-ng's own pronunciation of ``word``, as ARPAbet with stress.
-
-    Raises
-    ------
-    InputError
-        If espeak-ng produces no phonemes, or one with no ARPAbet equivalent.
-    """
-    if not isinstance(word, str) or not word.strip() or "\0" in word:
-        raise InputError(f"word {word!r} is empty; expected at least one letter")
-    with _LOCK:
-        engine = _engine()
-        engine.select_voice(voice)
-        spelled = engine.text_to_phonemes(word)
-    words = espeak_to_arpabet(spelled)
-    flat = tuple(p for w in words for p in w)
-    if not flat:
-        raise InputError(f"espeak-ng has no pronunciation for word {word!r} (phonemes {spelled!r})")
-    logger.debug("espeak-ng g2p %r -> %r -> %s", word, spelled, " ".join(flat))
-    return flat
-
-
-# --- running espeak-ng ----------------------------------------------------------
-def _check_rate(rate_wpm) -> int:
-    if isinstance(rate_wpm, bool) or not isinstance(rate_wpm, (int, float, np.integer, np.floating)):
-        raise InputError(f"rate_wpm {rate_wpm!r} must be a number in {RATE_MIN_WPM}..{RATE_MAX_WPM} words per minute")
-    if not (np.isfinite(rate_wpm) and RATE_MIN_WPM <= rate_wpm <= RATE_MAX_WPM):
-        raise InputError(f"rate_wpm {rate_wpm!r} is outside espeak-ng's range {RATE_MIN_WPM}..{RATE_MAX_WPM} words per minute")
-    return int(round(float(rate_wpm)))
-
-
-def synthesize_raw(
-    text: str, *, voice: str = "en-us", rate_wpm: float = RATE_NORMAL_WPM, end_pause: bool = False
-) -> RawSynthesis:
-    """Run espeak-ng on ``text`` (``[[...]]`` phoneme input allowed) and return audio and events.
-
-    Parameters
-    ----------
-    text : str
-        Text for espeak-ng; phoneme mnemonics inside ``[[ ]]``.
-    voice : str
-        An English espeak-ng voice (:func:`english_voices`).
-    rate_wpm : float
-        Speaking rate, 80..450 words per minute.
-    end_pause : bool
-        Let espeak-ng append its end-of-sentence pause.
-
-    Returns
-    -------
-    RawSynthesis
-    """
-    if not isinstance(text, str) or "\0" in text:
-        raise InputError(f"text {text!r} must be a str without NUL characters")
-    rate = _check_rate(rate_wpm)
-    with _LOCK:
-        engine = _engine()
-        engine.select_voice(voice)
-        return engine.synth(text, flags=_PHONEMES | (_ENDPAUSE if end_pause else 0), rate_wpm=rate)
-
-
+# --- events back to the plan ----------------------------------------------------
 def _onsets(raw: RawSynthesis, events: Sequence[EspeakEvent]) -> list[int]:
     """Sample onsets of events, monotone and inside the audio."""
     n = len(raw.audio)
@@ -798,13 +262,6 @@ def _align(realized: list[str], planned: list[str]) -> list[tuple[int | None, in
     return pairs[::-1]
 
 
-def _strip_mark(name: str) -> tuple[str, int]:
-    stress = 0
-    while name and (name[0] in _STRESS_MARKS or name[0] in _IGNORED_MARKS):
-        stress = _STRESS_MARKS.get(name[0], stress)
-        name = name[1:]
-    return name, stress
-
 
 def _clause_segments(raw: RawSynthesis, plan: list[_PlanItem], flat: list[_FlatPhone]) -> list[list]:
     """Phone intervals of one clause, in samples.
@@ -816,9 +273,20 @@ def _clause_segments(raw: RawSynthesis, plan: list[_PlanItem], flat: list[_FlatP
     onsets = _onsets(raw, events)
     n = len(raw.audio)
     ends = onsets[1:] + [n]
-    names = [_strip_mark(e.name or "") for e in events]
+    names = [strip_stress_mark(e.name or "") for e in events]
+    owner, realized = _event_owners(names, plan)
+    segments = _plan_segments(names, onsets, ends, owner, plan, n_samples=n)
+    segments = _with_unrendered(segments, plan)
+    phones = _plan_phones(segments, plan, flat, realized)
+    _lengthen_zero_length_liquids(phones, flat, min_len=int(_LIQUID_MIN_S * raw.sample_rate_hz))
+    return phones
+
+
+def _event_owners(names: list[tuple[str, int]], plan: list[_PlanItem]) -> tuple[dict[int, int], dict[int, str]]:
+    """``owner`` (event index -> plan index, by minimum-edit alignment; an extra event joins
+    the planned phoneme next to it) and ``realized`` (plan index -> mnemonic espeak-ng reported)."""
     is_pause = [nm.startswith("_") or not nm for nm, _ in names]
-    speech = [k for k in range(len(events)) if not is_pause[k]]
+    speech = [k for k in range(len(names)) if not is_pause[k]]
     pairs = _align([names[k][0] for k in speech], [it.mnemonic for it in plan])
 
     owner: dict[int, int] = {}  # event index -> plan index
@@ -841,16 +309,20 @@ def _clause_segments(raw: RawSynthesis, plan: list[_PlanItem], flat: list[_FlatP
         k = speech[ei]
         if k - 1 >= 0 and (k - 1) in owner:
             owner[k] = owner[k - 1]
-        elif k + 1 < len(events) and (k + 1) in owner:
+        elif k + 1 < len(names) and (k + 1) in owner:
             owner[k] = owner[k + 1]
     if edits:
         logger.info("espeak-ng events differ from the plan: %s", " ".join(edits))
+    return owner, realized
 
-    # Plan-level segments in time order.
+
+def _plan_segments(names: list[tuple[str, int]], onsets: list[int], ends: list[int], owner: dict[int, int],
+                   plan: list[_PlanItem], *, n_samples: int) -> list[list]:
+    """Segments ``[("plan", plan index) or SILENCE, start, end, stress]`` in time order."""
     segments: list[list] = []
-    if not events or onsets[0] > 0:
-        segments.append([SILENCE, 0, onsets[0] if events else n, None])
-    for k, ev in enumerate(events):
+    if not onsets or onsets[0] > 0:
+        segments.append([SILENCE, 0, onsets[0] if onsets else n_samples, None])
+    for k in range(len(onsets)):
         if k in owner:
             label = ("plan", owner[k])
         else:
@@ -865,7 +337,11 @@ def _clause_segments(raw: RawSynthesis, plan: list[_PlanItem], flat: list[_FlatP
             f"espeak-ng rendered no phonemes for {len(plan)} planned ones"
             f" ({' '.join(it.mnemonic for it in plan)})"
         )
-    # Planned phonemes espeak-ng did not render get zero length where they belong.
+    return segments
+
+
+def _with_unrendered(segments: list[list], plan: list[_PlanItem]) -> list[list]:
+    """``segments`` plus the planned phonemes espeak-ng did not render, zero length where they belong."""
     out: list[list] = []
     expected = 0
     for seg in segments:
@@ -878,10 +354,13 @@ def _clause_segments(raw: RawSynthesis, plan: list[_PlanItem], flat: list[_FlatP
         last = max(k for k, seg in enumerate(out) if seg[0] != SILENCE)
         at = out[last][2]
         out[last + 1 : last + 1] = [[("plan", q), at, at, 0] for q in range(expected, len(plan))]
+    return out
 
-    # Expand plan items into ARPAbet phones.
+
+def _plan_phones(segments: list[list], plan: list[_PlanItem], flat: list[_FlatPhone], realized: dict[int, str]) -> list[list]:
+    """Expand plan items into ARPAbet phones ``[flat index or SILENCE, start, end, stress, heard]``."""
     phones: list[list] = []
-    for label, start, end, stress in out:
+    for label, start, end, stress in segments:
         if label == SILENCE:
             if end > start:
                 if phones and phones[-1][0] == SILENCE:
@@ -897,8 +376,11 @@ def _clause_segments(raw: RawSynthesis, plan: list[_PlanItem], flat: list[_FlatP
             split = start + int(round(R_VOWEL_FRACTION * (end - start)))
             phones.append([item.phones[0], start, split, stress, None])
             phones.append([item.phones[1], split, end, 0, None])
-    # Zero-length liquids take a share of the vowel (or liquid) before them.
-    min_len = int(_LIQUID_MIN_S * raw.sample_rate_hz)
+    return phones
+
+
+def _lengthen_zero_length_liquids(phones: list[list], flat: list[_FlatPhone], *, min_len: int) -> None:
+    """Zero-length liquids take a share of the vowel (or liquid) before them (in place)."""
     for k in range(1, len(phones)):
         cur, prev = phones[k], phones[k - 1]
         if cur[0] == SILENCE or prev[0] == SILENCE:
@@ -912,7 +394,6 @@ def _clause_segments(raw: RawSynthesis, plan: list[_PlanItem], flat: list[_FlatP
             new_start = prev[2] - int(round(LIQUID_FRACTION * (prev[2] - prev[1])))
             prev[2] = new_start
             cur[1] = new_start
-    return phones
 
 
 def _heard_as(realized: str | None, planned: str, base: str) -> str | None:
@@ -947,10 +428,7 @@ def _synthesize_clauses(
         flat = [_FlatPhone(b, s, labels[w], w) for w, phones in enumerate(words) for b, s in phones]
         plan, plan_text = _plan(words)
         espeak_input = _clause_input(plan_text, mark, lead_in=(c == 0))
-        with _LOCK:
-            engine = _engine()
-            engine.select_voice(voice)
-            raw = engine.synth(espeak_input, flags=_PHONEMES | (_ENDPAUSE if last else 0), rate_wpm=rate)
+        raw = synthesize_raw(espeak_input, voice=voice, rate_wpm=rate, end_pause=last)
         sr = raw.sample_rate_hz
         if not any(e.kind in ("end", "msg_terminated") for e in raw.events):
             logger.warning("espeak-ng sent no END event for %r; the audio may be truncated", espeak_input)
@@ -989,6 +467,8 @@ def _synthesize_clauses(
     timeline[-1][2] = max(timeline[-1][2], len(audio))
     phones = tuple(Phone(p, s / sr, e / sr, st, w) for p, s, e, st, w in timeline)
     return Timeline(phones, audio, sr)
+
+
 
 
 def _text_clauses(text: str, lexicon: Lexicon, voice: str):
@@ -1061,9 +541,8 @@ def synthesize(
     """
     if (text is None) == (phonemes is None):
         raise InputError("give exactly one of text= or phonemes=, got " + ("both" if text is not None else "neither"))
-    rate = _check_rate(rate_wpm)
-    with _LOCK:
-        _engine().select_voice(voice)
+    rate = check_rate_wpm(rate_wpm)
+    select_voice(voice)
     if text is not None:
         if not isinstance(text, str):
             raise InputError(f"text must be a str, got {type(text).__name__}")

@@ -12,7 +12,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from ..speech import tts
+from ..speech import espeak
 from ..articulation.coarticulation import DEFAULT_MODEL as DEFAULT_COARTICULATION, MODELS as COARTICULATION_MODELS
 from ..core.data import Checker, YamlDoc, load_yaml, parse_yaml
 from ..articulation.expressions import EXPRESSIONS, check_expression
@@ -61,7 +61,7 @@ class Variant:
 
     name: str
     coarticulation: str = DEFAULT_COARTICULATION
-    rate_wpm: float = float(tts.RATE_NORMAL_WPM)
+    rate_wpm: float = float(espeak.RATE_NORMAL_WPM)
     expression: tuple[tuple[str, float], ...] = ()
     face_image: str | None = None
     face_points: str | None = None
@@ -277,7 +277,7 @@ def spec_from_doc(doc: YamlDoc, *, base_dir: Path) -> Spec:
     else:
         raise doc.error(("conditions",), f"expected a mapping or a non-empty list of mappings, got {blocks!r}")
 
-    all_item_keys = sorted(speech_key(it, voice=voice, rate_wpm=tts.RATE_NORMAL_WPM) for it in items.values())
+    all_item_keys = sorted(speech_key(it, voice=voice, rate_wpm=espeak.RATE_NORMAL_WPM) for it in items.values())
     stimuli: list[Stimulus] = []
     seen: dict[str, tuple] = {}
     for bi, bp in enumerate(blocks_paths):
