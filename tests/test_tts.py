@@ -235,6 +235,23 @@ def test_r_coloured_vowel_is_split_between_vowel_and_r():
     assert aa.duration_s / (aa.duration_s + r.duration_s) == pytest.approx(tts.R_VOWEL_FRACTION, abs=0.01)
 
 
+def test_unrendered_planned_phonemes_get_zero_length_where_they_belong():
+    # espeak-ng said only the vowel of B AA1 D: B gets zero length at the vowel's onset, D at its end.
+    plan = tts._plan(tts._validated_words([["B", "AA1", "D"]]))[0]
+    said = [[SILENCE, 0, 10, None], [("plan", 1), 10, 50, 1], [SILENCE, 50, 60, None]]
+    assert tts._with_unrendered(said, plan) == [
+        [SILENCE, 0, 10, None], [("plan", 0), 10, 10, 0], [("plan", 1), 10, 50, 1],
+        [("plan", 2), 50, 50, 0], [SILENCE, 50, 60, None],
+    ]
+
+
+def test_extra_event_joins_the_planned_phoneme_after_it():
+    # A hiatus glide between the lead-in pause and the only planned vowel belongs to that vowel.
+    plan = tts._plan(tts._validated_words([["AA1"]]))[0]
+    owner, realized = tts._event_owners([("_:", 0), (";", 0), ("A:", 1)], plan)
+    assert owner == {1: 0, 2: 0} and realized == {0: "A:"}
+
+
 def test_espeak_allophone_is_shown_as_what_was_said():
     # espeak-ng assimilates n before k to [N]; the timeline shows NG, keeping one phone per input phoneme
     tl = tts.synthesize(phonemes="IH1 N K")
