@@ -46,7 +46,7 @@ import numpy as np
 from .boundaries import articulatory_timeline
 from ..core.controls import JAW, ControlSchedule, activation_rise
 from ..core.errors import InputError
-from ..core.timeline import SILENCE, VOWELS, Timeline
+from ..core.timeline import SILENCE, Timeline
 from .visemes import PHONEME_CLASS, VisemeTable, phone_vectors
 
 MODELS = ("inertia", "dominance", "keyframe")
@@ -510,7 +510,3 @@ def keyframe_positions(timeline: Timeline, target_positions: np.ndarray, times_s
     flat = keys.reshape(keys.shape[0], -1)
     out = np.stack([np.interp(times_s, keys_t, flat[:, j]) for j in range(flat.shape[1])], axis=1)
     return out.reshape(len(times_s), *rest_positions.shape)
-
-
-def vowel_mask(timeline: Timeline) -> np.ndarray:
-    return np.array([p.phoneme in VOWELS for p in timeline.phones])
