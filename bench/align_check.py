@@ -64,7 +64,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from synth.fitting import align  # noqa: E402
-from synth.output.media import read_audio  # noqa: E402
+from synth.output.audio import read_audio  # noqa: E402
 from synth.core.timeline import SILENCE, VOWELS  # noqa: E402
 from synth.formats.timing import read_timing  # noqa: E402
 from synth.core.landmarks import inner_aperture_mm

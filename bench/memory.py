@@ -8,7 +8,7 @@ and each kind, one fresh child process runs:
 - ``say``: ``synth.pipeline.say`` with default options (30 fps, veryfast / CRF 20, the
   default face; ``--size`` scales the output), writing an .mp4 with its audio;
 - ``baseline``: the work that streams and cannot be avoided: espeak-ng synthesis of the same
-  text (``synth.speech.tts.synthesize``), then PyAV encoding (``synth.output.media.write_video``: same codec
+  text (``synth.speech.tts.synthesize``), then PyAV encoding (``synth.output.video.write_video``: same codec
   settings, size and audio) of as many frames as ``say`` writes, each a constant grey frame
   made when the encoder asks for it, so no frame is ever held.  (x264 codes a constant picture
   faster than a moving face: the baseline's time is a floor.)
@@ -47,7 +47,7 @@ def _child(kind: str, seconds: float, size: tuple[int, int] | None) -> dict:
 
     sys.path.insert(0, str(REPO))
     from bench.say_e2e import text_for
-    from synth.output import media
+    from synth.output import video
     from synth import pipeline
     from synth.speech import tts
 
@@ -79,7 +79,7 @@ def _child(kind: str, seconds: float, size: tuple[int, int] | None) -> dict:
             for _ in range(n_frames):
                 yield np.full((height, width, 3), 128, np.uint8)
 
-        media.write_video(out, frames(), fps=30.0, n_frames=n_frames, audio=timeline.audio,
+        video.write_video(out, frames(), fps=30.0, n_frames=n_frames, audio=timeline.audio,
                           sample_rate_hz=timeline.sample_rate_hz, size=size, preset="veryfast", crf=20)
     wall, cpu = time.perf_counter() - wall0, cpu_s() - cpu0
     out.unlink()

@@ -69,7 +69,7 @@ def main() -> None:
     ap.add_argument("--no-memory", action="store_true")
     args = ap.parse_args()
 
-    from synth.output import media
+    from synth.output import video
     from synth import pipeline
     from synth.speech import tts
     
@@ -90,11 +90,11 @@ def main() -> None:
     t_ren, frames = best_of(1, lambda: [pipeline.render_posture(scene, X) for X in states])
     # the encoder's cost depends on the picture: the baseline encodes the very frames `say`
     # renders (held in memory here, for the baseline only), not a still face
-    t_enc, _ = best_of(args.repeat, lambda: media.write_video(
+    t_enc, _ = best_of(args.repeat, lambda: video.write_video(
         tmp / "base.mp4", iter(frames), fps=options.fps, n_frames=len(frames), audio=timeline.audio,
         sample_rate_hz=timeline.sample_rate_hz, preset="veryfast", crf=20))
     still = scene.renderer.render(*_rest_render_args(scene))
-    t_still, _ = best_of(1, lambda: media.write_video(
+    t_still, _ = best_of(1, lambda: video.write_video(
         tmp / "still.mp4", itertools.repeat(still, n), fps=options.fps, n_frames=n, audio=timeline.audio,
         sample_rate_hz=timeline.sample_rate_hz, preset="veryfast", crf=20))
     baseline = t_tts + t_enc

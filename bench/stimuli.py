@@ -55,7 +55,7 @@ def main() -> None:
     args = ap.parse_args()
     size = tuple(int(v) for v in args.size.split("x")) if args.size else None
 
-    from synth.output import media
+    from synth.output import video
     from synth import pipeline
     from synth.speech import tts
     from synth.stimuli.runner import run
@@ -80,8 +80,8 @@ def main() -> None:
         t = time.perf_counter()
         tl = tts.synthesize(text)
         dur = tl.audio.size / tl.sample_rate_hz
-        n = media.video_frame_count(dur, fps=args.fps)
-        media.write_video(tmp / "base.mp4", itertools.repeat(still, n), fps=args.fps, n_frames=n, audio=tl.audio,
+        n = video.video_frame_count(dur, fps=args.fps)
+        video.write_video(tmp / "base.mp4", itertools.repeat(still, n), fps=args.fps, n_frames=n, audio=tl.audio,
                           sample_rate_hz=tl.sample_rate_hz, preset=preset, crf=crf)
         base_t += time.perf_counter() - t
         base_s += dur

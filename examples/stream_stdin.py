@@ -65,7 +65,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # runnable from a checkout
 
-from synth.output import media  # noqa: E402
+from synth.output import video  # noqa: E402
 from synth.core.errors import InputError, SynthError                  # noqa: E402
 from synth.articulation.expressions import parse_expression                   # noqa: E402
 from synth.core.landmarks import POINT_NAMES
@@ -126,7 +126,7 @@ class Writer:
 
     def done(self) -> bool:
         end = self.anim.duration_s
-        return end is not None and self.k >= media.video_frame_count(end, fps=self.fps)
+        return end is not None and self.k >= video.video_frame_count(end, fps=self.fps)
 
 
 def apply(anim: Animator, event) -> None:
@@ -203,8 +203,8 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format=f"{PROG}: %(levelname)s: %(message)s")
     try:
-        if not (media.MIN_FPS <= args.fps <= media.MAX_FPS):
-            raise InputError(f"--fps {args.fps} is out of range; expected {media.MIN_FPS} to {media.MAX_FPS}")
+        if not (video.MIN_FPS <= args.fps <= video.MAX_FPS):
+            raise InputError(f"--fps {args.fps} is out of range; expected {video.MIN_FPS} to {video.MAX_FPS}")
         if not args.delay_s >= 0:
             raise InputError(f"--delay-s {args.delay_s} is negative; expected seconds >= 0")
         # the grid at the frame rate: every frame on it, so each costs what a video frame does

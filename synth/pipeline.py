@@ -17,7 +17,8 @@ from typing import Callable, Iterator
 import numpy as np
 
 from .articulation import coarticulation
-from .output import exports, media
+from .output import exports, video
+from .output.audio import read_audio, write_wav
 from .formats import timing
 from .speech import espeak, tts
 from .core.controls import ControlSchedule
@@ -40,7 +41,7 @@ Progress = Callable[[int, int], None]
 
 #: x264 preset and CRF per ``--quality`` level; "default" is what the benchmark measures.
 QUALITY = {"draft": ("ultrafast", 28), "default": ("veryfast", 20), "high": ("slow", 17)}
-VIDEO_SUFFIXES = tuple(media.VIDEO_EXTENSIONS)
+VIDEO_SUFFIXES = tuple(video.VIDEO_EXTENSIONS)
 AUDIO_SUFFIXES = (".wav",)
 
 
@@ -147,7 +148,7 @@ def parse_quality(quality: str) -> tuple[str, int]:
     if quality in QUALITY:
         return QUALITY[quality]
     preset, _, crf = quality.partition(":")
-    if preset not in media.X264_PRESETS or not crf.isdigit() or not 0 <= int(crf) <= 51:
+    if preset not in video.X264_PRESETS or not crf.isdigit() or not 0 <= int(crf) <= 51:
         raise InputError(f"quality {quality!r} is not usable; expected one of {', '.join(QUALITY)} "
                          f"or PRESET:CRF with an x264 preset and CRF 0-51 (e.g. medium:18)")
     return preset, int(crf)
@@ -155,7 +156,7 @@ def parse_quality(quality: str) -> tuple[str, int]:
 
 def frame_times(duration_s: float, *, fps: float) -> np.ndarray:
     """Sample instants ``k / fps`` of the video frames covering ``duration_s`` (shape (F,))."""
-    return np.arange(media.video_frame_count(duration_s, fps=fps)) / float(fps)
+    return np.arange(video.video_frame_count(duration_s, fps=fps)) / float(fps)
 
 
 def check_output_path(path: str | Path, *, allowed: tuple[str, ...], what: str) -> Path:
@@ -252,11 +253,11 @@ def animate(timeline: Timeline, output: str | Path, *, options: Options = Option
     duration_s = (timeline.audio.size / timeline.sample_rate_hz) if timeline.audio is not None else timeline.duration_s
     with StagedOutputs() as staged:
         if options.wav:
-            media.write_wav(staged.file(options.wav), timeline.audio, timeline.sample_rate_hz)
+            write_wav(staged.file(options.wav), timeline.audio, timeline.sample_rate_hz)
         if options.export_timeline:
             timing.write_timeline_json(staged.file(options.export_timeline), timeline)
         if output.suffix.lower() in AUDIO_SUFFIXES:
-            media.write_wav(staged.file(output), timeline.audio, timeline.sample_rate_hz)
+            write_wav(staged.file(output), timeline.audio, timeline.sample_rate_hz)
             n_frames = 0
         else:
             n_frames = _write_video(staged, output, timeline, duration_s, scene or build_scene(options), options,
@@ -279,7 +280,7 @@ def _write_video(staged: StagedOutputs, output: Path, timeline: Timeline, durati
     frames_dir = staged.folder(options.frames_dir, replace=options.force) if options.frames_dir else None
     frames = _frames(scene, timeline, schedule, times, options, recorder, frames_dir)
     audio = timeline.audio if options.audio else None
-    media.write_video(staged.file(output), frames, fps=options.fps, n_frames=times.size, audio=audio,
+    video.write_video(staged.file(output), frames, fps=options.fps, n_frames=times.size, audio=audio,
                       sample_rate_hz=timeline.sample_rate_hz, size=options.size, preset=preset, crf=crf,
                       progress=progress)
     if options.track:
@@ -314,7 +315,7 @@ def import_timeline(timing_path: str | Path, *, fmt: str | None = None, alphabet
     timeline = timing.read_timing(timing_path, fmt=fmt, alphabet=alphabet, tier=tier)
     if audio_path is None:
         return timeline
-    audio, rate = media.read_audio(audio_path)
+    audio, rate = read_audio(audio_path)
     audio_s = audio.size / rate
     phones_s = timeline.phones[-1].end_s
     if abs(audio_s - phones_s) > LENGTH_MISMATCH_WARN_S:
@@ -462,5 +463,5 @@ def _frames(scene: Scene, timeline: Timeline, schedule: ControlSchedule, times: 
                          points_px=face_out.mm_to_px(points), controls=controls,
                          contour_mm={name: X[net.rows[name]] for name in net.rows})
         if frames_dir is not None:
-            media.write_png_frames(frames_dir, [frame], start=k)
+            video.write_png_frames(frames_dir, [frame], start=k)
         yield frame

@@ -76,7 +76,7 @@ from typing import Iterable, Iterator, Mapping
 import numpy as np
 
 from .articulation import coarticulation
-from .output import media
+from .output import video
 from .core.controls import ControlSchedule
 from .model.dynamics import State, INTEGRATORS, Simulator
 from .core.errors import InputError
@@ -581,7 +581,7 @@ class Animator:
         ------
         (time_s, Posture, ndarray (H, W, 3) uint8 or None)
         """
-        fps = _number("fps", fps, lo=media.MIN_FPS, hi=media.MAX_FPS)
+        fps = _number("fps", fps, lo=video.MIN_FPS, hi=video.MAX_FPS)
         start_s = _number("start_s", start_s, lo=self._t0)
         if end_s is not None:
             end_s = _number("end_s", end_s, lo=start_s)
@@ -599,7 +599,7 @@ class Animator:
         k = max(0, math.ceil(start_s * fps - 1e-9))
         while True:
             end = end_s if end_s is not None else self.duration_s
-            if end is not None and k >= media.video_frame_count(end, fps=fps):
+            if end is not None and k >= video.video_frame_count(end, fps=fps):
                 return
             t = k / fps
             posture = self.posture_at(t)

@@ -313,7 +313,7 @@ def test_dtw_rejects_bad_input(cost, band):
 
 @needs_grid
 def test_dtw_alignment_of_a_grid_utterance():
-    from synth.output.media import read_audio
+    from synth.output.audio import read_audio
 
     words = read_word_alignment(GRID / "tracks" / "bbaf2n.align")
     audio, sr = read_audio(GRID / "audio" / "bbaf2n.flac")

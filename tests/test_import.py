@@ -10,7 +10,7 @@ import pytest
 
 import cli
 from synth.formats import timing
-from synth.output.media import read_audio
+from synth.output.audio import read_audio
 from synth.core.timeline import VOWELS
 
 from shared_data import ALIGNED_DIR as ALIGNED, needs_shared

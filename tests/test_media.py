@@ -1,4 +1,4 @@
-"""Tests of synth.output.media: every file written is decoded again and checked."""
+"""Tests of synth.output.audio and synth.output.video: every file written is decoded again and checked."""
 from __future__ import annotations
 
 import itertools
@@ -19,16 +19,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from synth.core.errors import InputError, OutputError
-from synth.output.media import (
+from synth.core.fileio import atomic_output
+from synth.output.audio import read_audio, resample_audio, write_wav
+from synth.output.video import (
     AAC_FRAME_SAMPLES,
     AUDIO_RATE_HZ,
-    atomic_output,
-    read_audio,
-    resample_audio,
     video_frame_count,
     write_png_frames,
     write_video,
-    write_wav,
 )
 
 ESPEAK_RATE_HZ = 22050
@@ -378,7 +376,7 @@ def _python_peak_bytes(tmp_path: Path, n: int, *, with_audio: bool) -> int:
         # Measured: no growth (0.7 MB peak either way).  1.5 MB is ~6 frames.
         (False, 1.5e6),
         # The soundtrack is resampled a block at a time as it is encoded
-        # (media._Soundtrack): resampled whole, 18 s more of it and its clipped
+        # (audio._Soundtrack): resampled whole, 18 s more of it and its clipped
         # copy at 48 kHz were 7 MB.  540 retained frames would add 124 MB.
         (True, 1.5e6),
     ],
@@ -393,7 +391,7 @@ _RSS_SCRIPT = textwrap.dedent(
     """
     import resource, sys
     import numpy as np
-    from synth.output.media import write_video
+    from synth.output.video import write_video
     n = int(sys.argv[2])
     frames = (np.full((240, 320, 3), k % 256, np.uint8) for k in range(n))
     write_video(sys.argv[1], frames, fps=30, preset="ultrafast")
@@ -573,7 +571,7 @@ def test_resample_audio_length(n, rates):
 def test_soundtrack_resampled_in_blocks_is_the_whole_signal_resampled(from_hz, n, block, monkeypatch):
     """Read in random chunk sizes across block boundaries: every sample is the one of
     resample_audio of the whole signal, clipped, bit for bit, and silence after its end."""
-    from synth.output.media import _Soundtrack
+    from synth.output.audio import _Soundtrack
 
     rng = np.random.default_rng(n + from_hz)
     x = rng.normal(0.0, 0.6, n).astype(np.float32)      # some samples beyond [-1, 1]
@@ -606,7 +604,7 @@ def test_odd_frame_is_cropped_not_scaled(tmp_path):
 
 
 def test_long_audio_is_kept_whole_and_warned_about(tmp_path, caplog):
-    with caplog.at_level("WARNING", logger="synth.output.media"):
+    with caplog.at_level("WARNING", logger="synth.output.video"):
         out = write_video(tmp_path / "long.mp4", ramp_frames(6, 16, 16), fps=30, audio=tone(1.0),
                           sample_rate_hz=ESPEAK_RATE_HZ)
     assert "audio lasts 1.000 s but the video only 0.200 s" in caplog.text

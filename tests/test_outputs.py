@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import cli
-from synth.output import media
+from synth.output import video
 from synth.core.errors import OutputError, SynthError
 from synth.core.fileio import StagedOutputs
 from synth.pipeline import Options, say
@@ -193,7 +193,7 @@ def test_a_run_replaces_every_output(tmp_path):
 
 def _fail_after(monkeypatch, n_frames: int, error: BaseException) -> None:
     """Make the encoder fail on frame ``n_frames`` (after the PNGs of the earlier frames)."""
-    real = media._fit_frame
+    real = video._fit_frame
     count = [0]
 
     def fit(*args, **kwargs):
@@ -202,7 +202,7 @@ def _fail_after(monkeypatch, n_frames: int, error: BaseException) -> None:
             raise error
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(media, "_fit_frame", fit)
+    monkeypatch.setattr(video, "_fit_frame", fit)
 
 
 @pytest.mark.parametrize("error", [OutputError("injected encoder failure"), KeyboardInterrupt()],

@@ -19,7 +19,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from synth.output import media
+from synth.output import video
 from synth import pipeline, stream
 from synth.articulation.coarticulation import target_vectors
 from synth.core.controls import ControlSchedule
@@ -196,7 +196,7 @@ def test_frames_cover_the_timeline_like_the_video(scene, timeline, batch30):
     times, ref = batch30
     anim = Animator(timeline, scene=scene)
     got = list(anim.frames(30, render=False))
-    assert len(got) == media.video_frame_count(timeline.duration_s, fps=30) == times.size
+    assert len(got) == video.video_frame_count(timeline.duration_s, fps=30) == times.size
     assert [t for t, _, _ in got] == list(times)
     assert all(f is None for _, _, f in got)
     assert max_diff([p for _, p, _ in got], ref) == 0.0

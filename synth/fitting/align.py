@@ -851,7 +851,7 @@ def align_grid_utterance(
     -------
     Timeline
     """
-    from ..output.media import read_audio
+    from ..output.audio import read_audio
     from .tracks import read_word_alignment
 
     if method not in ("dtw", "proportional"):
@@ -873,7 +873,7 @@ def _align_in_worker(task) -> Timeline:
     """Pool task: one utterance in a fresh interpreter (see write_grid_alignments).
 
     The parent reads the files, so a child imports only this module, the
-    lexicon and espeak-ng (not PyAV/scipy.signal of ``synth.output.media``).
+    lexicon and espeak-ng (not PyAV/scipy.signal of ``synth.output.audio``).
     """
     method, words, audio, sample_rate_hz = task
     if method == "proportional":
@@ -974,7 +974,7 @@ def write_grid_alignments(
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"cannot create output folder {str(out)!r}: {exc.strerror or exc}") from exc
-    from ..output.media import read_audio
+    from ..output.audio import read_audio
     from .tracks import read_word_alignment
 
     base = "dtw" if method == "hmm" else method

@@ -73,7 +73,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..output import media
+from ..output import video
+from ..output.audio import write_wav
 from . import audio as sa
 from ..core.errors import InputError, OutputError
 from ..core.fileio import atomic_output, write_text_atomic
@@ -279,7 +280,7 @@ def make_stimulus(task: tuple) -> dict:
         vis = sa.shift_timeline(v_tl, shift_s=shift, duration_s=duration) if mcgurk else v_tl
     var = st.variant
     fps, size = cfg["fps"], cfg["size"]
-    n_frames = media.video_frame_count(duration, fps=fps)
+    n_frames = video.video_frame_count(duration, fps=fps)
     frames_hash = hashlib.sha256()
     cached_sha: list[str] = []
     black = cfg["a_video"] == "black" and st.modality == "a"
@@ -322,14 +323,14 @@ def make_stimulus(task: tuple) -> dict:
     preset, crf = parse_quality(cfg["quality"])
     video_rel = f"{cfg['video_dir']}/{st.id}.mp4"
     (out_dir / cfg["video_dir"]).mkdir(parents=True, exist_ok=True)
-    media.write_video(out_dir / video_rel, frames(), fps=fps, n_frames=n_frames,
+    video.write_video(out_dir / video_rel, frames(), fps=fps, n_frames=n_frames,
                       audio=None if mixed is None else mixed.astype(np.float32), sample_rate_hz=sr,
                       preset=preset, crf=crf)
     if mixed is not None:
         import soundfile as sf
         wav_rel = f"{cfg['wav_dir']}/{st.id}.wav"
         (out_dir / cfg["wav_dir"]).mkdir(parents=True, exist_ok=True)
-        media.write_wav(out_dir / wav_rel, mixed.astype(np.float32), sr)
+        write_wav(out_dir / wav_rel, mixed.astype(np.float32), sr)
         pcm, _ = sf.read(str(out_dir / wav_rel), dtype="int16")
         row_audio.update(wav=wav_rel, audio_sha256=hashlib.sha256(pcm.tobytes()).hexdigest())
     item = cfg["items"]
