@@ -17,7 +17,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from .articulation import coarticulation
-from .output import exports, video
+from .output import cues, video, viseme_weights
 from .output.audio import read_audio, write_wav
 from .formats import timing
 from .speech import espeak, tts
@@ -75,7 +75,7 @@ class Options:
     visemes : path or None
         A viseme table YAML; None: the packaged ``visemes/visemes.yaml``.
     export_cues : path or None
-        Rhubarb Lip Sync mouth cues (``.tsv``/``.json``/``.xml``/``.dat``), see :mod:`synth.output.exports`.
+        Rhubarb Lip Sync mouth cues (``.tsv``/``.json``/``.xml``/``.dat``), see :mod:`synth.output.cues`.
     export_visemes : path or None
         MPEG-4 / Oculus viseme weights per frame (``.csv``).
     dat_preston_blair : bool
@@ -288,16 +288,16 @@ def _write_video(staged: StagedOutputs, output: Path, timeline: Timeline, durati
     if options.export_cues or options.export_visemes:
         points = np.array(recorder.points_mm)
     if options.export_cues:
-        exports.export_cues(staged.file(options.export_cues), points_mm=points,
-                            rest_points_mm=scene.net.landmarks(scene.net.rest_positions_mm), fps=options.fps,
-                            duration_s=duration_s, phonemes=recorder.phonemes,
-                            source_name=str(options.wav or output), preston_blair=options.dat_preston_blair)
+        cues.export_cues(staged.file(options.export_cues), points_mm=points,
+                         rest_points_mm=scene.net.landmarks(scene.net.rest_positions_mm), fps=options.fps,
+                         duration_s=duration_s, phonemes=recorder.phonemes,
+                         source_name=str(options.wav or output), preston_blair=options.dat_preston_blair)
     if options.export_visemes:
         # the unmixing's segments are the phones: the inertia model's step schedule, whatever model
         # drove the postures (the dominance schedule's 10 ms knots are blends, not phones)
         phones = control_schedule(scene, timeline, replace(options, coarticulation="inertia"))
-        exports.export_visemes(staged.file(options.export_visemes), scene.net, phones, times_s=times,
-                               points_mm=points, table=scene.visemes)
+        viseme_weights.export_visemes(staged.file(options.export_visemes), scene.net, phones, times_s=times,
+                                      points_mm=points, table=scene.visemes)
     return int(times.size)
 
 
@@ -435,9 +435,9 @@ def _extra_paths(options: Options) -> tuple[Path, ...]:
     if options.export_timeline:
         paths.append(check_output_path(options.export_timeline, allowed=(".json",), what="--export-timeline file"))
     if options.export_cues:
-        paths.append(check_output_path(options.export_cues, allowed=exports.CUE_EXTENSIONS, what="--export-cues file"))
+        paths.append(check_output_path(options.export_cues, allowed=cues.CUE_EXTENSIONS, what="--export-cues file"))
     if options.export_visemes:
-        paths.append(check_output_path(options.export_visemes, allowed=exports.VISEME_EXTENSIONS,
+        paths.append(check_output_path(options.export_visemes, allowed=viseme_weights.VISEME_EXTENSIONS,
                                        what="--export-visemes file"))
     if options.frames_dir:
         paths.append(Path(options.frames_dir))

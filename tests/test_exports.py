@@ -10,7 +10,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from synth.output import exports as ex
+from synth.output import cues as mc
+from synth.output import viseme_weights as vw
 from synth import pipeline
 from synth.formats import timing
 from synth.model.equilibrium import equilibrium
@@ -69,19 +70,19 @@ def _simulate(net, table, phones, fps):
     ("sil", "X"),
 ])
 def test_viseme_postures_get_their_rhubarb_shape(targets, rest, phoneme, shape):
-    assert ex.classify_shapes(targets[phoneme][None], rest_points_mm=rest) == [shape]
+    assert mc.classify_shapes(targets[phoneme][None], rest_points_mm=rest) == [shape]
 
 
 def test_h_only_from_the_l_label_and_only_on_open_unrounded_frames(targets, rest):
     pts = np.array([targets["L"], targets["L"], targets["AA"], targets["P"]])
-    assert ex.classify_shapes(pts, rest_points_mm=rest) == ["B", "B", "D", "A"]
-    assert ex.classify_shapes(pts, rest_points_mm=rest, phonemes=["L", "T", "L", "L"]) == ["H", "B", "D", "A"]
+    assert mc.classify_shapes(pts, rest_points_mm=rest) == ["B", "B", "D", "A"]
+    assert mc.classify_shapes(pts, rest_points_mm=rest, phonemes=["L", "T", "L", "L"]) == ["H", "B", "D", "A"]
 
 
 def test_the_label_never_decides_anything_else(targets, rest):
     pts = np.array([targets[p] for p in ("AA", "P", "UW", "F")])
     wrong = ["P", "AA", "S", "sil"]
-    assert ex.classify_shapes(pts, rest_points_mm=rest, phonemes=wrong) == ex.classify_shapes(pts, rest_points_mm=rest)
+    assert mc.classify_shapes(pts, rest_points_mm=rest, phonemes=wrong) == mc.classify_shapes(pts, rest_points_mm=rest)
 
 
 def _posture(rest, *, aperture=0.0, width_scale=1.0, upper_lift=0.0, chin_drop=0.0):
@@ -114,22 +115,22 @@ def _posture(rest, *, aperture=0.0, width_scale=1.0, upper_lift=0.0, chin_drop=0
     ({"aperture": -UPPER_INCISOR_EDGE_MM - 0.2, "upper_lift": 0.0, "chin_drop": 2.5}, "B"),
 ])
 def test_rule_thresholds_on_synthetic_postures(rest, kwargs, shape):
-    assert ex.classify_shapes(_posture(rest, **kwargs)[None], rest_points_mm=rest) == [shape]
+    assert mc.classify_shapes(_posture(rest, **kwargs)[None], rest_points_mm=rest) == [shape]
 
 
 def test_jaw_argument_overrides_the_chin(rest):
     p = _posture(rest, aperture=4.0, width_scale=0.90)  # chin not moved
-    assert ex.classify_shapes(p[None], rest_points_mm=rest) == ["E"]
-    assert ex.classify_shapes(p[None], rest_points_mm=rest, jaw_mm=np.array([14.0])) == ["B"]
+    assert mc.classify_shapes(p[None], rest_points_mm=rest) == ["E"]
+    assert mc.classify_shapes(p[None], rest_points_mm=rest, jaw_mm=np.array([14.0])) == ["B"]
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(st.floats(-3, 3), min_size=14, max_size=14), st.floats(-1.0, 16.0))
 def test_any_posture_gets_one_shape_and_contact_means_closed(rest, noise, aperture):
     p = _posture(rest, aperture=aperture) + np.reshape(noise, (7, 2))
-    shape = ex.classify_shapes(p[None], rest_points_mm=rest)[0]
-    assert shape in ex.SHAPES and shape != "H"
-    closed = p[UPPER_INNER, Y] - p[LOWER_INNER, Y] <= ex.CONTACT_MM
+    shape = mc.classify_shapes(p[None], rest_points_mm=rest)[0]
+    assert shape in mc.SHAPES and shape != "H"
+    closed = p[UPPER_INNER, Y] - p[LOWER_INNER, Y] <= mc.CONTACT_MM
     assert (shape in ("A", "X")) == closed
 
 
@@ -141,13 +142,13 @@ def test_any_posture_gets_one_shape_and_contact_means_closed(rest, noise, apertu
 ])
 def test_classify_rejects_bad_input(rest, bad, message):
     with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        ex.classify_shapes(rest_points_mm=rest, **bad)
+        mc.classify_shapes(rest_points_mm=rest, **bad)
 
 
 def test_an_utterance_closes_for_p_touches_teeth_for_f_and_opens_for_aa(net, table, rest):
     phones = [("sil", 0.1), ("F", 0.1), ("AA", 0.2), ("P", 0.1), ("UW", 0.2), ("sil", 0.3)]
     pts, times, _, tl = _simulate(net, table, phones, 30)
-    shapes = np.array(ex.classify_shapes(pts, rest_points_mm=rest, phonemes=tl.phonemes_at(times)))
+    shapes = np.array(mc.classify_shapes(pts, rest_points_mm=rest, phonemes=tl.phonemes_at(times)))
     for phone, shape in zip(tl.phones[1:5], "GDAF"):
         # the posture lags the label (the model's inertia: a closure from AA takes ~80 ms)
         during = (times >= phone.start_s) & (times < phone.end_s + 0.05)
@@ -171,11 +172,11 @@ def _runs(cues):
 ])
 def test_cues_are_runs_without_flicker(shapes, expected):
     # at 10 fps a frame is 0.1 s: use a minimum of 0.15 s so one frame counts as short
-    assert _runs(ex.shape_cues(list(shapes), fps=10, min_cue_s=0.15)) == expected
+    assert _runs(mc.shape_cues(list(shapes), fps=10, min_cue_s=0.15)) == expected
 
 
 def test_cues_cover_zero_to_duration():
-    cues = ex.shape_cues(list("XBBX"), fps=30, duration_s=0.12)
+    cues = mc.shape_cues(list("XBBX"), fps=30, duration_s=0.12)
     assert cues[0].start_s == 0 and cues[-1].end_s == pytest.approx(0.12)
     assert all(a.end_s == b.start_s for a, b in zip(cues, cues[1:]))
     assert all(a.shape != b.shape for a, b in zip(cues, cues[1:]))
@@ -183,14 +184,14 @@ def test_cues_cover_zero_to_duration():
 
 def test_a_last_frame_shorter_than_a_millisecond_joins_the_cue_before():
     # 4 frames at 30 fps end at 0.1333 s; audio 0.4 ms longer than 3 frames leaves a sliver
-    cues = ex.shape_cues(list("XBBD"), fps=30, duration_s=0.1 + 0.0004)
+    cues = mc.shape_cues(list("XBBD"), fps=30, duration_s=0.1 + 0.0004)
     assert [c.shape for c in cues] == ["X", "B"] and cues[-1].end_s == pytest.approx(0.1004)
-    ex.format_cues(cues, fmt="tsv", duration_s=0.1004)  # writable
+    mc.format_cues(cues, fmt="tsv", duration_s=0.1004)  # writable
 
 
 def test_min_cue_zero_keeps_every_run():
-    assert len(ex.shape_cues(list("BCB"), fps=30, min_cue_s=0)) == 3
-    assert len(ex.shape_cues(list("BCB"), fps=30)) == 1
+    assert len(mc.shape_cues(list("BCB"), fps=30, min_cue_s=0)) == 3
+    assert len(mc.shape_cues(list("BCB"), fps=30)) == 1
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -202,22 +203,22 @@ def test_min_cue_zero_keeps_every_run():
 ])
 def test_shape_cues_rejects_bad_input(kwargs, message):
     with pytest.raises(InputError, match=message):
-        ex.shape_cues(**kwargs)
+        mc.shape_cues(**kwargs)
 
 
 # ---- cue files -------------------------------------------------------------------------------
-CUES = (ex.MouthCue(0.0, 0.1, "X"), ex.MouthCue(0.1, 2 / 15, "A"), ex.MouthCue(2 / 15, 0.3, "D"),
-        ex.MouthCue(0.3, 0.45, "G"), ex.MouthCue(0.45, 0.5, "X"))
+CUES = (mc.MouthCue(0.0, 0.1, "X"), mc.MouthCue(0.1, 2 / 15, "A"), mc.MouthCue(2 / 15, 0.3, "D"),
+        mc.MouthCue(0.3, 0.45, "G"), mc.MouthCue(0.45, 0.5, "X"))
 
 
 def test_tsv_is_rhubarbs(tmp_path):
-    path = ex.write_cues(tmp_path / "c.tsv", CUES, fps=30, duration_s=0.5)
+    path = mc.write_cues(tmp_path / "c.tsv", CUES, fps=30, duration_s=0.5)
     lines = path.read_text().splitlines()
     assert lines == ["0.000\tX", "0.100\tA", "0.133\tD", "0.300\tG", "0.450\tX", "0.500\tX"]
 
 
 def test_json_is_rhubarbs(tmp_path):
-    path = ex.write_cues(tmp_path / "c.json", CUES, fps=30, duration_s=0.5, source_name="C:\\av\\hi \"x\".wav")
+    path = mc.write_cues(tmp_path / "c.json", CUES, fps=30, duration_s=0.5, source_name="C:\\av\\hi \"x\".wav")
     doc = json.loads(path.read_text())
     assert doc["metadata"] == {"soundFile": "C:\\av\\hi \"x\".wav", "duration": 0.5}
     assert [(c["start"], c["end"], c["value"]) for c in doc["mouthCues"]] == [
@@ -225,7 +226,7 @@ def test_json_is_rhubarbs(tmp_path):
 
 
 def test_xml_is_rhubarbs(tmp_path):
-    path = ex.write_cues(tmp_path / "c.xml", CUES, fps=30, duration_s=0.5, source_name="a & b <c>.wav")
+    path = mc.write_cues(tmp_path / "c.xml", CUES, fps=30, duration_s=0.5, source_name="a & b <c>.wav")
     assert path.read_text().startswith('<?xml version="1.0" encoding="utf-8"?>\n<rhubarbResult>\n')
     root = ET.parse(path).getroot()
     assert root.tag == "rhubarbResult"
@@ -236,30 +237,30 @@ def test_xml_is_rhubarbs(tmp_path):
 
 
 def test_dat_is_moho_switch_data_with_1_based_frames(tmp_path):
-    path = ex.write_cues(tmp_path / "c.dat", CUES, fps=30, duration_s=0.5)
+    path = mc.write_cues(tmp_path / "c.dat", CUES, fps=30, duration_s=0.5)
     lines = path.read_text().splitlines()
     # frame k (0-based, at k/30 s) is line number k + 1; 2/15 s is frame 4 exactly
     assert lines == ["MohoSwitch1", "1 X", "4 A", "5 D", "10 G", "14 X", "16 X"]
 
 
 def test_dat_skips_cues_on_a_frame_already_written_and_bumps_the_end(tmp_path):
-    cues = (ex.MouthCue(0.0, 0.01, "B"), ex.MouthCue(0.01, 0.02, "C"), ex.MouthCue(0.02, 0.5, "D"),
-            ex.MouthCue(0.5, 0.51, "E"))
-    text = ex.format_cues(cues, fmt="dat", duration_s=0.51, fps=10)
+    cues = (mc.MouthCue(0.0, 0.01, "B"), mc.MouthCue(0.01, 0.02, "C"), mc.MouthCue(0.02, 0.5, "D"),
+            mc.MouthCue(0.5, 0.51, "E"))
+    text = mc.format_cues(cues, fmt="dat", duration_s=0.51, fps=10)
     # 0.0, 0.01 and 0.02 s all fall in frame 1: the first cue there wins, as in Rhubarb;
     # 0.5 and the end 0.51 s share frame 6, so the closing X moves to frame 7
     assert text.splitlines() == ["MohoSwitch1", "1 B", "6 E", "7 X"]
 
 
 def test_dat_preston_blair_names(tmp_path):
-    path = ex.write_cues(tmp_path / "c.dat", CUES, fps=30, duration_s=0.5, preston_blair=True)
+    path = mc.write_cues(tmp_path / "c.dat", CUES, fps=30, duration_s=0.5, preston_blair=True)
     assert [line.split()[1] for line in path.read_text().splitlines()[1:]] == ["rest", "MBP", "AI", "FV", "rest", "rest"]
 
 
 @pytest.mark.parametrize("fmt", ["rhubarb", None])  # None: the reader recognises them itself
 @pytest.mark.parametrize("suffix", [".tsv", ".json"])
 def test_tsv_and_json_read_back_with_the_timing_reader(tmp_path, suffix, fmt):
-    path = ex.write_cues(tmp_path / f"c{suffix}", CUES, fps=30, duration_s=0.5)
+    path = mc.write_cues(tmp_path / f"c{suffix}", CUES, fps=30, duration_s=0.5)
     tl = timing.read_timing(path, fmt=fmt)
     assert [SHAPE_OF_READER_PHONEME[p.phoneme] for p in tl.phones] == [c.shape for c in CUES]
     np.testing.assert_allclose([p.start_s for p in tl.phones], [c.start_s for c in CUES], atol=1e-3)
@@ -270,19 +271,19 @@ def test_tsv_and_json_read_back_with_the_timing_reader(tmp_path, suffix, fmt):
 def cue_lists(draw):
     """Contiguous cues on a millisecond grid, no two neighbours alike, 2 ms or longer."""
     n = draw(st.integers(1, 25))
-    shapes = [draw(st.sampled_from(ex.SHAPES))]
+    shapes = [draw(st.sampled_from(mc.SHAPES))]
     for _ in range(n - 1):
-        shapes.append(draw(st.sampled_from([s for s in ex.SHAPES if s != shapes[-1]])))
+        shapes.append(draw(st.sampled_from([s for s in mc.SHAPES if s != shapes[-1]])))
     lengths = draw(st.lists(st.integers(2, 900), min_size=n, max_size=n))
     edges = np.concatenate([[0], np.cumsum(lengths)]) / 1000.0
-    return tuple(ex.MouthCue(float(a), float(b), s) for a, b, s in zip(edges, edges[1:], shapes)), float(edges[-1])
+    return tuple(mc.MouthCue(float(a), float(b), s) for a, b, s in zip(edges, edges[1:], shapes)), float(edges[-1])
 
 
 @settings(max_examples=150, deadline=None)
 @given(cue_lists(), st.sampled_from(["tsv", "json"]))
 def test_random_cues_round_trip_through_the_rhubarb_reader(data, fmt):
     cues, duration = data
-    text = ex.format_cues(cues, fmt=fmt, duration_s=duration, source_name="x.wav")
+    text = mc.format_cues(cues, fmt=fmt, duration_s=duration, source_name="x.wav")
     tl = timing.parse_timing(text, fmt="rhubarb", name=f"cues.{fmt}")
     got = [(SHAPE_OF_READER_PHONEME[p.phoneme], p.start_s, p.end_s) for p in tl.phones]
     want = [(c.shape, c.start_s, c.end_s) for c in cues]
@@ -294,7 +295,7 @@ def test_random_cues_round_trip_through_the_rhubarb_reader(data, fmt):
 @given(cue_lists(), st.floats(10, 120))
 def test_dat_frames_are_increasing_and_1_based(data, fps):
     cues, duration = data
-    lines = ex.format_cues(cues, fmt="dat", duration_s=duration, fps=fps).splitlines()
+    lines = mc.format_cues(cues, fmt="dat", duration_s=duration, fps=fps).splitlines()
     assert lines[0] == "MohoSwitch1"
     frames = [int(line.split()[0]) for line in lines[1:]]
     assert frames[0] == 1 and all(b > a for a, b in zip(frames, frames[1:]))
@@ -303,33 +304,33 @@ def test_dat_frames_are_increasing_and_1_based(data, fps):
 
 @pytest.mark.parametrize("cues, duration, message", [
     ((), 1.0, "at least one"),
-    ((ex.MouthCue(0.1, 0.5, "A"),), 0.5, "expected 0"),
-    ((ex.MouthCue(0.0, 0.2, "A"), ex.MouthCue(0.3, 0.5, "B")), 0.5, "contiguous"),
-    ((ex.MouthCue(0.0, 0.2, "A"),), 0.5, "expected the duration"),
-    ((ex.MouthCue(0.0, 0.2, "A"), ex.MouthCue(0.2, 0.2004, "B"), ex.MouthCue(0.2004, 0.5, "C")), 0.5,
+    ((mc.MouthCue(0.1, 0.5, "A"),), 0.5, "expected 0"),
+    ((mc.MouthCue(0.0, 0.2, "A"), mc.MouthCue(0.3, 0.5, "B")), 0.5, "contiguous"),
+    ((mc.MouthCue(0.0, 0.2, "A"),), 0.5, "expected the duration"),
+    ((mc.MouthCue(0.0, 0.2, "A"), mc.MouthCue(0.2, 0.2004, "B"), mc.MouthCue(0.2004, 0.5, "C")), 0.5,
      "shorter than the files' time resolution"),
 ])
 def test_bad_cues_raise_and_write_nothing(tmp_path, cues, duration, message):
     with pytest.raises(InputError, match=message):
-        ex.write_cues(tmp_path / "c.tsv", cues, fps=30, duration_s=duration)
+        mc.write_cues(tmp_path / "c.tsv", cues, fps=30, duration_s=duration)
     assert list(tmp_path.iterdir()) == []
 
 
 def test_unknown_cue_extension(tmp_path):
     with pytest.raises(InputError, match=r"expected one of \.tsv, \.json, \.xml, \.dat"):
-        ex.write_cues(tmp_path / "c.txt", CUES, fps=30, duration_s=0.5)
+        mc.write_cues(tmp_path / "c.txt", CUES, fps=30, duration_s=0.5)
 
 
 def test_bad_mouth_cue():
     with pytest.raises(InputError, match="'Z' is unknown"):
-        ex.MouthCue(0.0, 1.0, "Z")
+        mc.MouthCue(0.0, 1.0, "Z")
     with pytest.raises(InputError, match="start < end"):
-        ex.MouthCue(0.5, 0.5, "A")
+        mc.MouthCue(0.5, 0.5, "A")
 
 
 def test_export_cues_end_to_end(net, table, rest, tmp_path):
     pts, times, _, tl = _simulate(net, table, [("sil", 0.1), ("P", 0.1), ("AA", 0.25), ("sil", 0.25)], 30)
-    path = ex.export_cues(tmp_path / "doc.tsv", points_mm=pts, rest_points_mm=rest, fps=30,
+    path = mc.export_cues(tmp_path / "doc.tsv", points_mm=pts, rest_points_mm=rest, fps=30,
                           duration_s=tl.duration_s, phonemes=tl.phonemes_at(times))
     lines = path.read_text().splitlines()
     shapes = [line.split("\t")[1] for line in lines]
@@ -339,7 +340,7 @@ def test_export_cues_end_to_end(net, table, rest, tmp_path):
 
 # ---- viseme weights --------------------------------------------------------------------------
 def test_columns_are_mpeg4_oculus_order():
-    assert ex.VISEME_COLUMNS == ("sil", "PP", "FF", "TH", "DD", "kk", "CH", "SS", "nn", "RR", "aa", "E",
+    assert vw.VISEME_COLUMNS == ("sil", "PP", "FF", "TH", "DD", "kk", "CH", "SS", "nn", "RR", "aa", "E",
                                  "ih", "oh", "ou")
 
 
@@ -349,7 +350,7 @@ def sentence(net, table):
               ("D", 0.03), ("AA", 0.24), ("K", 0.05), ("sil", 0.1), ("HH", 0.06), ("OW", 0.2), ("F", 0.08),
               ("IY", 0.15), ("sil", 0.2)]
     pts, times, sched, tl = _simulate(net, table, phones, 30)
-    return pts, times, sched, ex.viseme_weights(net, sched, times_s=times, points_mm=pts)
+    return pts, times, sched, vw.viseme_weights(net, sched, times_s=times, points_mm=pts)
 
 
 def test_weights_are_a_distribution_per_frame(sentence):
@@ -366,25 +367,25 @@ def test_weights_start_and_end_at_sil(sentence):
 
 def test_superposition_prior_is_a_distribution(sentence):
     _, times, sched, _ = sentence
-    prior, initial_rest = ex.superposition_weights(sched, times)
+    prior, initial_rest = vw.superposition_weights(sched, times)
     assert np.all(prior >= 0) and np.all(initial_rest >= 0)
     np.testing.assert_allclose(prior.sum(axis=1) + initial_rest, 1.0, atol=1e-12)
 
 
 def test_weights_follow_the_spoken_classes(sentence):
     _, times, sched, w = sentence
-    col = {c: j for j, c in enumerate(ex.VISEME_COLUMNS)}
+    col = {c: j for j, c in enumerate(vw.VISEME_COLUMNS)}
     # the class heard most of a long phone has the largest weight by its end
     for label, cls in (("AA", "aa"), ("OW", "oh"), ("IY", "ih"), ("P", "PP")):
         i = sched.labels.index(label)
         end = sched.times_s[i + 1]
         k = np.searchsorted(times, end) - 1
-        assert np.argmax(w[k]) == col[cls], (label, dict(zip(ex.VISEME_COLUMNS, np.round(w[k], 2))))
+        assert np.argmax(w[k]) == col[cls], (label, dict(zip(vw.VISEME_COLUMNS, np.round(w[k], 2))))
 
 
 def test_hh_goes_to_the_next_vowels_class(sentence):
     _, times, sched, w = sentence
-    kk = ex.VISEME_COLUMNS.index("kk")
+    kk = vw.VISEME_COLUMNS.index("kk")
     i = sched.labels.index("HH")
     during = (times >= sched.times_s[i]) & (times < sched.times_s[i + 1] + 0.1)
     assert w[during, kk].max() < 0.05
@@ -411,16 +412,16 @@ def test_weights_reconstruct_the_simulated_posture(net, table, rest):
     def rig_error_mm(w):
         return np.linalg.norm(rig(w) - (pts - rest), axis=2).max(axis=1)
 
-    err = rig_error_mm(ex.viseme_weights(net, sched, times_s=times, points_mm=pts))
+    err = rig_error_mm(vw.viseme_weights(net, sched, times_s=times, points_mm=pts))
     # measured: median 0.264 mm, 90th percentile 1.30 mm (largest point error per frame); with
     # the packaged (fitted) table instead the median is 0.36 mm
     assert np.median(err) <= 0.3 and np.percentile(err, 90) <= 1.4
     # timing alone (the superposition prior, 0.54 mm median) follows the posture less well
-    prior, initial_rest = ex.superposition_weights(sched, times)
+    prior, initial_rest = vw.superposition_weights(sched, times)
     w_prior = np.zeros((times.size, 15))
     w_prior[:, 0] = initial_rest
     for i, label in enumerate(sched.labels):
-        w_prior[:, ex.VISEME_COLUMNS.index(PHONEME_CLASS[label])] += prior[:, i]
+        w_prior[:, vw.VISEME_COLUMNS.index(PHONEME_CLASS[label])] += prior[:, i]
     assert np.median(err) < 0.75 * np.median(rig_error_mm(w_prior))
 
 
@@ -437,7 +438,7 @@ def test_says_viseme_export_drives_a_class_rig_to_the_model(tmp_path):
     rest = scene.net.landmarks(scene.net.rest_positions_mm)
     points = np.array([[[float(r[f"{p}_x_mm"]), float(r[f"{p}_y_mm"])] for p in POINT_NAMES]
                        for r in csv.DictReader(track.open())])
-    w = np.array([[float(r[c]) for c in ex.VISEME_COLUMNS] for r in csv.DictReader(weights.open())])
+    w = np.array([[float(r[c]) for c in vw.VISEME_COLUMNS] for r in csv.DictReader(weights.open())])
     err = np.linalg.norm(_class_rig(scene.net, scene.visemes, rest)(w) - (points - rest), axis=2).max(axis=1)
     assert np.median(err) <= 0.9
 
@@ -446,8 +447,8 @@ def test_says_viseme_export_drives_a_class_rig_to_the_model(tmp_path):
                                         ("EH", "E")])
 def test_a_held_vowel_converges_to_its_class(net, table, vowel, cls):
     pts, times, sched, _ = _simulate(net, table, [("sil", 0.05), ("P", 0.08), (vowel, 0.6)], 30)
-    w = ex.viseme_weights(net, sched, times_s=times, points_mm=pts)
-    assert w[-1, ex.VISEME_COLUMNS.index(cls)] > 0.98
+    w = vw.viseme_weights(net, sched, times_s=times, points_mm=pts)
+    assert w[-1, vw.VISEME_COLUMNS.index(cls)] > 0.98
 
 
 def test_transitions_are_continuous(net, table):
@@ -461,7 +462,7 @@ def test_transitions_are_continuous(net, table):
     steps = {}
     for fps in (120, 240):
         pts, times, sched, _ = _simulate(net, table, phones, fps)
-        w = ex.viseme_weights(net, sched, times_s=times, points_mm=pts)
+        w = vw.viseme_weights(net, sched, times_s=times, points_mm=pts)
         steps[fps] = np.abs(np.diff(w, axis=0)).max()
     # measured: 0.27 at 120 fps, 0.14 at 240 fps
     assert steps[240] < 0.2
@@ -470,23 +471,23 @@ def test_transitions_are_continuous(net, table):
 
 def test_simulates_when_not_given_points(net, table):
     pts, times, sched, _ = _simulate(net, table, [("sil", 0.05), ("M", 0.1), ("AA", 0.1)], 30)
-    np.testing.assert_allclose(ex.viseme_weights(net, sched, times_s=times),
-                               ex.viseme_weights(net, sched, times_s=times, points_mm=pts), atol=1e-9)
+    np.testing.assert_allclose(vw.viseme_weights(net, sched, times_s=times),
+                               vw.viseme_weights(net, sched, times_s=times, points_mm=pts), atol=1e-9)
 
 
 def test_viseme_weights_rejects_bad_input(net, table):
     sched = schedule_from_timeline(Timeline([Phone("AA", 0.0, 0.1)]), table)
     with pytest.raises(InputError, match="one per time"):
-        ex.viseme_weights(net, sched, times_s=np.array([0.0, 0.1]), points_mm=np.zeros((3, 7, 2)))
+        vw.viseme_weights(net, sched, times_s=np.array([0.0, 0.1]), points_mm=np.zeros((3, 7, 2)))
     with pytest.raises(InputError, match="non-decreasing"):
-        ex.viseme_weights(net, sched, times_s=np.array([0.1, 0.0]))
+        vw.viseme_weights(net, sched, times_s=np.array([0.1, 0.0]))
 
 
 def test_viseme_csv(tmp_path, sentence):
     _, times, _, w = sentence
-    path = ex.write_viseme_weights(tmp_path / "v.csv", times, w)
+    path = vw.write_viseme_weights(tmp_path / "v.csv", times, w)
     rows = list(csv.reader(path.open()))
-    assert rows[0] == ["frame", "time_s", *ex.VISEME_COLUMNS]
+    assert rows[0] == ["frame", "time_s", *vw.VISEME_COLUMNS]
     assert len(rows) == times.size + 1
     assert [int(r[0]) for r in rows[1:]] == list(range(times.size))
     np.testing.assert_allclose([float(r[1]) for r in rows[1:]], times, atol=1e-6)
@@ -500,7 +501,7 @@ def test_viseme_csv(tmp_path, sentence):
 ])
 def test_viseme_csv_rejects_bad_input(tmp_path, name, times, weights, message):
     with pytest.raises(InputError, match=message):
-        ex.write_viseme_weights(tmp_path / name, times, weights)
+        vw.write_viseme_weights(tmp_path / name, times, weights)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -533,9 +534,9 @@ def test_windowed_unmixing_equals_the_one_over_every_segment(net, sentence, monk
     """The sentence (1.75 s) is longer than the window (0.49 s): the frames at its end leave out
     the segments before 1.2 s, and get the weights they got with every segment in view."""
     pts, times, sched, windowed = sentence
-    assert ex._segment_reach_s(ex.RESPONSE_RAD_S) == pytest.approx(0.486, abs=1e-3)
-    monkeypatch.setattr(ex, "_segment_reach_s", lambda omega_rad_s: np.inf)
-    every = ex.viseme_weights(net, sched, times_s=times, points_mm=pts)
+    assert vw._segment_reach_s(vw.RESPONSE_RAD_S) == pytest.approx(0.486, abs=1e-3)
+    monkeypatch.setattr(vw, "_segment_reach_s", lambda omega_rad_s: np.inf)
+    every = vw.viseme_weights(net, sched, times_s=times, points_mm=pts)
     np.testing.assert_allclose(windowed, every, rtol=0, atol=1e-9)
 
 
@@ -556,10 +557,10 @@ def test_viseme_weights_allocate_no_frames_by_segments_array(net):
     times = np.arange(n_segments // 100 * fps) / fps
     rest = net.landmarks(net.rest_positions_mm)
     points = rest[None] + rng.normal(0.0, 0.5, (times.size, 7, 2))
-    ex.viseme_weights(net, sched, times_s=times[:2], points_mm=points[:2])   # warm the model's caches
+    vw.viseme_weights(net, sched, times_s=times[:2], points_mm=points[:2])   # warm the model's caches
     tracemalloc.start()
     try:
-        w = ex.viseme_weights(net, sched, times_s=times, points_mm=points)
+        w = vw.viseme_weights(net, sched, times_s=times, points_mm=points)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()

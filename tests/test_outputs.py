@@ -216,13 +216,13 @@ def test_a_late_failure_leaves_every_old_output_as_it_was(tmp_path, monkeypatch,
 
 
 def test_a_failure_after_the_track_and_cues_are_staged_leaves_every_old_output(tmp_path, monkeypatch):
-    from synth.output import exports
+    from synth.output import viseme_weights
     old = _old_outputs(tmp_path)
 
     def fail(path, *args, **kwargs):
         raise OutputError("injected failure in the last export")
 
-    monkeypatch.setattr(exports, "export_visemes", fail)
+    monkeypatch.setattr(viseme_weights, "export_visemes", fail)
     with pytest.raises(OutputError, match="last export"):
         _run(tmp_path)
     _assert_untouched(tmp_path, old)

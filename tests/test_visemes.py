@@ -59,7 +59,7 @@ def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
 # gives on the default model (measured: width UW 46.89 mm = 0.938 of rest, OW 48.27 = 0.965,
 # W 47.85 = 0.957, IY 50.72 = 1.014, so UW is 7.7 % of rest narrower than IY, OW 4.9 %, W 5.7 %).
 # Opening the jaw alone narrows the mouth too (AA 0.969, AE 0.962 of rest), so the lips'
-# own rounding is the jaw-corrected ratio of the cue export (synth.output.exports.shape_features:
+# own rounding is the jaw-corrected ratio of the cue export (synth.output.cues.shape_features:
 # width + 0.37 mm per mm of jaw): UW 0.960, W 0.957, but OW 1.005, i.e. the packaged OW's
 # narrowing is all its 5.4 mm of jaw; the cue export (rounded below 0.95) calls it unrounded.
 ROUNDED = [  # phoneme, width / rest at most, (IY - width) / rest at least, jaw-corrected at most
@@ -71,8 +71,8 @@ ROUNDED = [  # phoneme, width / rest at most, (IY - width) / rest at least, jaw-
 
 @pytest.fixture(scope="module")
 def rounding(net, table):
-    """Jaw-corrected width ratio (synth.output.exports.shape_features) of each phoneme's posture."""
-    from synth.output.exports import shape_features
+    """Jaw-corrected width ratio (synth.output.cues.shape_features) of each phoneme's posture."""
+    from synth.output.cues import shape_features
 
     rest = net.landmarks(net.rest_positions_mm)
     out = {}
