@@ -7,9 +7,10 @@ from scipy.integrate import solve_ivp
 
 from synth.core.controls import ControlSchedule
 from synth.model.dynamics import (
-    Simulator, damping_ratios, euler_stability_bound_s, implicit_substep_s, mechanics, modal_damping_ratios,
-    simulate, worst_step_overshoot,
+    Simulator, damping_ratios, euler_stability_bound_s, implicit_substep_s, modal_damping_ratios, simulate,
+    worst_step_overshoot,
 )
+from synth.model.mechanics import mechanics
 from synth.articulation.coarticulation import DEFAULT
 from synth.model.equilibrium import equilibrium
 from synth.articulation.visemes import VISEME_CLASSES

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from synth.core.controls import ControlSchedule
-from synth.model.dynamics import Simulator, mechanics
+from synth.model.dynamics import Simulator
 from synth.model.equilibrium import LOOSE_FACTOR, _newton, equilibrium
+from synth.model.mechanics import mechanics
 from synth.core.errors import InputError, ModelError
 
 ROOT = Path(__file__).resolve().parents[1]

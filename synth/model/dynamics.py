@@ -31,8 +31,9 @@ import numpy as np
 
 from ..core.controls import ControlSchedule, activation_rise
 from ..core.errors import InputError, ModelError
+from .equilibrium import equilibrium
 from .geometry import Network
-from .mechanics import Mechanics
+from .mechanics import Mechanics, mechanics
 
 log = logging.getLogger(__name__)
 
@@ -184,7 +185,7 @@ class Simulator:
         if tuple(schedule.names) != tuple(net.controls.names):
             raise InputError(f"schedule controls {schedule.names} do not match the model's {net.controls.names}")
         self.net = net
-        self.mech = _mechanics(net)
+        self.mech = mechanics(net)
         self.schedule = schedule
         self.integrator = integrator
         self.extra_full = None if extra_full is None else np.asarray(extra_full, float)
@@ -400,16 +401,6 @@ class Simulator:
         self.X, self.V = X, V
 
 
-@lru_cache(maxsize=32)
-def _mechanics(net: Network) -> Mechanics:
-    return Mechanics(net)
-
-
-def mechanics(net: Network) -> Mechanics:
-    """The (cached) :class:`Mechanics` of a network."""
-    return _mechanics(net)
-
-
 def simulate(net: Network, schedule: ControlSchedule, times_s: np.ndarray, *, integrator: str = "implicit",
              extra_full: np.ndarray | None = None, state: State | None = None,
              progress=None) -> PostureTrack:
@@ -495,8 +486,6 @@ def worst_step_overshoot(net: Network, vectors: dict, *, rise_s: float = 0.0,
     pair : (str, str)
         The step it happened on.
     """
-    from .equilibrium import equilibrium  # equilibrium builds on this module's mechanics
-
     # strict: an overshoot measured against an unconverged end posture would mean nothing
     eq = {k: equilibrium(net, v, strict=True) for k, v in vectors.items()}
     worst = (0.0, ("", ""))

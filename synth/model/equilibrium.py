@@ -27,7 +27,7 @@ import scipy.linalg
 from . import springs as sp
 from ..core.errors import InputError, ModelError
 from .geometry import Network
-from .dynamics import mechanics
+from .mechanics import mechanics
 
 log = logging.getLogger(__name__)
 

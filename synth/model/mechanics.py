@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -215,3 +215,10 @@ class Mechanics:
 
     def rest_full(self) -> np.ndarray:
         return self.net.controls.expand(self.net.controls.rest())
+
+
+@lru_cache(maxsize=32)
+def mechanics(net: Network) -> Mechanics:
+    """The (cached) :class:`Mechanics` of a network: the simulator and the equilibrium solver
+    share one per network, with its incidence matrices and the integrators' memoised bounds."""
+    return Mechanics(net)
