@@ -128,9 +128,6 @@ class ControlSpace:
     def _left(self) -> np.ndarray:
         return np.array([n.endswith("_left") for n in self.full_names[:-1]])
 
-    def as_dict(self, u: np.ndarray) -> dict[str, float]:
-        return {n: float(x) for n, x in zip(self.names, u)}
-
 
 @dataclass(frozen=True)
 class ControlSchedule:

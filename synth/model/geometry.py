@@ -33,7 +33,6 @@ REST_WIDTH_MM = 50.0
 
 
 MUSCLE_ROWS = ("upper_outer", "upper_inner", "lower_outer", "lower_inner", "corner", "corner_band")
-SPRING_KINDS = ("row", "rung", "brace", "anchor", "muscle", "jaw")
 OO_SECTIONS = ("upper_left", "upper_right", "lower_left", "lower_right")
 
 
@@ -226,7 +225,8 @@ class Springs:
     End ``a`` is always a body; end ``b`` is a body or the ground (index ``n_bodies``).
     An end's world position is ``X[body] + offset`` (ground: ``offset``, plus ``jaw_gain_b *
     jaw_mm`` for the jaw's positioning spring).  ``linear`` springs have zero rest length and
-    act as ``f = -k (p_a - p_b)``; the others follow eq. (1).
+    act as ``f = -k (p_a - p_b)``; the others follow eq. (1).  ``kind`` names each spring's
+    role: ``"row"``, ``"rung"``, ``"brace"``, ``"anchor"``, ``"muscle"`` or ``"jaw"``.
     """
 
     a: np.ndarray

@@ -107,9 +107,6 @@ class Mechanics:
             C[np.diag_indices_from(C)] += self.node_damping_dof
         return K, C
 
-    def contact_active(self, X: np.ndarray) -> np.ndarray:
-        return sp.contact_gaps(self.Gc, X) < 0
-
     def contact_closing(self, X: np.ndarray, V: np.ndarray, margin_mm: float) -> np.ndarray:
         """Pairs overlapping, or closing (gap shrinking) and within ``margin_mm``: (P,) bool."""
         g = sp.contact_gaps(self.Gc, X)
