@@ -37,7 +37,8 @@ from synth.core.landmarks import LOWER_INNER, UPPER_INNER, Y  # noqa: E402
 from synth.model.dynamics import worst_step_overshoot  # noqa: E402
 from synth.model.equilibrium import equilibrium  # noqa: E402
 from synth.fitting.experiment import DEFAULT_GRID_DIR, build_visemes  # noqa: E402
-from synth.model.geometry import build_network, load_muscle_model  # noqa: E402
+from synth.model.geometry import build_network  # noqa: E402
+from synth.model.spec import load_muscle_model  # noqa: E402
 from synth.articulation.visemes import VISEME_CLASSES, load_visemes  # noqa: E402
 
 

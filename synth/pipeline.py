@@ -27,7 +27,8 @@ from .core.errors import InputError, OutputError
 from .core.fileio import StagedOutputs, check_output_folder
 from .display.face import Face, load_face
 from .core.landmarks import POINT_NAMES
-from .model.geometry import Network, RestShape, build_network
+from .model.geometry import Network, build_network
+from .model.spec import RestShape
 from .display.render import FaceRenderer
 from .core.timeline import Timeline
 from .output.track import TRACK_EXTENSIONS, TrackRecorder

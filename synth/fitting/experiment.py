@@ -44,7 +44,8 @@ from .fit import (DEFAULT_REGULARISATION_MM, SearchOptions, fit_dynamic, fit_sta
                   rest_offset_mm)
 from ..model.dynamics import simulate
 from ..core.landmarks import POINT_NAMES
-from ..model.geometry import ModelSpec, build_network
+from ..model.geometry import build_network
+from ..model.spec import ModelSpec
 from ..core.timeline import SILENCE, VOWELS, Timeline
 from ..formats.timing import read_timing
 from ..core.landmarks import inner_aperture_mm

@@ -84,7 +84,8 @@ from ..model.dynamics import INTEGRATORS, Simulator, State
 from ..model.equilibrium import equilibrium
 from ..core.errors import InputError, ModelError, OutputError
 from ..core.landmarks import POINT_NAMES
-from ..model.geometry import Network, RestShape, build_network
+from ..model.geometry import Network, build_network
+from ..model.spec import RestShape
 from ..core.fileio import atomic_output
 
 log = logging.getLogger(__name__)

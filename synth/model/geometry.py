@@ -1,4 +1,4 @@
-"""The muscle model's geometry: from the YAML description to a spring network.
+"""The muscle model's geometry: the spring network built from a :class:`ModelSpec`.
 
 Section 5.1 of Waters & Frisbie (1995): the orbicularis oris is two cross-braced bands,
 upper and lower, meeting at the corners (the modiolus).  Each band has an inner row (the
@@ -15,204 +15,27 @@ nodes, so refining the mesh leaves the mechanics nearly unchanged.
 The network has *bodies*: the orbicularis nodes plus one rigid *jaw* body (which carries
 the chin).  Springs join two bodies, or a body and the skull (*ground*), with a fixed
 attachment offset on each end.  Muscle contraction shortens spring rest lengths; jaw
-opening moves the ground end of the jaw's positioning spring.
+opening moves the ground end of the jaw's positioning spring.  The description itself is
+read and validated by :mod:`synth.model.spec`.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..core.controls import JAW, MARGINALIS, ControlSpace
-from ..core.data import MODEL_PACKAGE, Checker, load_yaml, resource_path
 from ..core.errors import DataFileError, InputError
+from ..core.landmarks import (
+    CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, POINT_NAMES, UPPER_INNER, UPPER_OUTER,
+)
+from .spec import ModelSpec, MuscleSpec, RestShape, load_muscle_model
 
 #: The scale convention: the rest mouth width (corner to corner) is 50 mm, a typical adult
 #: value; an image's pixels-per-mm comes from its rest corner-to-corner distance.
 REST_WIDTH_MM = 50.0
 
-
-MUSCLE_ROWS = ("upper_outer", "upper_inner", "lower_outer", "lower_inner", "corner", "corner_band")
 OO_SECTIONS = ("upper_left", "upper_right", "lower_left", "lower_right")
-
-
-# --------------------------------------------------------------------------------------------
-# The parsed description
-# --------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class MuscleSpec:
-    """One radial muscle (image-right side; the left one is its mirror)."""
-
-    name: str
-    row: str
-    s_range: tuple[float, float]
-    length_mm: float
-    direction_deg: float
-    origin: str  # "skull" or "jaw"
-    stiffness: float
-    max_contraction: float
-
-
-@dataclass(frozen=True)
-class RestShape:
-    """Rest dimensions of the mouth (mm), from a face's seven points or the defaults."""
-
-    corner_height_mm: float
-    upper_vermilion_mm: float
-    lower_vermilion_mm: float
-    chin_depth_mm: float
-
-    @classmethod
-    def from_points_mm(cls, points_mm: np.ndarray) -> "RestShape":
-        """Rest shape from the seven points in model mm (shape (7, 2), :data:`POINT_NAMES` order).
-
-        The points must already be normalised (origin at the inner-lip midpoint, corners on
-        the x axis at +-25 mm); the upper and lower inner points are taken as touching (the
-        rest pose is closed), so only the vertical offsets of the outer points, the chin and
-        the corners are used.
-        """
-        p = np.asarray(points_mm, float)
-        if p.shape != (7, 2) or not np.all(np.isfinite(p)):
-            raise InputError(f"rest points have shape {p.shape} or are not finite; expected (7, 2) finite mm")
-        centre_y = 0.5 * (p[4, 1] + p[5, 1])
-        shape = cls(
-            corner_height_mm=float(0.5 * (p[0, 1] + p[1, 1]) - centre_y),
-            upper_vermilion_mm=float(p[2, 1] - centre_y),
-            lower_vermilion_mm=float(centre_y - p[3, 1]),
-            chin_depth_mm=float(centre_y - p[6, 1]),
-        )
-        for name, value, lo, hi in (
-            ("upper vermilion height", shape.upper_vermilion_mm, 1.0, 20.0),
-            ("lower vermilion height", shape.lower_vermilion_mm, 1.0, 25.0),
-            ("chin depth", shape.chin_depth_mm, 15.0, 80.0),
-            ("corner height", shape.corner_height_mm, -10.0, 10.0),
-        ):
-            if not lo <= value <= hi:
-                raise InputError(f"rest {name} is {value:.2f} mm; expected {lo} to {hi} mm for a frontal face")
-        return shape
-
-
-@dataclass(frozen=True)
-class ModelSpec:
-    """The validated contents of a muscle-model YAML file."""
-
-    source: str
-    rest_width_mm: float
-    segments: int
-    rest_shape: RestShape
-    vermilion_profile: float
-    density_g_per_mm: float
-    anchor_stiffness_per_mm: float
-    upper_anchor_factor: float
-    lower_anchor_jaw_share: tuple[tuple[float, float], ...]
-    row_rigidity: float
-    rung_rigidity: float
-    brace_rigidity: float
-    node_damping_per_s: float
-    spring_damping_s: float
-    contact_stiffness_per_mm: float
-    jaw_mass_g: float
-    jaw_frequency_rad_s: float
-    jaw_range_mm: tuple[float, float]
-    muscles: tuple[MuscleSpec, ...]
-    oo_inner_max_contraction: float
-    oo_outer_max_contraction: float
-    oo_marginal_tension_per_mm: float
-    oo_marginal_slack_mm: float
-    coupling: dict = field(default_factory=dict)
-
-
-def load_muscle_model(path=None) -> ModelSpec:
-    """Read and validate a muscle-model YAML (default: the packaged ``muscle_model.yaml``)."""
-    doc = load_yaml(path if path is not None else resource_path(MODEL_PACKAGE, "muscle_model.yaml"),
-                    source=str(path) if path is not None else "muscle_model.yaml")
-    c = Checker(doc)
-    top = c.mapping((), allowed=("format", "version", "rest_width_mm", "segments", "rest_shape", "tissue",
-                                 "damping", "contact", "jaw", "muscles", "orbicularis_oris", "coupling"))
-    if top.get("format") != "musclemouth-muscle-model":
-        raise doc.error(("format",), f"expected 'musclemouth-muscle-model', got {top.get('format')!r}")
-    segments = c.number(("segments",), lo=2, hi=64, integer=True)
-    if segments % 2:
-        raise doc.error(("segments",), f"segments = {segments} must be even (a node sits on the midline)")
-    c.mapping(("rest_shape",), allowed=("corner_height_mm", "upper_vermilion_mm", "lower_vermilion_mm",
-                                        "chin_depth_mm", "vermilion_profile"))
-    rest = RestShape(
-        corner_height_mm=c.number(("rest_shape", "corner_height_mm"), lo=-10, hi=10),
-        upper_vermilion_mm=c.number(("rest_shape", "upper_vermilion_mm"), lo=1, hi=20),
-        lower_vermilion_mm=c.number(("rest_shape", "lower_vermilion_mm"), lo=1, hi=25),
-        chin_depth_mm=c.number(("rest_shape", "chin_depth_mm"), lo=15, hi=80),
-    )
-    c.mapping(("tissue",), allowed=("density_g_per_mm", "anchor_stiffness_per_mm", "upper_anchor_factor", "lower_anchor_jaw_share",
-                                    "row_rigidity", "rung_rigidity", "brace_rigidity"))
-    share = c.get(("tissue", "lower_anchor_jaw_share"))
-    if not isinstance(share, list) or len(share) < 2:
-        raise doc.error(("tissue", "lower_anchor_jaw_share"), "expected a list of [|s|, share] pairs")
-    share_pairs = tuple(tuple(c.numbers(("tissue", "lower_anchor_jaw_share", i), length=2, lo=0, hi=1))
-                        for i in range(len(share)))
-    c.mapping(("damping",), allowed=("node_per_s", "spring_s"))
-    c.mapping(("contact",), allowed=("stiffness_per_mm",))
-    c.mapping(("jaw",), allowed=("mass_g", "natural_frequency_rad_s", "range_mm"))
-    jaw_range = c.numbers(("jaw", "range_mm"), length=2, lo=0, hi=40)
-    if not jaw_range[0] < jaw_range[1]:
-        raise doc.error(("jaw", "range_mm"), f"expected low < high, got {jaw_range}")
-    muscles = []
-    for name in c.mapping(("muscles",)):
-        p = ("muscles", name)
-        c.mapping(p, allowed=("attach", "length_mm", "direction_deg", "origin", "stiffness", "max_contraction"))
-        c.mapping(p + ("attach",), allowed=("row", "s"))
-        row = c.string(p + ("attach", "row"), choices=MUSCLE_ROWS)
-        s_range = (0.0, 1.0)
-        if row not in ("corner",):
-            s_range = tuple(c.numbers(p + ("attach", "s"), length=2, lo=0, hi=1))
-            if s_range[0] > s_range[1]:
-                raise doc.error(p + ("attach", "s"), f"expected low <= high, got {list(s_range)}")
-        muscles.append(MuscleSpec(
-            name=name, row=row, s_range=s_range,
-            length_mm=c.number(p + ("length_mm",), lo=1, hi=120),
-            direction_deg=c.number(p + ("direction_deg",), lo=-180, hi=180),
-            origin=c.string(p + ("origin",), choices=("skull", "jaw")),
-            stiffness=c.number(p + ("stiffness",), lo=0, hi=1e7),
-            max_contraction=c.number(p + ("max_contraction",), lo=0, hi=0.9),
-        ))
-    if not muscles:
-        raise doc.error(("muscles",), "expected at least one muscle")
-    c.mapping(("orbicularis_oris",), allowed=("inner_max_contraction", "outer_max_contraction",
-                                                    "marginal_tension_per_mm", "marginal_slack_mm"))
-    coupling_keys = ("cheek_offset_mm", "corner_pad_mm", "upper_boundary_mm", "chin_lateral_rise_mm",
-                     "chin_jaw_share", "lower_boundary_below_chin_mm")
-    c.mapping(("coupling",), allowed=coupling_keys)
-    coupling = {k: c.number(("coupling", k), lo=0, hi=100) for k in coupling_keys if k != "chin_jaw_share"}
-    chin_share = c.get(("coupling", "chin_jaw_share"))
-    if not isinstance(chin_share, list) or len(chin_share) < 2:
-        raise doc.error(("coupling", "chin_jaw_share"), "expected a list of [|x|/half-width, share] pairs")
-    coupling["chin_jaw_share"] = tuple(tuple(c.numbers(("coupling", "chin_jaw_share", i), length=2, lo=0, hi=5))
-                                       for i in range(len(chin_share)))
-    return ModelSpec(
-        source=doc.source,
-        rest_width_mm=c.number(("rest_width_mm",), lo=10, hi=200),
-        segments=segments,
-        rest_shape=rest,
-        vermilion_profile=c.number(("rest_shape", "vermilion_profile"), lo=0.05, hi=3),
-        density_g_per_mm=c.number(("tissue", "density_g_per_mm"), lo=1e-6, hi=1e3),
-        anchor_stiffness_per_mm=c.number(("tissue", "anchor_stiffness_per_mm"), lo=0, hi=1e8),
-        upper_anchor_factor=c.number(("tissue", "upper_anchor_factor"), lo=0.1, hi=100),
-        lower_anchor_jaw_share=share_pairs,
-        row_rigidity=c.number(("tissue", "row_rigidity"), lo=0, hi=1e10),
-        rung_rigidity=c.number(("tissue", "rung_rigidity"), lo=0, hi=1e10),
-        brace_rigidity=c.number(("tissue", "brace_rigidity"), lo=0, hi=1e10),
-        node_damping_per_s=c.number(("damping", "node_per_s"), lo=0, hi=1e5),
-        spring_damping_s=c.number(("damping", "spring_s"), lo=0, hi=10),
-        contact_stiffness_per_mm=c.number(("contact", "stiffness_per_mm"), lo=0, hi=1e9),
-        jaw_mass_g=c.number(("jaw", "mass_g"), lo=1e-3, hi=1e5),
-        jaw_frequency_rad_s=c.number(("jaw", "natural_frequency_rad_s"), lo=1, hi=1e4),
-        jaw_range_mm=(jaw_range[0], jaw_range[1]),
-        muscles=tuple(muscles),
-        oo_inner_max_contraction=c.number(("orbicularis_oris", "inner_max_contraction"), lo=0, hi=0.9),
-        oo_outer_max_contraction=c.number(("orbicularis_oris", "outer_max_contraction"), lo=0, hi=0.9),
-        oo_marginal_tension_per_mm=c.number(("orbicularis_oris", "marginal_tension_per_mm"), lo=0, hi=1e8),
-        oo_marginal_slack_mm=c.number(("orbicularis_oris", "marginal_slack_mm"), lo=1, hi=1e4),
-        coupling=coupling,
-    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -323,13 +146,9 @@ class Network:
         return X[self.rows["upper_inner"]], X[self.rows["lower_inner"]]
 
 
-def _interp_share(pairs, x):
-    xs = np.array([p[0] for p in pairs])
-    ys = np.array([p[1] for p in pairs])
-    order = np.argsort(xs)
-    return np.interp(x, xs[order], ys[order])
-
-
+# --------------------------------------------------------------------------------------------
+# Building it
+# --------------------------------------------------------------------------------------------
 def build_network(spec: ModelSpec | None = None, *, rest_shape: RestShape | None = None,
                   segments: int | None = None) -> Network:
     """Build the spring network.
@@ -352,13 +171,60 @@ def build_network(spec: ModelSpec | None = None, *, rest_shape: RestShape | None
     n = segments if segments is not None else spec.segments
     if not isinstance(n, (int, np.integer)) or n < 2 or n % 2 or n > 64:
         raise InputError(f"segments = {n!r}; expected an even integer from 2 to 64")
+    lay = _place_bodies(spec, shape, n)
+    controls = _control_space(spec)
+    springs = _build_springs(spec, lay, controls.full_names[:-1])
+    masses, node_damping = _masses(spec, lay)
+    pairs = np.array([(lay.rows["upper_inner"][j], lay.rows["lower_inner"][j]) for j in lay.interior], int)
+    contact_k = spec.contact_stiffness_per_mm * lay.trib[pairs[:, 0]]
+    lw, lo = _landmark_weights(lay)
+    lattice = _build_lattice(spec, lay)
+    for arr in (lay.rest, masses, node_damping, pairs, contact_k, lw, lo):
+        arr.setflags(write=False)
+    return Network(
+        spec=spec, rest_shape=shape, rest_positions_mm=lay.rest, masses_g=masses, node_damping=node_damping,
+        springs=springs, contact_pairs=pairs, contact_stiffness=contact_k, rows=lay.rows,
+        landmark_weights=lw, landmark_offsets=lo, lattice=lattice, controls=controls, jaw_body=lay.jaw,
+        muscle_names=tuple(m.name for m in spec.muscles),
+    )
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """The bodies at rest, and where they sit along the rows."""
+
+    rest: np.ndarray       # (n_bodies, 2) rest positions: corners, the rows' interior nodes, the jaw
+    rows: dict             # row name -> body indices, corner to corner, (segments + 1,)
+    corners: tuple[int, int]
+    jaw: int
+    s: np.ndarray          # (segments + 1,) position along the rows, -1 (left corner) to 1
+    line_y: np.ndarray     # (segments + 1,) the rest lip line's height at s
+    trib: np.ndarray       # (n_bodies,) tributary length of each node along its rows (mm)
+    half_width_mm: float
+
+    @property
+    def n_bodies(self) -> int:
+        return int(self.rest.shape[0])
+
+    @property
+    def ground(self) -> int:
+        """The index that stands for the skull at a spring's ``b`` end."""
+        return self.n_bodies
+
+    @property
+    def interior(self) -> range:
+        """Column indices of the rows' interior nodes (the corners excluded)."""
+        return range(1, self.s.size - 1)
+
+
+def _place_bodies(spec: ModelSpec, shape: RestShape, n: int) -> _Layout:
+    """Corners, then the interior nodes of the four rows, then the jaw (at the chin), and each
+    node's tributary length (for masses, anchors and contact)."""
     half_w = spec.rest_width_mm / 2.0
     s = np.linspace(-1.0, 1.0, n + 1)
     x = half_w * s
     line_y = shape.corner_height_mm * s**2          # the lip line, through both corners
     bump = (1.0 - s**2).clip(0) ** spec.vermilion_profile
-
-    # ---- bodies: corners, then interior nodes of the four rows, then the jaw ---------------
     pos: list[np.ndarray] = []
 
     def add(p) -> int:
@@ -367,27 +233,28 @@ def build_network(spec: ModelSpec | None = None, *, rest_shape: RestShape | None
 
     corner_l = add((x[0], line_y[0]))
     corner_r = add((x[-1], line_y[-1]))
-    interior = range(1, n)
     rows = {}
     for name, dy in (("upper_inner", 0 * bump), ("upper_outer", shape.upper_vermilion_mm * bump),
                      ("lower_inner", 0 * bump), ("lower_outer", -shape.lower_vermilion_mm * bump)):
-        ids = [corner_l] + [add((x[j], line_y[j] + dy[j])) for j in interior] + [corner_r]
+        ids = [corner_l] + [add((x[j], line_y[j] + dy[j])) for j in range(1, n)] + [corner_r]
         rows[name] = np.array(ids)
     jaw = add((0.0, -shape.chin_depth_mm))
     rest = np.array(pos)
-    n_bodies = rest.shape[0]
-    ground = n_bodies
 
-    # tributary length of every node along its rows (for masses, anchors, contact)
-    trib = np.zeros(n_bodies)
+    trib = np.zeros(rest.shape[0])
     for ids in rows.values():
         seg = np.linalg.norm(np.diff(rest[ids], axis=0), axis=1)
         np.add.at(trib, ids[:-1], seg / 2)
         np.add.at(trib, ids[1:], seg / 2)
     # each corner is shared by four rows; count it like a node of two rows (one per band)
     trib[[corner_l, corner_r]] /= 2.0
+    return _Layout(rest=rest, rows=rows, corners=(corner_l, corner_r), jaw=jaw, s=s, line_y=line_y, trib=trib,
+                   half_width_mm=half_w)
 
-    # ---- controls ---------------------------------------------------------------------------
+
+def _control_space(spec: ModelSpec) -> ControlSpace:
+    """The speech controls (one per muscle, both sides together; the orbicularis oris; the
+    pars marginalis; the jaw) and their expansion to the full per-side, per-section vector."""
     muscle_names = tuple(m.name for m in spec.muscles)
     full_muscles = [f"{m}_{side}" for m in muscle_names for side in ("left", "right")]
     full_muscles += [f"orbicularis_oris_{sec}" for sec in OO_SECTIONS]
@@ -404,18 +271,24 @@ def build_network(spec: ModelSpec | None = None, *, rest_shape: RestShape | None
     lower = np.zeros(len(names))
     upper = np.ones(len(names))
     lower[-1], upper[-1] = spec.jaw_range_mm
-    controls = ControlSpace(names=names, lower=lower, upper=upper, full_names=full_names, expand_matrix=expand)
-    n_act = len(full_muscles)
+    return ControlSpace(names=names, lower=lower, upper=upper, full_names=full_names, expand_matrix=expand)
 
-    # ---- springs ----------------------------------------------------------------------------
-    S: dict[str, list] = {k: [] for k in ("a", "b", "oa", "ob", "jg", "k", "l0", "lin", "kind", "con")}
 
-    S["act"] = []
+class _SpringList:
+    """The springs, added one at a time (:meth:`add`), then packed into :class:`Springs`."""
 
-    def spring(a, b, k, *, kind, oa=(0, 0), ob=(0, 0), linear=False, jaw_gain=(0, 0), contraction=None,
-               activated_by=None, rest_factor=1.0):
+    def __init__(self, rest: np.ndarray, ground: int):
+        self.rest = rest
+        self.ground = ground
+        self.S: dict[str, list] = {k: [] for k in ("a", "b", "oa", "ob", "jg", "k", "l0", "lin", "kind", "con", "act")}
+
+    def add(self, a, b, k, *, kind, oa=(0, 0), ob=(0, 0), linear=False, jaw_gain=(0, 0), contraction=None,
+            activated_by=None, rest_factor=1.0) -> None:
+        """One spring from body ``a`` to body ``b`` (or the ground), its rest length the rest
+        distance between its ends times ``rest_factor`` (zero if ``linear``)."""
+        S, rest = self.S, self.rest
         pa = rest[a] + np.asarray(oa)
-        pb = (rest[b] if b != ground else 0) + np.asarray(ob)
+        pb = (rest[b] if b != self.ground else 0) + np.asarray(ob)
         S["a"].append(a); S["b"].append(b); S["oa"].append(oa); S["ob"].append(ob)
         S["jg"].append(jaw_gain); S["lin"].append(linear); S["kind"].append(kind)
         S["l0"].append(0.0 if linear else rest_factor * float(np.linalg.norm(pa - pb)))
@@ -424,79 +297,140 @@ def build_network(spec: ModelSpec | None = None, *, rest_shape: RestShape | None
         S["k"].append(0.0 if activated_by else k)
         S["act"].append({activated_by: k} if activated_by else {})
 
+    def packed(self, spring_damping_s: float, full_muscles: tuple[str, ...]) -> Springs:
+        """The parallel arrays, with the contraction and activation columns of ``full_muscles``."""
+        S = self.S
+        kind = np.array(S["kind"])
+        stiffness = np.array(S["k"], float)
+        damping = spring_damping_s * stiffness
+        damping[kind == "jaw"] = 0.0  # the jaw is critically damped by its own node damping
+        # (muscle springs get damping beta * k(u) at run time, see synth.model.springs.spring_constants)
+        n_act = len(full_muscles)
+        contraction = np.zeros((len(S["a"]), n_act))
+        act_k = np.zeros((len(S["a"]), n_act))
+        for i, (con, act) in enumerate(zip(S["con"], S["act"])):
+            for name, value in con.items():
+                contraction[i, full_muscles.index(name)] = value
+            for name, value in act.items():
+                act_k[i, full_muscles.index(name)] = value
+        return Springs(
+            a=np.array(S["a"], int), b=np.array(S["b"], int),
+            offset_a=np.array(S["oa"], float).reshape(-1, 2), offset_b=np.array(S["ob"], float).reshape(-1, 2),
+            jaw_gain_b=np.array(S["jg"], float).reshape(-1, 2), stiffness=stiffness,
+            rest_length_mm=np.array(S["l0"], float), damping=damping, linear=np.array(S["lin"], bool),
+            kind=kind, contraction=contraction, activation_stiffness=act_k,
+        )
+
+
+def _build_springs(spec: ModelSpec, lay: _Layout, full_muscles: tuple[str, ...]) -> Springs:
+    """Every spring, in this order: the bands, the pars marginalis, the anchors, the radial
+    muscles, the jaw's positioning spring."""
+    springs = _SpringList(lay.rest, lay.ground)
+    _band_springs(springs, spec, lay)
+    _marginalis_springs(springs, spec, lay)
+    _anchor_springs(springs, spec, lay)
+    _radial_muscle_springs(springs, spec, lay)
+    # the jaw's positioning spring: zero length, its ground end lowered by jaw_mm
+    springs.add(lay.jaw, lay.ground, spec.jaw_mass_g * spec.jaw_frequency_rad_s**2, kind="jaw",
+                ob=tuple(lay.rest[lay.jaw]), linear=True, jaw_gain=(0.0, -1.0))
+    return springs.packed(spec.spring_damping_s, full_muscles)
+
+
+def _band_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None:
+    """Each band's two rows (contracted by its orbicularis oris section), rungs and braces."""
+    rest, n = lay.rest, lay.s.size - 1
+
     def section(band: str, xm: float) -> str:
         return f"{band}_{'left' if xm < 0 else 'right'}"
 
     for band in ("upper", "lower"):
-        inner, outer = rows[f"{band}_inner"], rows[f"{band}_outer"]
+        inner, outer = lay.rows[f"{band}_inner"], lay.rows[f"{band}_outer"]
         for ids, c_max in ((inner, spec.oo_inner_max_contraction), (outer, spec.oo_outer_max_contraction)):
             for i, j in zip(ids[:-1], ids[1:]):
                 length = np.linalg.norm(rest[i] - rest[j])
                 sec = section(band, 0.5 * (rest[i, 0] + rest[j, 0]))
-                spring(i, j, spec.row_rigidity / length, kind="row",
-                       contraction={f"orbicularis_oris_{sec}": c_max})
+                springs.add(i, j, spec.row_rigidity / length, kind="row",
+                            contraction={f"orbicularis_oris_{sec}": c_max})
         for j in range(1, n):
             length = np.linalg.norm(rest[inner[j]] - rest[outer[j]])
-            spring(inner[j], outer[j], spec.rung_rigidity / length, kind="rung")
+            springs.add(inner[j], outer[j], spec.rung_rigidity / length, kind="rung")
         for j in range(1, n - 1):
             for p, q in ((inner[j], outer[j + 1]), (outer[j], inner[j + 1])):
-                spring(p, q, spec.brace_rigidity / np.linalg.norm(rest[p] - rest[q]), kind="brace")
+                springs.add(p, q, spec.brace_rigidity / np.linalg.norm(rest[p] - rest[q]), kind="brace")
 
-    # pars marginalis: a contractile element between each upper and lower inner-lip pair that
-    # draws the lips together with a tension u * T nearly independent of their gap (a long
-    # spring, slack `slack` past contact, so the tension changes by gap / slack: the plateau of
-    # a muscle's force-length curve).  Once the lips touch, the contact constraint holds them.
-    # A tension that grew with the gap (a short spring) would pull the upper lip down hardest
-    # while the jaw is still open, and on a step into a closure (EH -> TH, AA -> P) the upper
-    # lip dipped 1.3 mm past its closed position before the lower lip arrived.  The band rows
-    # cannot close the lips: the inner rows are straight at rest, so shortening them only
-    # narrows the mouth.  The midline pair is shared by both sides.
+
+def _marginalis_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None:
+    """The pars marginalis: a contractile element between each upper and lower inner-lip pair.
+
+    It draws the lips together with a tension u * T nearly independent of their gap (a long
+    spring, slack ``slack`` past contact, so the tension changes by gap / slack: the plateau of
+    a muscle's force-length curve).  Once the lips touch, the contact constraint holds them.
+    A tension that grew with the gap (a short spring) would pull the upper lip down hardest
+    while the jaw is still open, and on a step into a closure (EH -> TH, AA -> P) the upper
+    lip dipped 1.3 mm past its closed position before the lower lip arrived.  The band rows
+    cannot close the lips: the inner rows are straight at rest, so shortening them only
+    narrows the mouth.  The midline pair is shared by both sides.
+    """
     slack = spec.oo_marginal_slack_mm
-    for j in interior:
-        upper_node, lower_node = rows["upper_inner"][j], rows["lower_inner"][j]
-        k_pair = spec.oo_marginal_tension_per_mm * trib[upper_node] / slack
-        sides = ("left", "right") if abs(s[j]) < 1e-12 else (("left",) if s[j] < 0 else ("right",))
+    for j in lay.interior:
+        upper_node, lower_node = lay.rows["upper_inner"][j], lay.rows["lower_inner"][j]
+        k_pair = spec.oo_marginal_tension_per_mm * lay.trib[upper_node] / slack
+        sj = lay.s[j]
+        sides = ("left", "right") if abs(sj) < 1e-12 else (("left",) if sj < 0 else ("right",))
         for side in sides:
-            spring(upper_node, lower_node, k_pair / len(sides), kind="muscle", linear=True,
-                   oa=(0.0, slack), activated_by=f"{MARGINALIS}_{side}")
+            springs.add(upper_node, lower_node, k_pair / len(sides), kind="muscle", linear=True,
+                        oa=(0.0, slack), activated_by=f"{MARGINALIS}_{side}")
 
-    # anchors: zero-length springs to the skull, or (lower band) partly to the jaw
+
+def _anchor_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None:
+    """Zero-length springs from every node to the skull, or (lower band) partly to the jaw."""
+    rest, rows, jaw = lay.rest, lay.rows, lay.jaw
+    corner_l, corner_r = lay.corners
     lower_ids = set(rows["lower_inner"][1:-1]) | set(rows["lower_outer"][1:-1])
     upper_ids = set(rows["upper_inner"][1:-1]) | set(rows["upper_outer"][1:-1])
-    for body in range(n_bodies - 1):
-        k = spec.anchor_stiffness_per_mm * trib[body]
+    for body in range(lay.n_bodies - 1):
+        k = spec.anchor_stiffness_per_mm * lay.trib[body]
         if body in upper_ids:
             k *= spec.upper_anchor_factor
         if body in lower_ids or body in (corner_l, corner_r):
-            share = float(_interp_share(spec.lower_anchor_jaw_share, abs(rest[body, 0]) / half_w))
+            share = float(_interp_share(spec.lower_anchor_jaw_share, abs(rest[body, 0]) / lay.half_width_mm))
             if body in (corner_l, corner_r):
                 share *= 0.5  # a corner belongs half to each band
         else:
             share = 0.0
         if share < 1.0:
-            spring(body, ground, k * (1 - share), kind="anchor", ob=tuple(rest[body]), linear=True)
+            springs.add(body, lay.ground, k * (1 - share), kind="anchor", ob=tuple(rest[body]), linear=True)
         if share > 0.0:
-            spring(body, jaw, k * share, kind="anchor", ob=tuple(rest[body] - rest[jaw]), linear=True)
+            springs.add(body, jaw, k * share, kind="anchor", ob=tuple(rest[body] - rest[jaw]), linear=True)
 
-    # radial muscles, mirrored: fan springs from the origin to each attachment node
+
+def _attachment_nodes(m: MuscleSpec, sign: float, lay: _Layout, source: str) -> list[int]:
+    """The nodes muscle ``m`` attaches to on one side (``sign`` -1 left, +1 right)."""
+    corner_l, corner_r = lay.corners
+    if m.row == "corner":
+        return [corner_l if sign < 0 else corner_r]
+    row_names = ("upper_inner", "lower_inner") if m.row == "corner_band" else (m.row,)
+    nodes = []
+    for rn in row_names:
+        for j, body in enumerate(lay.rows[rn]):
+            sj = lay.s[j]
+            if sign * sj >= -1e-12 and m.s_range[0] - 1e-9 <= abs(sj) <= m.s_range[1] + 1e-9:
+                if body not in nodes:
+                    nodes.append(body)
+    if not nodes:
+        raise DataFileError(
+            f"{source}: muscle {m.name} attaches to no node at segments={lay.s.size - 1} "
+            f"(row {m.row}, |s| in {list(m.s_range)}); widen its arc"
+        )
+    return nodes
+
+
+def _radial_muscle_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None:
+    """The radial muscles, mirrored: fan springs from the origin to each attachment node."""
+    rest, jaw = lay.rest, lay.jaw
     for m in spec.muscles:
         for side, sign in (("left", -1.0), ("right", 1.0)):
-            if m.row == "corner":
-                nodes = [corner_l if sign < 0 else corner_r]
-            else:
-                row_names = ("upper_inner", "lower_inner") if m.row == "corner_band" else (m.row,)
-                nodes = []
-                for rn in row_names:
-                    for j, body in enumerate(rows[rn]):
-                        sj = s[j]
-                        if sign * sj >= -1e-12 and m.s_range[0] - 1e-9 <= abs(sj) <= m.s_range[1] + 1e-9:
-                            if body not in nodes:
-                                nodes.append(body)
-                if not nodes:
-                    raise DataFileError(
-                        f"{spec.source}: muscle {m.name} attaches to no node at segments={n} "
-                        f"(row {m.row}, |s| in {list(m.s_range)}); widen its arc"
-                    )
+            nodes = _attachment_nodes(m, sign, lay, spec.source)
             centroid = rest[nodes].mean(axis=0)
             theta = np.deg2rad(m.direction_deg if sign > 0 else 180.0 - m.direction_deg)
             origin = centroid + m.length_mm * np.array([np.cos(theta), np.sin(theta)])
@@ -504,67 +438,49 @@ def build_network(spec: ModelSpec | None = None, *, rest_shape: RestShape | None
             for body in nodes:
                 kw = dict(kind="muscle", activated_by=f"{m.name}_{side}", rest_factor=1.0 - m.max_contraction)
                 if m.origin == "jaw":
-                    spring(body, jaw, k_each, ob=tuple(origin - rest[jaw]), **kw)
+                    springs.add(body, jaw, k_each, ob=tuple(origin - rest[jaw]), **kw)
                 else:
-                    spring(body, ground, k_each, ob=tuple(origin), **kw)
+                    springs.add(body, lay.ground, k_each, ob=tuple(origin), **kw)
 
-    # the jaw's positioning spring: zero length, its ground end lowered by jaw_mm
+
+def _masses(spec: ModelSpec, lay: _Layout) -> tuple[np.ndarray, np.ndarray]:
+    """Node masses (g) and node damping gamma_i of eq. (3), each (n_bodies,)."""
     m_jaw = spec.jaw_mass_g
-    spring(jaw, ground, m_jaw * spec.jaw_frequency_rad_s**2, kind="jaw", ob=tuple(rest[jaw]),
-           linear=True, jaw_gain=(0.0, -1.0))
-
-    kind = np.array(S["kind"])
-    stiffness = np.array(S["k"], float)
-    damping = spec.spring_damping_s * stiffness
-    damping[kind == "jaw"] = 0.0  # the jaw is critically damped by its own node damping below
-    # (muscle springs get damping beta * k(u) at run time, see synth.model.springs.spring_constants)
-    contraction = np.zeros((len(S["a"]), n_act))
-    act_k = np.zeros((len(S["a"]), n_act))
-    for i, (con, act) in enumerate(zip(S["con"], S["act"])):
-        for name, value in con.items():
-            contraction[i, full_muscles.index(name)] = value
-        for name, value in act.items():
-            act_k[i, full_muscles.index(name)] = value
-    springs = Springs(
-        a=np.array(S["a"], int), b=np.array(S["b"], int),
-        offset_a=np.array(S["oa"], float).reshape(-1, 2), offset_b=np.array(S["ob"], float).reshape(-1, 2),
-        jaw_gain_b=np.array(S["jg"], float).reshape(-1, 2), stiffness=stiffness,
-        rest_length_mm=np.array(S["l0"], float), damping=damping, linear=np.array(S["lin"], bool),
-        kind=kind, contraction=contraction, activation_stiffness=act_k,
-    )
-
-    masses = spec.density_g_per_mm * trib
-    masses[jaw] = m_jaw
+    masses = spec.density_g_per_mm * lay.trib
+    masses[lay.jaw] = m_jaw
     node_damping = spec.node_damping_per_s * masses
     # slightly over-critical: coupled to the lower lip, an exactly critical jaw gives a mode with
     # damping ratio 0.97 (synth.model.dynamics.modal_damping_ratios)
-    node_damping[jaw] = 2.4 * m_jaw * spec.jaw_frequency_rad_s
-
-    pairs = np.array([(rows["upper_inner"][j], rows["lower_inner"][j]) for j in interior], int)
-    contact_k = spec.contact_stiffness_per_mm * trib[pairs[:, 0]]
-
-    mid = n // 2
-    lw = np.zeros((7, n_bodies))
-    lo = np.zeros((7, 2))
-    for i, body in enumerate((corner_l, corner_r, rows["upper_outer"][mid], rows["lower_outer"][mid],
-                              rows["upper_inner"][mid], rows["lower_inner"][mid], jaw)):
-        lw[i, body] = 1.0
-
-    lattice = _build_lattice(spec, shape, rest, rows, jaw, s, line_y)
-    for arr in (rest, masses, node_damping, pairs, contact_k, lw, lo):
-        arr.setflags(write=False)
-    return Network(
-        spec=spec, rest_shape=shape, rest_positions_mm=rest, masses_g=masses, node_damping=node_damping,
-        springs=springs, contact_pairs=pairs, contact_stiffness=contact_k, rows=rows,
-        landmark_weights=lw, landmark_offsets=lo, lattice=lattice, controls=controls, jaw_body=jaw,
-        muscle_names=muscle_names,
-    )
+    node_damping[lay.jaw] = 2.4 * m_jaw * spec.jaw_frequency_rad_s
+    return masses, node_damping
 
 
-def _build_lattice(spec, shape, rest, rows, jaw, s, line_y) -> Lattice:
+def _landmark_weights(lay: _Layout) -> tuple[np.ndarray, np.ndarray]:
+    """The seven points as weights (7, n_bodies) and offsets (7, 2): each is one body."""
+    mid = (lay.s.size - 1) // 2
+    rows = lay.rows
+    body_of = {CORNER_LEFT: lay.corners[0], CORNER_RIGHT: lay.corners[1],
+               UPPER_OUTER: rows["upper_outer"][mid], LOWER_OUTER: rows["lower_outer"][mid],
+               UPPER_INNER: rows["upper_inner"][mid], LOWER_INNER: rows["lower_inner"][mid], CHIN: lay.jaw}
+    lw = np.zeros((len(POINT_NAMES), lay.n_bodies))
+    lo = np.zeros((len(POINT_NAMES), 2))
+    for point, body in body_of.items():
+        lw[point, body] = 1.0
+    return lw, lo
+
+
+def _interp_share(pairs, x):
+    xs = np.array([p[0] for p in pairs])
+    ys = np.array([p[1] for p in pairs])
+    order = np.argsort(xs)
+    return np.interp(x, xs[order], ys[order])
+
+
+def _build_lattice(spec: ModelSpec, lay: _Layout) -> Lattice:
     """Coupling quads: two sets of rings around the upper and lower bands (section 5.2)."""
     cp = spec.coupling
-    half_w = spec.rest_width_mm / 2.0
+    half_w = lay.half_width_mm
+    rest, rows, jaw, line_y = lay.rest, lay.rows, lay.jaw, lay.line_y
     n_bodies = rest.shape[0]
     W: list[np.ndarray] = []
     O: list[np.ndarray] = []
