@@ -225,7 +225,7 @@ def test_simulator_warns_once_per_run_when_the_contours_fold(net, caplog):
 # Every caller chooses
 # --------------------------------------------------------------------------------------------
 def _callers() -> list[Path]:
-    paths = [*sorted((ROOT / "synth").glob("*.py")), *sorted((ROOT / "bench").glob("*.py")),
+    paths = [*sorted((ROOT / "synth").rglob("*.py")), *sorted((ROOT / "bench").glob("*.py")),
              *sorted((ROOT / "examples").glob("*.py")), ROOT / "docs" / "make_figures.py", ROOT / "cli.py"]
     return [p for p in paths if p.exists()]
 

@@ -246,16 +246,40 @@ def equilibrium(net: Network, u: np.ndarray | None = None, *, u_full: np.ndarray
     InputError
         ``tol_force`` not positive, or ``max_iter`` not a whole number >= 0.
     """
-    if not (np.isfinite(tol_force) and tol_force > 0):
-        raise InputError(f"tol_force {tol_force!r} must be a positive number (mm of equivalent displacement)")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 0:
-        raise InputError(f"max_iter {max_iter!r} must be a whole number >= 0 (Newton steps)")
+    _check_solver_args(tol_force, max_iter)
     mech = mechanics(net)
     if u_full is None:
         u_full = net.controls.expand(net.controls.rest() if u is None else np.asarray(u, float))
     consts = mech.constants(u_full)  # once per call: every force/energy/matrix below reuses them
     X = np.array(net.rest_positions_mm if start is None else start, float)
     scale = float(np.max(net.springs.stiffness[net.springs.kind == "anchor"]))
+    X, converged = _penalty_solve(mech, X, consts, u_full, tol_force=tol_force, scale=scale,
+                                  max_iter=max_iter, strict=strict)
+    tol = (tol_force if converged else LOOSE_FACTOR * tol_force) * scale
+    held = _hold_contacts(mech, X, consts, tol, max_iter)
+    if not held.converged:
+        msg = _held_failure(held, net.contact_pairs.shape[0], tol=tol, scale=scale, max_iter=max_iter)
+        if strict:
+            raise ModelError(f"{msg} ({_where(u_full)})")
+        log.warning("%s; returning its last state (%s)", msg, _where(u_full))
+    X = held.X
+    mech.separate_contours(X)
+    return X
+
+
+def _check_solver_args(tol_force: float, max_iter: int) -> None:
+    """Raise :class:`InputError` unless ``tol_force`` is positive and ``max_iter`` a whole number >= 0."""
+    if not (np.isfinite(tol_force) and tol_force > 0):
+        raise InputError(f"tol_force {tol_force!r} must be a positive number (mm of equivalent displacement)")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 0:
+        raise InputError(f"max_iter {max_iter!r} must be a whole number >= 0 (Newton steps)")
+
+
+def _penalty_solve(mech, X: np.ndarray, consts, u_full: np.ndarray, *, tol_force: float, scale: float,
+                   max_iter: int, strict: bool) -> tuple[np.ndarray, bool]:
+    """The penalty force balance solved from ``X`` (:func:`_newton`): its state and whether it
+    met ``tol_force``.  Unconverged, it is accepted with a warning within ``LOOSE_FACTOR`` x the
+    tolerance unless ``strict``; otherwise :class:`ModelError`."""
     X, residual = _newton(mech, X, consts, tol_force, scale, max_iter)
     converged = residual < tol_force
     if not converged:
@@ -265,21 +289,17 @@ def equilibrium(net: Network, u: np.ndarray | None = None, *, u_full: np.ndarray
             raise ModelError(f"{msg}; the control vector may be outside the model's range ({_where(u_full)})")
         # accepted at the loose tolerance, and the contact re-solve held to it too
         log.warning("%s; accepting it within %g x the tolerance (%s)", msg, LOOSE_FACTOR, _where(u_full))
-    tol = (tol_force if converged else LOOSE_FACTOR * tol_force) * scale
-    held = _hold_contacts(mech, X, consts, tol, max_iter)
-    if not held.converged:
-        pairs = f"lip pairs {list(held.changing)} of {net.contact_pairs.shape[0]}"
-        if held.pulled_apart:
-            why = f"in round {held.rounds} every held pair ({pairs}) pulls apart, so the state holding them is no equilibrium"
-        elif held.changing:
-            why = f"after {held.rounds} rounds the held set was still changing ({pairs} joining or leaving it)"
-        else:
-            why = f"{held.iterations} of {max_iter} Newton steps in round {held.rounds}"
-        msg = (f"equilibrium's held-contact re-solve did not converge: residual {held.residual / scale:.3g} mm, "
-               f"tolerance {tol / scale:.3g} mm; {why}")
-        if strict:
-            raise ModelError(f"{msg} ({_where(u_full)})")
-        log.warning("%s; returning its last state (%s)", msg, _where(u_full))
-    X = held.X
-    mech.separate_contours(X)
-    return X
+    return X, converged
+
+
+def _held_failure(held: _Held, n_pairs: int, *, tol: float, scale: float, max_iter: int) -> str:
+    """What went wrong in an unconverged held-contact re-solve, for the warning or the error."""
+    pairs = f"lip pairs {list(held.changing)} of {n_pairs}"
+    if held.pulled_apart:
+        why = f"in round {held.rounds} every held pair ({pairs}) pulls apart, so the state holding them is no equilibrium"
+    elif held.changing:
+        why = f"after {held.rounds} rounds the held set was still changing ({pairs} joining or leaving it)"
+    else:
+        why = f"{held.iterations} of {max_iter} Newton steps in round {held.rounds}"
+    return (f"equilibrium's held-contact re-solve did not converge: residual {held.residual / scale:.3g} mm, "
+            f"tolerance {tol / scale:.3g} mm; {why}")
