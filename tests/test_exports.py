@@ -17,7 +17,7 @@ from synth.formats import timing
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import InputError
 from synth.core.landmarks import CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, POINT_NAMES, UPPER_INNER, X, Y
-from synth.display.render import UPPER_INCISOR_EDGE_MM
+from synth.display.interior import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import Phone, Timeline
 from synth.articulation.visemes import PHONEME_CLASS, PHONEMES, VISEME_CLASSES, schedule_from_timeline
 

@@ -13,7 +13,7 @@ from synth.model.equilibrium import equilibrium
 from synth.articulation.expressions import EXPRESSIONS, MAX_TOTAL_WEIGHT, expression_full, parse_expression
 from synth.core.errors import InputError
 from synth.core.landmarks import CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, UPPER_INNER, X, Y
-from synth.display.render import UPPER_INCISOR_EDGE_MM
+from synth.display.interior import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import VOWELS
 
 TEXTS = ("what's up doc", "how did the butcher cut the red beef", "bob bought a map",

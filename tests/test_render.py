@@ -13,7 +13,9 @@ import pytest
 from synth.display.coupling import quad_signed_areas
 from synth.core.errors import InputError
 from synth.display.face import load_face
-from synth.display.render import FaceRenderer, _opening_coverage, mouth_interior_rgb, smooth_contour
+from synth.display.interior import mouth_interior_rgb
+from synth.display.opening import opening_coverage, smooth_contour
+from synth.display.render import FaceRenderer
 
 # ----------------------------------------------------------------------------
 # Synthetic lattice (model mm, y up, origin at the mouth centre at rest).
@@ -128,7 +130,7 @@ def test_triangles_tile_each_set_exactly(renderer, face, lattice):
                         - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0]))
     for k in (0, 1):
         quad_area = np.abs(quad_signed_areas(corners[qset == k])).sum()
-        assert area[renderer._tri_set == k].sum() == pytest.approx(quad_area, rel=1e-9)
+        assert area[renderer._mesh.tri_set == k].sum() == pytest.approx(quad_area, rel=1e-9)
 
 
 def _distance_to_polyline(p, line):
@@ -142,7 +144,7 @@ def test_lip_line_vertices_exist_once_per_set(renderer, face, lattice):
     rest, _, _, rings = lattice
     v = renderer.vertices_px(rest)
     lip = face.mm_to_px(rest[rings["upper"][0]])
-    on = [v[(renderer._v_set == k) & (_distance_to_polyline(v, lip) < 1e-9)] for k in (0, 1)]
+    on = [v[(renderer._mesh.v_set == k) & (_distance_to_polyline(v, lip) < 1e-9)] for k in (0, 1)]
     # Each set has its own copy of every vertex on the closed lip line ...
     assert len(on[0]) == len(on[1]) > len(lip)
     a, b = (o[np.lexsort(o.T)] for o in on)
@@ -281,7 +283,7 @@ def test_closed_mouth_shows_no_interior(renderer, face, lattice, gesture):
     # The rendered frame is the warp alone: the interior layer adds nothing.
     x0, y0, x1, y1 = renderer.stats.bbox_px
     verts = renderer.vertices_px(lat)
-    covered, mx, my = renderer._rasterise(verts)
+    covered, mx, my = renderer._raster(verts)
     assert np.all(covered[renderer._region])
     warp = cv2.remap(face.image, mx, my, interpolation=cv2.INTER_LINEAR)
     region = renderer._region
@@ -299,7 +301,7 @@ UPPER_GENERAL = np.array([[10.0, 5.25], [14.0, 5.25], [13.9, 5.25], [20.0, 5.25]
 
 @pytest.mark.parametrize("upper", [UPPER, UPPER_GENERAL], ids=["functions of x", "general polygon"])
 def test_opening_coverage_is_anti_aliased_exactly(upper):
-    alpha, dist = _opening_coverage(upper, LOWER, 8, 3, 23, 11)
+    alpha, dist = opening_coverage(upper, LOWER, 8, 3, 23, 11)
     col = alpha[:, 16 - 8]  # a column well inside
     # rows 3..10: pixel row y covers [y - 0.5, y + 0.5]
     assert np.allclose(col, [0, 0, 0.25, 1, 1, 1, 0.25, 0], atol=1e-12)
@@ -314,9 +316,9 @@ def test_opening_coverage_zero_when_closed_or_crossed(general):
     line = np.array([[10.0, 6.3], [15.0, 6.1], [20.0, 6.4]])
     if general:
         line = np.insert(line, 2, [14.95, 6.1], axis=0)
-    alpha, _ = _opening_coverage(line, line, 8, 3, 23, 11)
+    alpha, _ = opening_coverage(line, line, 8, 3, 23, 11)
     assert alpha.max() < 1e-9
-    alpha, _ = _opening_coverage(LOWER, UPPER, 8, 3, 23, 11)  # lips pressed past each other
+    alpha, _ = opening_coverage(LOWER, UPPER, 8, 3, 23, 11)  # lips pressed past each other
     assert alpha.max() == 0.0
 
 

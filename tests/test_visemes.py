@@ -10,7 +10,7 @@ from synth.core.errors import DataFileError
 from synth.core.landmarks import CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, UPPER_INNER, X, Y
 from synth.model.geometry import build_network
 from synth.model.spec import load_muscle_model
-from synth.display.render import UPPER_INCISOR_EDGE_MM
+from synth.display.interior import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import Phone, Timeline
 from synth.articulation.visemes import PHONEMES, load_visemes, schedule_from_timeline
 

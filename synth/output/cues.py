@@ -27,7 +27,7 @@ the first rule that holds decides:
    else **A**: a bilabial closure moves the corners in (2.1 mm for P/B/M), a relaxed mouth does
    not move at all.
 2. **G** (labiodental): the lower lip edge is within :data:`LABIODENTAL_TOLERANCE_MM` (1 mm) of
-   the upper incisor edge (:data:`synth.display.render.UPPER_INCISOR_EDGE_MM`, fixed to the skull), the
+   the upper incisor edge (:data:`synth.display.interior.UPPER_INCISOR_EDGE_MM`, fixed to the skull), the
    upper lip is lifted at least :data:`UPPER_LIP_LIFT_MM` (0.5 mm) above its rest height, so the
    upper teeth show resting on the lower lip, and the mouth is not puckered (rule 4's F).
 3. **D**: the aperture is at least :data:`WIDE_APERTURE_MM` (12.5 mm).
@@ -64,7 +64,7 @@ import numpy as np
 from ..core.errors import InputError
 from ..core.fileio import write_text_atomic
 from ..core.landmarks import CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, POINT_NAMES, UPPER_INNER, Y
-from ..display.render import UPPER_INCISOR_EDGE_MM
+from ..display.interior import UPPER_INCISOR_EDGE_MM
 from .checks import frame_points, positive
 
 log = logging.getLogger(__name__)
