@@ -130,6 +130,24 @@ def bilinear_inverse(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     d = q[:, 3] - a
     s = p - a
     e = c - d - b
+    r1, r2 = _v_roots(s, b, d, e)
+    u1 = _u_for_v(s, b, d, e, r1)
+    u2 = _u_for_v(s, b, d, e, r2)
+    take2 = _outside(u2, r2) <= _outside(u1, r1)
+    u = np.where(take2, u2, u1)
+    v = np.where(take2, r2, r1)
+    u, v = _newton_polish(u, v, s, b, d, e)
+    uv = np.stack([u, v], axis=1)
+    near = (uv >= -_CLIP_TOL) & (uv <= 1.0 + _CLIP_TOL)
+    return np.where(near, np.clip(uv, 0.0, 1.0), uv)
+
+
+def _v_roots(s: np.ndarray, b: np.ndarray, d: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Both roots (N,) of the paper's quadratic in v, NaN where a root is not finite.
+
+    ``cross(S - vD, B + vE) = 0`` with A translated to the origin; the cancellation-free
+    form (:func:`bilinear_inverse`) also covers a zero leading coefficient.
+    """
     # cross(S - vD, B + vE) = 0, i.e. the paper's quadratic (up to sign):
     qa = _cross(d, e)
     qb = _cross(e, s) + _cross(d, b)
@@ -149,32 +167,29 @@ def bilinear_inverse(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     r2 = np.where(qq == 0.0, np.where(qa != 0.0, 0.0, np.nan), r2)
     r1 = np.where(np.isfinite(r1), r1, np.nan)
     r2 = np.where(np.isfinite(r2), r2, np.nan)
-    u1 = _u_for_v(s, b, d, e, r1)
-    u2 = _u_for_v(s, b, d, e, r2)
+    return r1, r2
 
-    def outside(u, v):
-        o = np.maximum(np.maximum(-u, u - 1.0), 0.0) + np.maximum(np.maximum(-v, v - 1.0), 0.0)
-        return np.where(np.isfinite(o), o, np.inf)
 
-    take2 = outside(u2, r2) <= outside(u1, r1)
-    u = np.where(take2, u2, u1)
-    v = np.where(take2, r2, r1)
-    # Newton polish on F(u, v) = u b + v d + u v e - s.
+def _outside(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """How far (u, v) lies outside the unit square (L1, 0 inside); inf where not finite."""
+    o = np.maximum(np.maximum(-u, u - 1.0), 0.0) + np.maximum(np.maximum(-v, v - 1.0), 0.0)
+    return np.where(np.isfinite(o), o, np.inf)
+
+
+def _newton_polish(u: np.ndarray, v: np.ndarray, s: np.ndarray, b: np.ndarray, d: np.ndarray,
+                   e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One Newton step on ``F(u, v) = u b + v d + u v e - s``, skipped where the Jacobian is
+    singular (a degenerate quad or corner)."""
     f = u[:, None] * b + v[:, None] * d + (u * v)[:, None] * e - s
     ju = b + v[:, None] * e
     jv = d + u[:, None] * e
     det = _cross(ju, jv)
     size = np.linalg.norm(b, axis=1) + np.linalg.norm(d, axis=1) + np.linalg.norm(e, axis=1)
-    # Skip the step where the Jacobian is singular (degenerate quad or corner).
     ok = np.isfinite(det) & (np.abs(det) > 1e-12 * size * size)
     with np.errstate(divide="ignore", invalid="ignore"):
         du = _cross(f, jv) / det
         dv = _cross(ju, f) / det
-    u = np.where(ok, u - du, u)
-    v = np.where(ok, v - dv, v)
-    uv = np.stack([u, v], axis=1)
-    near = (uv >= -_CLIP_TOL) & (uv <= 1.0 + _CLIP_TOL)
-    return np.where(near, np.clip(uv, 0.0, 1.0), uv)
+    return np.where(ok, u - du, u), np.where(ok, v - dv, v)
 
 
 def locate(
