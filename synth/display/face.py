@@ -34,8 +34,6 @@ from ..model.geometry import REST_WIDTH_MM
 
 logger = logging.getLogger(__name__)
 
-#: The seven points of the paper's optimization (section 5.3), in this order.
-
 #: Rest mouth width (commissure to commissure) that defines the model scale.
 REST_MOUTH_WIDTH_MM = REST_WIDTH_MM
 
