@@ -1,4 +1,4 @@
-"""Latency and throughput of the streaming face (synth.stream.Animator), against batch.
+"""Latency and throughput of the streaming face (synth.stream.animator.Animator), against batch.
 
     python bench/streaming.py [--seconds 10] [--repeat 3]
 
@@ -6,7 +6,7 @@ Prints, for an espeak-ng timeline of about --seconds of speech:
 - latency to the first posture: construction (from a timeline, and an empty stream taking its
   first phone) to the first posture at t = 0 and at t = 1/30 s, with a prebuilt scene (median
   of 20) and without (the scene built too; best of --repeat); and in a fresh process from
-  ``import synth.stream`` (best of --repeat);
+  ``import synth.stream.animator`` (best of --repeat);
 - postures per second without rendering at 30, 60 and 100 fps (CPU time): the batch baseline
   (``pipeline.postures``, the same run), the Animator on its default 100 Hz grid, on a grid at
   the frame rate, and fed phone by phone on the clock (each phone a look-ahead early);
@@ -55,7 +55,7 @@ def median_of(n, fn):
 def fresh_process_first_posture_s() -> float:
     code = (
         "import sys, time; sys.path.insert(0, %r); t = time.perf_counter()\n"
-        "from synth.stream import Animator\n"
+        "from synth.stream.animator import Animator\n"
         "a = Animator(); a.append(('HH', 0.0, 0.06)); a.append(('AH', 0.06, 0.2)); a.posture_at(0.0)\n"
         "print(time.perf_counter() - t)\n"
     ) % str(REPO)
@@ -81,7 +81,7 @@ def main() -> None:
     from synth import pipeline
     from synth.speech import tts
     from synth.model.dynamics import Simulator
-    from synth.stream import Animator
+    from synth.stream.animator import Animator
     from synth.core.timeline import Timeline
 
     words = TEXT.split()
@@ -109,7 +109,7 @@ def main() -> None:
     print(f"  no scene (built by the Animator), timeline, t = 0  {1e3 * t_cold:8.2f} ms "
           f"(build_scene alone {1e3 * t_scene:.2f} ms)")
     t_fresh = min(fresh_process_first_posture_s() for _ in range(args.repeat))
-    print(f"  fresh process: import synth.stream + scene + first posture {1e3 * t_fresh:8.1f} ms")
+    print(f"  fresh process: import synth.stream.animator + scene + first posture {1e3 * t_fresh:8.1f} ms")
 
     # -- throughput without rendering: CPU time of this process (other load on the machine
     # inflates wall time), the variants interleaved within each repeat so drift hits all alike

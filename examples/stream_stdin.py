@@ -6,7 +6,7 @@
         | python examples/stream_stdin.py --fps 30
 
 This is the DECface arrangement (Waters & Levergood 1994): a speech engine emits phonemes with
-their timing as it speaks, and the face follows on the audio clock (:class:`synth.stream.Animator`).
+their timing as it speaks, and the face follows on the audio clock (:class:`synth.stream.animator.Animator`).
 
 Input: one JSON value per line, in time order (blank lines are skipped):
 
@@ -28,7 +28,7 @@ timeline's end::
 with the seven points of ``synth.core.landmarks.POINT_NAMES`` in model millimetres (x to the image
 right, y up), the phoneme heard at that instant (``"sil"`` outside phones) and whether the
 posture is final (no later input can change it).  The integration grid is the frame rate, so
-the postures are exactly those of ``synth.stream.Animator(timeline, grid_hz=N)`` given the whole
+the postures are exactly those of ``synth.stream.animator.Animator(timeline, grid_hz=N)`` given the whole
 timeline (with ``options=Options(expression=...)`` under ``--expression``): the stream's rule,
 each viseme switched on at its phone's onset, P, B and M pressing (``say``'s default blend
 looks further ahead; README, "Streaming").
@@ -70,7 +70,8 @@ from synth.core.errors import InputError, SynthError                  # noqa: E4
 from synth.articulation.expressions import parse_expression                   # noqa: E402
 from synth.core.landmarks import POINT_NAMES
 from synth.pipeline import Options                               # noqa: E402
-from synth.stream import DEFAULT_LOOKAHEAD_S, Animator, phone_from_json  # noqa: E402
+from synth.stream.animator import DEFAULT_LOOKAHEAD_S, Animator  # noqa: E402
+from synth.stream.phones import phone_from_json                   # noqa: E402
 
 PROG = "stream_stdin"
 END = "end"

@@ -20,13 +20,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from synth.output import media
-from synth import pipeline, stream
+from synth import pipeline
+from synth.stream import schedule as schedule_module
 from synth.articulation.coarticulation import target_vectors
 from synth.core.controls import ControlSchedule
 from synth.model.dynamics import Simulator
 from synth.core.errors import InputError
 from synth.core.landmarks import POINT_NAMES
-from synth.stream import Animator, Posture, phone_from_json
+from synth.stream.animator import Animator
+from synth.stream.phones import phone_from_json
+from synth.stream.posture import Posture
 from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
 from synth.articulation.visemes import schedule_from_timeline
 
@@ -303,8 +306,8 @@ def test_late_phones_give_provisional_postures_then_the_batch_ones(scene, timeli
 
 def test_a_rule_looking_further_ahead_than_the_lookahead_is_reported(scene, timeline, monkeypatch, caplog):
     # a schedule rule with a 0.3 s lead, hidden from the Animator, breaks the 0.15 s contract
-    real = stream.schedule_from_timeline
-    monkeypatch.setattr(stream, "schedule_from_timeline", lambda tl, table, **kw: real(tl, table, **{**kw, "lead_s": 0.3}))
+    real = schedule_module.schedule_from_timeline
+    monkeypatch.setattr(schedule_module, "schedule_from_timeline", lambda tl, table, **kw: real(tl, table, **{**kw, "lead_s": 0.3}))
     anim = Animator(scene=scene)
     with caplog.at_level(logging.WARNING, logger="synth.stream"):
         for p in timeline.phones:

@@ -1,90 +1,29 @@
-"""A live, streaming face: postures on an external audio clock, phonemes as they arrive.
+"""The live :class:`Animator`: postures on an external audio clock, phonemes as they arrive.
 
-The design is DECface's (Waters & Levergood 1994): a speech engine emits phonemes with their
-timing while it speaks, and the face is driven in real time, locked to the audio clock.
-:class:`Animator` answers "where is every node of the mouth at t?" for whatever t the clock
-asks (:meth:`Animator.posture_at`), takes phonemes as the engine emits them
-(:meth:`Animator.append`), renders frames one at a time (:meth:`Animator.frames`), and can be
-driven directly by control vectors instead (:meth:`Animator.step`, DECface's own interface).
-
-Postures are a function of t alone
-----------------------------------
-The integrator's sub-steps depend on where a run is stopped (each ``advance_to`` splits its
-interval into equal sub-steps), so "advance to wherever the clock says" would make a posture
-depend on the clock's history.  Instead the state is integrated along a fixed *grid*,
-``t0 + k / grid_hz`` (default 100 Hz), one ``Simulator.advance_to`` per grid interval; the
-posture at an instant on the grid (within :data:`GRID_SNAP_S`) is the grid state, and the
-posture at any other instant is integrated afresh from the grid state just before it.  So the
-clock may jump forward (many grid intervals at once), stall (the same t returns the same
-:class:`Posture` object, with no work), or jump back, and the answer is always the same, bit
-for bit.  At ``fps == grid_hz`` the postures are exactly :func:`synth.pipeline.postures`'.
-
-Backward jumps and the state cache
-----------------------------------
-Every ``cache_interval_s`` (rounded to whole grid intervals) the state on the simulation's
-frontier is kept in a ring of at most ``max_cached_states`` entries (default 120: the last
-30 s at 0.25 s; a state is two (n_bodies, 2) arrays, about 1 KB).  A backward jump resumes from
-the latest cached state at or before the target, at most ``cache_interval_s`` of
-re-simulation; a jump further back than the oldest cached state re-simulates from the start
-(the rest state at ``t0`` is always kept), at a cost proportional to the target time.  The
-frontier itself is not moved back, so replaying a stretch and jumping forward again does not
-repeat the frontier's work.  Memory is bounded: the ring, two cursors, the last posture and one
-Simulator (renewed every cache interval, so its memo of segment constants stays small); frames
-are never stored.  What grows is only the input itself (phones and their control schedule).
-
-Look-ahead policy
------------------
-The posture at t depends on the controls up to t, and the controls at t on the phonemes
-heard up to some look-ahead after t: a viseme may switch on before its acoustic onset (the
-schedule's ``lead_s``; 0 today), and HH takes the next vowel's vector, so a vowel after an HH
-is needed from the HH's switch on (a look-ahead of ``lead_s`` plus the HH's length).
-``lookahead_s`` (default :data:`DEFAULT_LOOKAHEAD_S`) is the bound the Animator is given for
-this: the controls at t are taken to depend only on phones starting by ``t + lookahead_s``.
-
-With phones known up to ``T_known`` (:attr:`~Animator.known_until_s`: the *start* of the latest
-appended phone, as its own vector may still depend on the next phone; infinity once the input
-is closed with :meth:`~Animator.close`, and for a timeline or schedule given whole),
-``posture_at(t)`` is **final** (``Posture.final``) for ``t <= T_known - lookahead_s``
-(:attr:`~Animator.final_until_s`): no later input can change it.  For later t it is
-**provisional**: simulated with the controls known so far, the last known phone's vector held
-(as the batch schedule holds the last phone's), and flagged ``final=False``.
-
-When phones arrive the control schedule is rebuilt and compared with the previous one; every
-state from the first instant at which the controls differ on is discarded, and that stretch
-is re-simulated from the cached state before it when next asked for, so the postures then
-equal the whole timeline's, to the bit.  If each phone arrives at least the model's look-ahead
-before it is heard (the clock at t only after the phones starting by ``t + lookahead_s`` are
-in), no arrival changes the controls at an instant already asked for: nothing is
-re-simulated, and every posture handed out, provisional ones included, was already the batch
-posture (the flag is conservative).  A *late* phone changes postures already handed out; they
-cannot be recalled, so the face catches up at the next query (:attr:`Animator.stats` counts
-``late_phones``; logged at INFO).  A change before the final horizon means the schedule rule
-looks further ahead than ``lookahead_s``: counted in ``finals_changed`` and logged as a warning.
-
-Threads: an Animator is not thread-safe; drive it from one thread (the stdin example reads
-input in another thread and hands it over through a queue).
+The design (postures as a function of t alone, the state cache, the look-ahead policy) is
+described in :mod:`synth.stream`.
 """
 from __future__ import annotations
 
 import bisect
-import inspect
 import logging
 import math
-from dataclasses import dataclass
 from typing import Iterable, Iterator, Mapping
 
 import numpy as np
 
-from .articulation import coarticulation
-from .output import media
-from .core.controls import ControlSchedule
-from .model.dynamics import State, INTEGRATORS, Simulator
-from .core.errors import InputError
-from .articulation.expressions import check_expression, expression_full
-from .core.landmarks import POINT_NAMES
-from .model.geometry import Network
-from .core.timeline import SILENCE, Phone, Timeline
-from .articulation.visemes import VisemeTable, load_visemes, schedule_from_timeline
+from ..articulation import coarticulation
+from ..articulation.expressions import check_expression, expression_full
+from ..articulation.visemes import VisemeTable, load_visemes
+from ..core.controls import ControlSchedule
+from ..core.errors import InputError
+from ..core.timeline import SILENCE, Phone, Timeline
+from ..model.dynamics import INTEGRATORS, Simulator, State
+from ..model.geometry import Network
+from ..output import media
+from .phones import as_phone
+from .posture import AnimatorStats, Posture
+from .schedule import default_lead_s, first_difference_s, rebuilt_schedule, stream_schedule
 
 log = logging.getLogger(__name__)
 
@@ -106,79 +45,6 @@ DEFAULT_GRID_HZ = 100.0
 #: float rounding (1e-17 s) when they name the same instant, and 1 ns moves a node by under
 #: 1e-6 mm at 1 m/s (the fastest nodes, the jaw's, move at a few hundred mm/s).
 GRID_SNAP_S = 1e-9
-#: Rebuilding the schedule for newly arrived phones re-converts only the phones from this long
-#: before the first new one (s), then splices.  Exact as long as the timeline -> schedule rule
-#: looks no further than this around a phone (the packaged rule: one phone ahead, none back).
-SCHEDULE_CONTEXT_S = 5.0
-#: Below this many phones the whole timeline is re-converted (as cheap as a splice, ~1 us a phone).
-SPLICE_MIN_PHONES = 64
-
-
-@dataclass(frozen=True, eq=False)
-class Posture:
-    """The mouth at one instant.
-
-    Attributes
-    ----------
-    time_s : float
-        The instant asked for, on the audio clock.
-    positions_mm : ndarray, shape (n_bodies, 2)
-        Every body's position (read-only).
-    points_mm : ndarray, shape (7, 2)
-        The seven points of :data:`synth.core.landmarks.POINT_NAMES` (read-only).
-    controls : ndarray, shape (n_controls,)
-        The speech control vector in force at ``time_s`` (for a full per-side vector given to
-        :meth:`Animator.step`, its least-squares speech vector: each left/right pair's mean),
-        without the expression, which the model adds to it.
-    phoneme : str or None
-        The phoneme heard at ``time_s`` (``"sil"`` between and after phones); a schedule's
-        segment label; None when driven by :meth:`Animator.step`.
-    final : bool
-        False if later input may still change this posture (see the module's look-ahead policy).
-    """
-
-    time_s: float
-    positions_mm: np.ndarray
-    points_mm: np.ndarray
-    controls: np.ndarray
-    phoneme: str | None
-    final: bool = True
-
-    def points_dict(self) -> dict[str, tuple[float, float]]:
-        """The seven points by name, ``{"corner_left": (x_mm, y_mm), ...}``."""
-        return {n: (float(p[0]), float(p[1])) for n, p in zip(POINT_NAMES, self.points_mm)}
-
-
-@dataclass(frozen=True)
-class AnimatorStats:
-    """Work counters of an :class:`Animator` (for tests, benchmarks and logs).
-
-    Attributes
-    ----------
-    intervals : int
-        Grid intervals integrated (frontier and replays).
-    forks : int
-        Integrations from a grid state to an instant off the grid.
-    rebuilds : int
-        Control schedules rebuilt for newly arrived phones.
-    rollbacks : int
-        Times the frontier was moved back because new phones changed controls it had used.
-    late_phones : int
-        Rebuilds that changed controls at or before an instant already handed out.
-    finals_changed : int
-        Rebuilds that changed controls before the final horizon (a rule looking further ahead
-        than ``lookahead_s``; logged as a warning).
-    cached_states : int
-        States in the ring now (at most ``max_cached_states``).
-    """
-
-    intervals: int = 0
-    forks: int = 0
-    rebuilds: int = 0
-    rollbacks: int = 0
-    late_phones: int = 0
-    finals_changed: int = 0
-    cached_states: int = 0
 
 
 class _Cursor:
@@ -191,95 +57,6 @@ class _Cursor:
 
     def copy(self) -> "_Cursor":
         return _Cursor(self.k, self.X, self.V)   # arrays are never modified in place
-
-
-def phone_from_json(obj: Mapping) -> Phone:
-    """A :class:`Phone` from a phone object of the project's timeline JSON.
-
-    Parameters
-    ----------
-    obj : mapping
-        ``{"phoneme": "AA", "start_s": 0.12, "end_s": 0.25}``, optionally with ``"stress"``
-        (0, 1, 2 or null) and ``"word"`` (string or null).  The phoneme is ARPAbet in any case,
-        optionally with a stress digit (``"aa1"``: stress 1 unless ``"stress"`` says otherwise),
-        or ``"sil"``.  Other keys are ignored.
-
-    Raises
-    ------
-    InputError
-        A missing or mistyped field, a non-finite time, an unknown phoneme, ``end_s < start_s``.
-    """
-    if not isinstance(obj, Mapping):
-        raise InputError(f"phone {_short(obj)} is a {type(obj).__name__}; expected an object with "
-                         "phoneme, start_s, end_s")
-    label = obj.get("phoneme")
-    if not isinstance(label, str) or not label:
-        raise InputError(f"phone {_short(obj)}: phoneme is {_short(label)}; expected an ARPAbet string or 'sil'")
-    times = []
-    for key in ("start_s", "end_s"):
-        value = obj.get(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise InputError(f"phone {_short(obj)}: {key} is {_short(value)}; expected a finite number of seconds")
-        times.append(float(value))
-    stress = obj.get("stress")
-    if stress is not None and (isinstance(stress, bool) or stress not in (0, 1, 2)):
-        raise InputError(f"phone {_short(obj)}: stress is {_short(stress)}; expected 0, 1, 2 or null")
-    word = obj.get("word")
-    if word is not None and not isinstance(word, str):
-        raise InputError(f"phone {_short(obj)}: word is {_short(word)}; expected a string or null")
-    phoneme = label.strip()
-    if phoneme.lower() == SILENCE:
-        phoneme = SILENCE
-    else:
-        phoneme = phoneme.upper()
-        if len(phoneme) > 1 and phoneme[-1] in "012":
-            if stress is None:
-                stress = int(phoneme[-1])
-            phoneme = phoneme[:-1]
-    return Phone(phoneme, times[0], times[1], stress, word)
-
-
-def _short(value: object, limit: int = 60) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _as_phone(item: object) -> Phone:
-    if isinstance(item, Phone):
-        return item
-    if isinstance(item, Mapping):
-        return phone_from_json(item)
-    if isinstance(item, (tuple, list)) and 3 <= len(item) <= 5 and isinstance(item[0], str):
-        try:
-            start_s, end_s = float(item[1]), float(item[2])
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"phone {_short(item)} has non-numeric times; expected "
-                             "(phoneme, start_s, end_s[, stress[, word]])") from exc
-        return Phone(item[0], start_s, end_s, *item[3:])
-    raise InputError(f"phone {_short(item)} is not usable; expected a Phone, a (phoneme, start_s, end_s) "
-                     "tuple or a phone object {'phoneme', 'start_s', 'end_s'}")
-
-
-def _default_lead_s() -> float:
-    """The lead :func:`schedule_from_timeline` uses when not given one (0 if it has none)."""
-    try:
-        default = inspect.signature(schedule_from_timeline).parameters["lead_s"].default
-    except (KeyError, TypeError, ValueError):
-        return 0.0
-    return float(default) if isinstance(default, (int, float)) else 0.0
-
-
-def _first_difference_s(a: ControlSchedule, b: ControlSchedule) -> float:
-    """The earliest instant at which two schedules' controls (or switch times) differ (inf if never)."""
-    n = min(a.times_s.size, b.times_s.size)
-    differ = (a.times_s[:n] != b.times_s[:n]) | np.any(a.values[:n] != b.values[:n], axis=1)
-    bad = np.flatnonzero(differ)
-    if bad.size:
-        i = int(bad[0])
-        return float(min(a.times_s[i], b.times_s[i]))
-    if a.times_s.size != b.times_s.size:
-        return float((a if a.times_s.size > n else b).times_s[n])
-    return math.inf
 
 
 def _number(name: str, value: object, *, lo: float, lo_open: bool = False, hi: float = math.inf) -> float:
@@ -322,7 +99,7 @@ class Animator:
     integrator : {"implicit", "euler"}, optional
         Default: ``options.integrator``, else ``"implicit"``.
     lookahead_s : float
-        The model's look-ahead bound (s), at least the schedule's lead (module docstring).
+        The model's look-ahead bound (s), at least the schedule's lead (:mod:`synth.stream`).
     cache_interval_s : float
         Spacing of cached states (s), rounded to whole grid intervals.
     max_cached_states : int
@@ -354,6 +131,16 @@ class Animator:
         if source is not None and not isinstance(source, (Timeline, ControlSchedule)):
             raise InputError(f"Animator source is a {type(source).__name__}; expected a Timeline, "
                              "a ControlSchedule or None")
+        self._set_grid(lookahead_s=lookahead_s, grid_hz=grid_hz, cache_interval_s=cache_interval_s,
+                       max_cached_states=max_cached_states, lead_s=lead_s,
+                       uses_lead=not isinstance(source, ControlSchedule))
+        self._set_model(scene=scene, net=net, options=options, integrator=integrator)
+        self._clear_input()
+        self._start(self._take_source(source, closed=closed))
+
+    def _set_grid(self, *, lookahead_s, grid_hz, cache_interval_s, max_cached_states, lead_s,
+                  uses_lead: bool) -> None:
+        """Check and keep the look-ahead, the grid, the cache's spacing and size, and the lead."""
         self.lookahead_s = _number("lookahead_s", lookahead_s, lo=0.0)
         self.grid_hz = _number("grid_hz", grid_hz, lo=0.0, lo_open=True, hi=1e5)
         interval_s = _number("cache_interval_s", cache_interval_s, lo=0.0, lo_open=True)
@@ -364,17 +151,19 @@ class Animator:
         self._every = max(1, round(interval_s * self.grid_hz))
         if lead_s is not None:
             lead_s = _number("lead_s", lead_s, lo=0.0)
-        effective_lead = _default_lead_s() if lead_s is None else lead_s
-        if not isinstance(source, ControlSchedule) and effective_lead > self.lookahead_s + 1e-12:
+        effective_lead = default_lead_s() if lead_s is None else lead_s
+        if uses_lead and effective_lead > self.lookahead_s + 1e-12:
             raise InputError(f"lookahead_s {self.lookahead_s} is shorter than the schedule's lead of "
                              f"{effective_lead} s; expected lookahead_s >= lead_s")
         self._lead_s = lead_s
 
+    def _set_model(self, *, scene, net, options, integrator) -> None:
+        """The scene or network, the integrator, the expression and the bilabials' press."""
         self.expression = check_expression(getattr(options, "expression", None) or {})
         if scene is not None and net is not None and net is not scene.net:
             raise InputError("both scene and net were given and net is not scene.net; give one of them")
         if scene is None and net is None:
-            from .pipeline import Options, build_scene   # pipeline imports the heavy stages
+            from ..pipeline import Options, build_scene   # pipeline imports the heavy stages
             scene = build_scene(options if options is not None else Options())
         self.scene = scene
         self.net: Network = scene.net if scene is not None else net
@@ -393,6 +182,8 @@ class Animator:
         self._press = coarticulation.for_expression(sum(self.expression.values()))
         self._table: VisemeTable | None = scene.visemes if scene is not None else None
 
+    def _clear_input(self) -> None:
+        """No phones yet, no clock asked, no work counted."""
         self._phones: list[Phone] = []
         self._starts: list[float] = []
         self._pending_from: int | None = None
@@ -403,6 +194,8 @@ class Animator:
         self._memo: Posture | None = None
         self._counts = dict(intervals=0, forks=0, rebuilds=0, rollbacks=0, late_phones=0, finals_changed=0)
 
+    def _take_source(self, source: Timeline | ControlSchedule | None, *, closed: bool | None) -> ControlSchedule:
+        """Set the mode (schedule or timeline) and the input from ``source``; its schedule."""
         if isinstance(source, ControlSchedule):
             if tuple(source.names) != tuple(self.net.controls.names):
                 raise InputError(f"schedule controls {tuple(source.names)} do not match the model's "
@@ -411,16 +204,18 @@ class Animator:
                 raise InputError("a ControlSchedule cannot be extended; give closed=True or a Timeline")
             self._mode = "schedule"
             self._closed = True
-            schedule = source
-        else:
-            self._mode = "timeline"
-            self._closed = bool(closed) if closed is not None else source is not None
-            if source is not None:
-                self._phones = list(source.phones)
-                self._starts = [p.start_s for p in self._phones]
-                if source.audio is not None:
-                    self._audio_s = source.audio.size / float(source.sample_rate_hz)
-            schedule = self._convert(self._phones)
+            return source
+        self._mode = "timeline"
+        self._closed = bool(closed) if closed is not None else source is not None
+        if source is not None:
+            self._phones = list(source.phones)
+            self._starts = [p.start_s for p in self._phones]
+            if source.audio is not None:
+                self._audio_s = source.audio.size / float(source.sample_rate_hz)
+        return self._convert(self._phones)
+
+    def _start(self, schedule: ControlSchedule) -> None:
+        """The simulation at rest at the schedule's start: frontier there, nothing cached."""
         self._install(schedule)
         self._t0 = float(schedule.times_s[0])
         X0 = np.array(self.net.rest_positions_mm, float)
@@ -440,7 +235,7 @@ class Animator:
         Parameters
         ----------
         phones : iterable of Phone, (phoneme, start_s, end_s[, stress[, word]]) or mapping
-            Mappings are timeline-JSON phone objects (:func:`phone_from_json`).
+            Mappings are timeline-JSON phone objects (:func:`synth.stream.phones.phone_from_json`).
 
         Raises
         ------
@@ -449,7 +244,7 @@ class Animator:
             an Animator driven by a schedule or by :meth:`step`.  Nothing is appended then.
         """
         self._require_stream("append phonemes")
-        new = [_as_phone(p) for p in phones]
+        new = [as_phone(p) for p in phones]
         prev = self._phones[-1] if self._phones else None
         for p in new:
             if prev is not None and p.start_s < prev.start_s - 1e-9:
@@ -595,7 +390,7 @@ class Animator:
         return self._frames(fps, start_s, end_s, render)
 
     def _frames(self, fps, start_s, end_s, render):
-        from .pipeline import render_posture
+        from ..pipeline import render_posture
         k = max(0, math.ceil(start_s * fps - 1e-9))
         while True:
             end = end_s if end_s is not None else self.duration_s
@@ -667,34 +462,7 @@ class Animator:
     def _convert(self, phones: list[Phone]) -> ControlSchedule:
         if self._table is None:
             self._table = load_visemes(self.net.controls, getattr(self._options, "visemes", None))
-        if not phones:
-            # what schedule_from_timeline gives before the first phone: silence from t = 0
-            rest = self._table.vector(SILENCE)
-            return ControlSchedule(np.array([0.0]), rest[None, :], self._table.names, (SILENCE,))
-        kwargs = {} if self._lead_s is None else {"lead_s": self._lead_s}
-        timeline = Timeline(tuple(phones))
-        vectors = coarticulation.target_vectors(timeline, self._table, params=self._press)
-        return schedule_from_timeline(timeline, self._table, vectors=vectors, **kwargs)
-
-    def _rebuilt_schedule(self, first_new: int) -> ControlSchedule:
-        """The schedule of all phones, re-converting only a window around the new ones."""
-        phones = self._phones
-        if first_new == 0 or len(phones) < SPLICE_MIN_PHONES:
-            return self._convert(phones)
-        # controls before t_keep cannot depend on the new phones (they start after
-        # t_keep + lookahead_s + SCHEDULE_CONTEXT_S), and the window gives the rule
-        # SCHEDULE_CONTEXT_S of context before t_keep
-        t_keep = phones[first_new].start_s - self.lookahead_s - SCHEDULE_CONTEXT_S
-        j0 = bisect.bisect_left(self._starts, t_keep - SCHEDULE_CONTEXT_S)
-        if j0 <= 0 or t_keep <= 0.0:
-            return self._convert(phones)
-        old = self._schedule
-        window = self._convert(phones[j0:])
-        i_old = int(np.searchsorted(old.times_s, t_keep, side="left"))
-        i_new = int(np.searchsorted(window.times_s, t_keep, side="left"))
-        return ControlSchedule(np.concatenate([old.times_s[:i_old], window.times_s[i_new:]]),
-                               np.concatenate([old.values[:i_old], window.values[i_new:]]),
-                               old.names, old.labels[:i_old] + window.labels[i_new:])
+        return stream_schedule(phones, self._table, press=self._press, lead_s=self._lead_s)
 
     def _sync(self) -> None:
         """Fold newly appended phones into the schedule; drop the states they invalidate."""
@@ -702,10 +470,11 @@ class Animator:
             return
         first_new, self._pending_from = self._pending_from, None
         old = self._schedule
-        new = self._rebuilt_schedule(first_new)
+        new = rebuilt_schedule(old, self._phones, self._starts, first_new, lookahead_s=self.lookahead_s,
+                               convert=self._convert)
         self._counts["rebuilds"] += 1
         self._install(new)
-        t_diff = _first_difference_s(old, new)
+        t_diff = first_difference_s(old, new)
         if t_diff == math.inf:
             return
         horizon_s = self._phones[first_new - 1].start_s - self.lookahead_s if first_new else -math.inf
