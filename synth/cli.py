@@ -419,7 +419,7 @@ def stimuli_main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
     import signal
 
-    from synth.stimuli import runner as stimuli
+    from synth.stimuli import manifest, runner as stimuli
     from synth.core.errors import SynthError
 
     # SIGTERM (a batch scheduler's kill) shuts the pool down like Ctrl-C
@@ -428,7 +428,7 @@ def stimuli_main(argv: list[str] | None = None) -> int:
         if args.spec == "merge":
             if not args.folder:
                 parser.error("merge needs the output folder: say-stimuli merge DIR")
-            print(f"merged manifest: {stimuli.merge(args.folder)}")
+            print(f"merged manifest: {manifest.merge(args.folder)}")
             return EXIT_OK
         if not args.output:
             parser.error("give the output folder with -o DIR")

@@ -21,7 +21,9 @@ from hypothesis import given, settings, strategies as st
 
 from synth.stimuli import audio as sa
 from synth.core.errors import DataFileError, InputError, OutputError
-from synth.stimuli.runner import merge, parse_spec, run
+from synth.stimuli.manifest import merge
+from synth.stimuli.runner import run
+from synth.stimuli.spec import parse_spec
 from synth.stimuli.lists import latin_square_lists, order_without_repeats
 from synth.core.timeline import Phone, Timeline
 
@@ -439,7 +441,7 @@ def test_loud_mix_is_scaled_down_with_a_warning_keeping_the_snr(tmp_path, caplog
     spec = _write(tmp_path, "render: {fps: 10, size: [160, 192]}\nlevels: {speech_dbfs: -6}\n"
                             "items: [{id: ba, text: ba}]\n"
                             "conditions: {modality: [a], noise: [none, white], snr_db: [-10]}\n")
-    with caplog.at_level("WARNING", logger="synth.stimuli.runner"):
+    with caplog.at_level("WARNING", logger="synth.stimuli.stimulus"):
         report = run(spec, tmp_path / "out")
     assert report.scaled >= 1 and "scaled down" in caplog.text
     rows = {r["noise"]: r for r in _rows(tmp_path / "out").values()}
@@ -452,3 +454,17 @@ def test_loud_mix_is_scaled_down_with_a_warning_keeping_the_snr(tmp_path, caplog
     g = 10 ** (float(loud["gain_db"]) / 20)
     speech = q * g * 10 ** (float(rows["none"]["gain_db"] or 0) / -20)
     assert sa.dbfs(speech[span]) - sa.dbfs((y - speech)[span]) == pytest.approx(-10.0, abs=0.15)
+
+
+def test_the_forkserver_preload_loads_the_lexicon_and_the_pool_tasks():
+    """The forkserver imports its preload by name and skips one that fails to import, so a wrong
+    name would only make every worker load the lexicon again, silently."""
+    code = ("import importlib, sys\n"
+            "from synth.stimuli.speech_cache import FORKSERVER_PRELOAD\n"
+            "from synth.speech import lexicon\n"
+            "assert lexicon._CURATED is None and lexicon._CMUDICT is None\n"
+            "importlib.import_module(FORKSERVER_PRELOAD)\n"
+            "assert lexicon._CURATED is not None and lexicon._CMUDICT is not None\n"
+            "assert {'synth.stimuli.speech_cache', 'synth.stimuli.stimulus'} <= set(sys.modules)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
+    assert done.returncode == 0, done.stderr

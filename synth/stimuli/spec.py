@@ -235,48 +235,86 @@ def speech_key(item: Item, *, voice: str, rate_wpm: float) -> str:
 
 
 def spec_from_doc(doc: YamlDoc, *, base_dir: Path) -> Spec:
-    """Validate a parsed spec document and plan its stimuli."""
+    """Validate a parsed spec document and plan its stimuli.
+
+    The checks run in the order of the schema (:mod:`synth.stimuli.runner`), so the first
+    problem reported is the first in the file's layout.
+    """
     c = Checker(doc)
     if not isinstance(doc.data, dict):
         raise doc.error((), "expected a mapping with 'items' and 'conditions'")
     c.mapping((), allowed=TOP_KEYS)
     seed = c.number(("seed",), lo=0, hi=2**63 - 1, integer=True, default=0)
+    render = _render_settings(c)
+    loudness = _level_settings(c)
+    c.mapping(("output",), allowed=OUTPUT_KEYS, default=None)
+    video_dir = _safe_subdir(c, ("output", "video_dir"), "stimuli")
+    wav_dir = _safe_subdir(c, ("output", "wav_dir"), "stimuli")
+    lists_dir = _safe_subdir(c, ("output", "lists_dir"), "lists")
+    items = _parse_items(c, _default_carrier(c))
+    stimuli = _plan_blocks(c, items, base_dir, seed=seed, **render, **loudness)
+    c.mapping(("lists",), allowed=LIST_KEYS, default=None)
+    design = c.string(("lists", "design"), choices=LIST_DESIGNS, default="latin-square")
+    participants = c.number(("lists", "participants"), lo=1, hi=10000, integer=True, default=1)
+    list_seed = c.number(("lists", "seed"), lo=0, hi=2**63 - 1, integer=True, default=seed)
+    return Spec(source=doc.source, seed=seed, **render, speech_dbfs=loudness["speech_dbfs"],
+                ramp_s=loudness["ramp_s"], peak_dbfs=loudness["peak_max"], video_dir=video_dir, wav_dir=wav_dir,
+                lists_dir=lists_dir, items=items, stimuli=tuple(stimuli), list_design=design,
+                participants=participants, list_seed=list_seed,
+                sha256=hashlib.sha256(doc.source.encode() + json.dumps(doc.data, sort_keys=True, default=str)
+                                      .encode()).hexdigest(), doc=doc)
+
+
+def _render_settings(c: Checker) -> dict:
+    """``render:``: fps, size, quality, voice and a_video."""
     c.mapping(("render",), allowed=RENDER_KEYS, default=None)
     fps = c.number(("render", "fps"), lo=1, hi=240, default=30.0)
     size = None
     if c.get(("render", "size"), default=None) is not None:
         w, h = c.numbers(("render", "size"), length=2, lo=16, hi=4096)
         if not (float(w).is_integer() and float(h).is_integer() and int(w) % 2 == 0 and int(h) % 2 == 0):
-            raise doc.error(("render", "size"), f"size {[w, h]!r} must be two even whole numbers of pixels")
+            raise c.doc.error(("render", "size"), f"size {[w, h]!r} must be two even whole numbers of pixels")
         size = (int(w), int(h))
     quality = c.string(("render", "quality"), default="default")
     try:
         parse_quality(quality)
     except InputError as exc:
-        raise doc.error(("render", "quality"), str(exc)) from exc
+        raise c.doc.error(("render", "quality"), str(exc)) from exc
     voice = c.string(("render", "voice"), default="en-us")
     a_video = c.string(("render", "a_video"), choices=A_VIDEO_MODES, default="still")
+    return {"fps": fps, "size": size, "quality": quality, "voice": voice, "a_video": a_video}
+
+
+def _level_settings(c: Checker) -> dict:
+    """``levels:``: the speech level (dBFS), the noise ramps (s) and the peak limit (dBFS)."""
     c.mapping(("levels",), allowed=LEVEL_KEYS, default=None)
     speech_dbfs = c.number(("levels", "speech_dbfs"), lo=-80, hi=-3, default=-25.0)
     ramp_s = c.number(("levels", "ramp_ms"), lo=0, hi=2000, default=10.0) / 1000.0
     peak_max = c.number(("levels", "peak_dbfs"), lo=-40, hi=0, default=-1.0)
-    c.mapping(("output",), allowed=OUTPUT_KEYS, default=None)
-    video_dir = _safe_subdir(c, ("output", "video_dir"), "stimuli")
-    wav_dir = _safe_subdir(c, ("output", "wav_dir"), "stimuli")
-    lists_dir = _safe_subdir(c, ("output", "lists_dir"), "lists")
+    return {"speech_dbfs": speech_dbfs, "ramp_s": ramp_s, "peak_max": peak_max}
+
+
+def _default_carrier(c: Checker) -> str | None:
     default_carrier = c.string(("carrier",)) if c.get(("carrier",), default=None) is not None else None
     if default_carrier is not None and CARRIER_SLOT not in default_carrier:
-        raise doc.error(("carrier",), f"carrier {default_carrier!r} has no {CARRIER_SLOT!r} slot for the item")
-    items = _parse_items(c, default_carrier)
+        raise c.doc.error(("carrier",), f"carrier {default_carrier!r} has no {CARRIER_SLOT!r} slot for the item")
+    return default_carrier
 
+
+def _block_paths(c: Checker) -> list[tuple]:
+    """Where each block of ``conditions:`` is (one mapping, or a list of them)."""
     blocks = c.get(("conditions",), default=[{}])
     if isinstance(blocks, dict):
-        blocks_paths = [("conditions",)]
-    elif isinstance(blocks, list) and blocks:
-        blocks_paths = [("conditions", i) for i in range(len(blocks))]
-    else:
-        raise doc.error(("conditions",), f"expected a mapping or a non-empty list of mappings, got {blocks!r}")
+        return [("conditions",)]
+    if isinstance(blocks, list) and blocks:
+        return [("conditions", i) for i in range(len(blocks))]
+    raise c.doc.error(("conditions",), f"expected a mapping or a non-empty list of mappings, got {blocks!r}")
 
+
+def _plan_blocks(c: Checker, items: dict[str, Item], base_dir: Path, *, seed: int, voice: str,
+                 **settings) -> list[Stimulus]:
+    """Every block's stimuli: its units crossed with its modalities, levels, variants and repetitions."""
+    blocks_paths = _block_paths(c)
     all_item_keys = sorted(speech_key(it, voice=voice, rate_wpm=tts.RATE_NORMAL_WPM) for it in items.values())
     stimuli: list[Stimulus] = []
     seen: dict[str, tuple] = {}
@@ -285,86 +323,91 @@ def spec_from_doc(doc: YamlDoc, *, base_dir: Path) -> Spec:
             c.mapping(bp, allowed=BLOCK_KEYS)
         bname = _name(c, bp + ("name",), "block name") if "name" in block else f"block{bi + 1}"
         if "items" in block and "pairs" in block:
-            raise doc.error(bp, "a block has either 'items' or McGurk 'pairs', not both")
-        units: list[tuple[str, str]] = []  # (audio item, video item)
-        if "pairs" in block:
-            pairs = _list_of(c, bp + ("pairs",), None)
-            for pi in range(len(pairs)):
-                pp = bp + ("pairs", pi)
-                c.mapping(pp, allowed=PAIR_KEYS)
-                a_id, v_id = c.string(pp + ("audio",)), c.string(pp + ("video",))
-                for key, iid in (("audio", a_id), ("video", v_id)):
-                    if iid not in items:
-                        raise doc.error(pp + (key,), f"item {iid!r} is not defined; expected one of "
-                                                     f"{', '.join(items)}")
-                    if not _has_consonant(items[iid]):
-                        raise doc.error(pp + (key,), f"item {iid!r} ({items[iid].target!r}) has no consonant "
-                                                     "to align the McGurk pair at; expected e.g. 'ba' or 'ga'")
-                units.append((a_id, v_id))
-        else:
-            ids = _list_of(c, bp + ("items",), list(items))
-            for ii, iid in enumerate(ids):
-                if iid not in items:
-                    raise doc.error(bp + ("items", ii) if "items" in block else bp,
-                                    f"item {iid!r} is not defined; expected one of {', '.join(items)}")
-                units.append((iid, iid))
-        modalities = _list_of(c, bp + ("modality",), ["av"])
-        for mi, m in enumerate(modalities):
-            if m not in MODALITIES:
-                raise doc.error(bp + ("modality",), f"modality {m!r} is not one of {', '.join(MODALITIES)}")
-        noises = _list_of(c, bp + ("noise",), ["none"])
-        for n in noises:
-            if n not in NOISES:
-                raise doc.error(bp + ("noise",), f"noise {n!r} is not one of {', '.join(NOISES)}")
-        snrs = None
-        if "snr_db" in block:
-            if all(n == "none" for n in noises):
-                raise doc.error(bp + ("snr_db",), "an SNR is given but the block has no noise; "
-                                                  "expected noise: white, speech-shaped or babble")
-            raw_snr = block["snr_db"] if isinstance(block["snr_db"], list) else [block["snr_db"]]
-            snrs = [c.number(bp + ("snr_db", k) if isinstance(block["snr_db"], list) else bp + ("snr_db",),
-                             lo=-40, hi=40) for k in range(len(raw_snr))]
-        elif any(n != "none" for n in noises):
-            raise doc.error(bp + ("noise",), "noise is given without snr_db; expected a list of SNRs in dB")
-        talkers = c.number(bp + ("babble_talkers",), lo=1, hi=64, integer=True, default=4)
-        if "babble" in noises and talkers > len(items) - 1:
-            raise doc.error(bp + ("babble_talkers",), f"babble of {talkers} talkers needs {talkers} other items; "
-                                                      f"the spec has {len(items)} items")
-        vraw = c.get(bp + ("variants",), default=[{}])
-        if not isinstance(vraw, list) or not vraw:
-            raise doc.error(bp + ("variants",), "expected a non-empty list of variants")
-        variants = [_parse_variant(c, bp + ("variants", vi), base_dir, vi) if "variants" in block
-                    else Variant(name="base") for vi in range(len(vraw))]
-        names = [v.name for v in variants]
-        if len(set(names)) != len(names):
-            raise doc.error(bp + ("variants",), f"variant names {names!r} repeat; expected unique names")
+            raise c.doc.error(bp, "a block has either 'items' or McGurk 'pairs', not both")
+        units = _block_units(c, bp, block, items)
+        modalities, levels, talkers = _block_conditions(c, bp, block, n_items=len(items))
+        variants = _block_variants(c, bp, block, base_dir)
         reps = c.number(bp + ("repetitions",), lo=1, hi=1000, integer=True, default=1)
-
-        levels = [("none", None)] if "none" in noises else []
-        levels += [(n, s) for n in noises if n != "none" for s in snrs or []]
         for (a_id, v_id), m, (noise, snr), var, rep in itertools.product(units, modalities, levels, variants,
                                                                          range(1, reps + 1)):
             if m == "v" and noise != "none":
                 continue  # a silent video has no masker: v is crossed with noise none only
             st = _plan(items, a_id, v_id, m, noise, snr, talkers, var, rep, bname, seed=seed, voice=voice,
-                       fps=fps, size=size, quality=quality, a_video=a_video, speech_dbfs=speech_dbfs,
-                       ramp_s=ramp_s, peak_max=peak_max, all_item_keys=all_item_keys)
+                       **settings, all_item_keys=all_item_keys)
             if st.stem in seen:
-                raise doc.error(bp, f"stimulus {st.stem!r} is planned twice (also by {seen[st.stem][0]}); "
-                                    "expected each condition once per item (give variants distinct names)")
+                raise c.doc.error(bp, f"stimulus {st.stem!r} is planned twice (also by {seen[st.stem][0]}); "
+                                      "expected each condition once per item (give variants distinct names)")
             seen[st.stem] = (bname,)
             stimuli.append(st)
+    return stimuli
 
-    c.mapping(("lists",), allowed=LIST_KEYS, default=None)
-    design = c.string(("lists", "design"), choices=LIST_DESIGNS, default="latin-square")
-    participants = c.number(("lists", "participants"), lo=1, hi=10000, integer=True, default=1)
-    list_seed = c.number(("lists", "seed"), lo=0, hi=2**63 - 1, integer=True, default=seed)
-    return Spec(source=doc.source, seed=seed, fps=fps, size=size, quality=quality, voice=voice, a_video=a_video,
-                speech_dbfs=speech_dbfs, ramp_s=ramp_s, peak_dbfs=peak_max, video_dir=video_dir, wav_dir=wav_dir,
-                lists_dir=lists_dir, items=items, stimuli=tuple(stimuli), list_design=design,
-                participants=participants, list_seed=list_seed,
-                sha256=hashlib.sha256(doc.source.encode() + json.dumps(doc.data, sort_keys=True, default=str)
-                                      .encode()).hexdigest(), doc=doc)
+
+def _block_units(c: Checker, bp: tuple, block: dict, items: dict[str, Item]) -> list[tuple[str, str]]:
+    """The block's (audio item, video item) pairs: its McGurk ``pairs``, else its ``items`` twice."""
+    units: list[tuple[str, str]] = []  # (audio item, video item)
+    if "pairs" in block:
+        pairs = _list_of(c, bp + ("pairs",), None)
+        for pi in range(len(pairs)):
+            pp = bp + ("pairs", pi)
+            c.mapping(pp, allowed=PAIR_KEYS)
+            a_id, v_id = c.string(pp + ("audio",)), c.string(pp + ("video",))
+            for key, iid in (("audio", a_id), ("video", v_id)):
+                if iid not in items:
+                    raise c.doc.error(pp + (key,), f"item {iid!r} is not defined; expected one of "
+                                                   f"{', '.join(items)}")
+                if not _has_consonant(items[iid]):
+                    raise c.doc.error(pp + (key,), f"item {iid!r} ({items[iid].target!r}) has no consonant "
+                                                   "to align the McGurk pair at; expected e.g. 'ba' or 'ga'")
+            units.append((a_id, v_id))
+    else:
+        ids = _list_of(c, bp + ("items",), list(items))
+        for ii, iid in enumerate(ids):
+            if iid not in items:
+                raise c.doc.error(bp + ("items", ii) if "items" in block else bp,
+                                  f"item {iid!r} is not defined; expected one of {', '.join(items)}")
+            units.append((iid, iid))
+    return units
+
+
+def _block_conditions(c: Checker, bp: tuple, block: dict, *, n_items: int) -> tuple[list, list, int]:
+    """The block's modalities, its (noise, SNR dB) levels and its babble's talkers."""
+    modalities = _list_of(c, bp + ("modality",), ["av"])
+    for mi, m in enumerate(modalities):
+        if m not in MODALITIES:
+            raise c.doc.error(bp + ("modality",), f"modality {m!r} is not one of {', '.join(MODALITIES)}")
+    noises = _list_of(c, bp + ("noise",), ["none"])
+    for n in noises:
+        if n not in NOISES:
+            raise c.doc.error(bp + ("noise",), f"noise {n!r} is not one of {', '.join(NOISES)}")
+    snrs = None
+    if "snr_db" in block:
+        if all(n == "none" for n in noises):
+            raise c.doc.error(bp + ("snr_db",), "an SNR is given but the block has no noise; "
+                                                "expected noise: white, speech-shaped or babble")
+        raw_snr = block["snr_db"] if isinstance(block["snr_db"], list) else [block["snr_db"]]
+        snrs = [c.number(bp + ("snr_db", k) if isinstance(block["snr_db"], list) else bp + ("snr_db",),
+                         lo=-40, hi=40) for k in range(len(raw_snr))]
+    elif any(n != "none" for n in noises):
+        raise c.doc.error(bp + ("noise",), "noise is given without snr_db; expected a list of SNRs in dB")
+    talkers = c.number(bp + ("babble_talkers",), lo=1, hi=64, integer=True, default=4)
+    if "babble" in noises and talkers > n_items - 1:
+        raise c.doc.error(bp + ("babble_talkers",), f"babble of {talkers} talkers needs {talkers} other items; "
+                                                    f"the spec has {n_items} items")
+    levels = [("none", None)] if "none" in noises else []
+    levels += [(n, s) for n in noises if n != "none" for s in snrs or []]
+    return modalities, levels, talkers
+
+
+def _block_variants(c: Checker, bp: tuple, block: dict, base_dir: Path) -> list[Variant]:
+    vraw = c.get(bp + ("variants",), default=[{}])
+    if not isinstance(vraw, list) or not vraw:
+        raise c.doc.error(bp + ("variants",), "expected a non-empty list of variants")
+    variants = [_parse_variant(c, bp + ("variants", vi), base_dir, vi) if "variants" in block
+                else Variant(name="base") for vi in range(len(vraw))]
+    names = [v.name for v in variants]
+    if len(set(names)) != len(names):
+        raise c.doc.error(bp + ("variants",), f"variant names {names!r} repeat; expected unique names")
+    return variants
 
 
 def _has_consonant(item: Item) -> bool:
