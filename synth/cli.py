@@ -1,25 +1,42 @@
-"""Command-line entry points: ``say``.
+"""Command-line entry points: ``say``, ``say-fit``, ``say-plot`` and ``say-stimuli``.
 
 Thin by design: parse the arguments, make one library call, report, and exit with a
-meaningful code (0 success, 2 bad input or unwritable output, 130 interrupted).
+meaningful code (0 success, 2 bad input or unwritable output, 130 interrupted).  Every command
+runs through :func:`_run`, which holds the error handling once; ``*_main(argv)`` returns the
+exit code (for tests), and the console scripts at the end of this module exit with it.  The
+progress bar is drawn here only: the library reports progress through a callback.
 """
 from __future__ import annotations
 
 import argparse
 import logging
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 EXIT_OK, EXIT_USAGE, EXIT_INTERRUPTED = 0, 2, 130
 
 
-def _failure(prog: str, exc: BaseException, *, interrupted: str = "interrupted") -> int:
-    """Report a library error (SynthError) or a Ctrl-C on stderr; return the exit code."""
-    if isinstance(exc, KeyboardInterrupt):
-        print(f"{prog}: {interrupted}", file=sys.stderr)
+def _run(parser: argparse.ArgumentParser, work: Callable[[argparse.Namespace, argparse.ArgumentParser], int],
+         argv: list[str] | None, *, interrupted: str = "interrupted") -> int:
+    """One command: parse ``argv``, set up logging (INFO with ``-v``), run ``work(args, parser)``.
+
+    A library error (:class:`synth.core.errors.SynthError`) or a Ctrl-C becomes one line on
+    stderr (``PROG: error: ...``, or ``PROG: <interrupted>``) and exit code 2 or 130; a usage
+    error exits with 2 through ``parser.error``.
+    """
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if getattr(args, "verbose", False) else logging.WARNING,
+                        format="%(name)s: %(message)s")
+    from synth.core.errors import SynthError
+    try:
+        return work(args, parser)
+    except KeyboardInterrupt:
+        print(f"{parser.prog}: {interrupted}", file=sys.stderr)
         return EXIT_INTERRUPTED
-    print(f"{prog}: error: {exc}", file=sys.stderr)
-    return EXIT_USAGE
+    except SynthError as exc:
+        print(f"{parser.prog}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
 
 
 class _Parser(argparse.ArgumentParser):
@@ -53,7 +70,10 @@ def _size(text: str) -> tuple[int, int]:
 
 
 class _ProgressBar:
-    """A one-line progress bar on stderr (only when stderr is a terminal)."""
+    """A one-line progress bar on stderr (only when stderr is a terminal).
+
+    Kept rather than tqdm: no dependency and no import on ``say``'s start, measured in docs/cli.md.
+    """
 
     def __init__(self, enabled: bool, label: str = "rendering", unit: str = "frames"):
         self.enabled = enabled and sys.stderr.isatty()
@@ -74,8 +94,7 @@ class _ProgressBar:
 
 
 def say_parser() -> argparse.ArgumentParser:
-    from synth.speech import tts
-
+    """The ``say`` command line: what to say, the outputs, external timing, speech, face and model."""
     p = _Parser(
         prog="say",
         description="Write a video of a face speaking TEXT: espeak-ng speech drives a 2-D mass-spring "
@@ -84,12 +103,29 @@ def say_parser() -> argparse.ArgumentParser:
                "complete, and nothing is left behind on an error or Ctrl-C.  Exit codes: 0 ok, "
                "2 bad input, 130 interrupted.",
     )
+    _add_source_arguments(p)
+    out = _add_output_arguments(p)
+    _add_timing_arguments(p)
+    _add_export_arguments(out)
+    _add_speech_arguments(p)
+    _add_model_arguments(p)
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-v", "--verbose", action="store_true", help="log what each stage does")
+    return p
+
+
+def _add_source_arguments(p: argparse.ArgumentParser) -> None:
+    """TEXT, -f FILE or --phonemes."""
     src = p.add_argument_group("what to say (one of)")
     src.add_argument("text", nargs="?", help="the words to speak, e.g. \"what's up doc\"")
     src.add_argument("-f", "--file", metavar="FILE", help="read the text from FILE ('-' for stdin)")
     src.add_argument("--phonemes", metavar="ARPABET",
                      help="speak an ARPAbet string: one space between phonemes, two between words, "
                           "stress digits optional, e.g. \"W AH1 T S  AH1 P  D AA1 K\"")
+
+
+def _add_output_arguments(p: argparse.ArgumentParser) -> argparse._ArgumentGroup:
+    """The video, its format and the files written beside it; the group (the exports join it)."""
     out = p.add_argument_group("output")
     out.add_argument("-o", "--output", metavar="OUT",
                      help="video file (.mp4, .mov, .mkv) or .wav for the audio alone; default: named after "
@@ -109,6 +145,11 @@ def say_parser() -> argparse.ArgumentParser:
                      help="let --frames DIR replace a folder that is not empty, as a whole")
     out.add_argument("--track", metavar="FILE",
                      help="also write the posture track, one row per video frame (.csv or .json; see README's posture track)")
+    return out
+
+
+def _add_timing_arguments(p: argparse.ArgumentParser) -> None:
+    """A timing file (and audio) instead of espeak-ng."""
     imp = p.add_argument_group("external timing (instead of espeak-ng)")
     imp.add_argument("--timing", metavar="FILE",
                      help="drive the mouth from a phone timing file: Praat TextGrid, MBROLA .pho, HTK/ESPS .lab "
@@ -125,6 +166,10 @@ def say_parser() -> argparse.ArgumentParser:
                           "the video lasts as long as it")
     imp.add_argument("--export-timeline", metavar="FILE.json",
                      help="also write the phoneme timeline as JSON (readable again with --timing)")
+
+
+def _add_export_arguments(out: argparse._ArgumentGroup) -> None:
+    """Mouth cues and viseme weights (in the output group, after the timing options in the usage line)."""
     out.add_argument("--export-cues", metavar="FILE",
                      help="also write Rhubarb Lip Sync mouth cues read from the lips' geometry "
                           "(.tsv, .json, .xml, or .dat Moho/OpenToonz switch data; see docs/exports.md)")
@@ -132,6 +177,12 @@ def say_parser() -> argparse.ArgumentParser:
                      help="with --export-cues FILE.dat: Preston Blair shape names (MBP, etc, E, AI, ...; OpenToonz)")
     out.add_argument("--export-visemes", metavar="FILE.csv",
                      help="also write MPEG-4/Oculus viseme weights per frame (sil, PP, ..., ou; rows sum to 1)")
+
+
+def _add_speech_arguments(p: argparse.ArgumentParser) -> None:
+    """espeak-ng's voice and rate."""
+    from synth.speech import tts
+
     voice = p.add_argument_group("speech")
     voice.add_argument("--voice", default="en-us",
                        help="espeak-ng voice (default en-us, which matches the ARPAbet lexicon)")
@@ -139,6 +190,10 @@ def say_parser() -> argparse.ArgumentParser:
                        default=float(tts.RATE_NORMAL_WPM), metavar="WPM",
                        help=f"speaking rate in words per minute, {tts.RATE_MIN_WPM}-{tts.RATE_MAX_WPM} "
                             f"(default {tts.RATE_NORMAL_WPM})")
+
+
+def _add_model_arguments(p: argparse.ArgumentParser) -> None:
+    """The face, the integrator, the model's segments, the viseme table, coarticulation and expression."""
     face = p.add_argument_group("face and model")
     face.add_argument("--face", metavar="IMAGE", help="a frontal portrait to animate (default: Grace Hopper)")
     face.add_argument("--face-points", metavar="YAML",
@@ -161,9 +216,6 @@ def say_parser() -> argparse.ArgumentParser:
                       help="add expressions to the speech, weights 0-1 summing to at most 1, e.g. smile=0.4,frown=0.2; "
                            "the bilabials press harder to close through them; they sum with "
                            f"the speech controls through the same muscle forces.  Expressions: {listing}")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    p.add_argument("-v", "--verbose", action="store_true", help="log what each stage does")
-    return p
 
 
 def _read_text(args, parser) -> tuple[str | None, str | None]:
@@ -192,10 +244,11 @@ def _read_text(args, parser) -> tuple[str | None, str | None]:
 
 
 def say_main(argv: list[str] | None = None) -> int:
-    parser = say_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        format="%(name)s: %(message)s")
+    """``say``: text, ARPAbet or a timing file to a video (and the outputs asked for); the exit code."""
+    return _run(say_parser(), _say, argv, interrupted="interrupted; nothing was written")
+
+
+def _say(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     text, phonemes = _read_text(args, parser)
     if (args.face is None) != (args.face_points is None):
         parser.error("--face and --face-points go together")
@@ -224,23 +277,15 @@ def say_main(argv: list[str] | None = None) -> int:
                       dat_preston_blair=args.dat_preston_blair, force=args.force, coarticulation=args.coarticulation,
                       expression=expression)
     progress = _ProgressBar(not args.quiet)
-    try:
-        if args.timing is not None:
-            result = say_timing(args.timing, text=text, output=output, fmt=args.timing_format,
-                                alphabet=args.alphabet, tier=args.tier, audio_path=args.audio,
-                                options=options, progress=progress)
-        else:
-            result = say(text, phonemes=phonemes, output=output or default_output_name(text, phonemes),
-                         options=options, progress=progress)
-    except (SynthError, KeyboardInterrupt) as exc:
-        return _failure("say", exc, interrupted="interrupted; nothing was written")
+    if args.timing is not None:
+        result = say_timing(args.timing, text=text, output=output, fmt=args.timing_format,
+                            alphabet=args.alphabet, tier=args.tier, audio_path=args.audio,
+                            options=options, progress=progress)
+    else:
+        result = say(text, phonemes=phonemes, output=output or default_output_name(text, phonemes),
+                     options=options, progress=progress)
     print(result.output)
     return EXIT_OK
-
-
-def main() -> None:
-    """The ``say`` console script."""
-    sys.exit(say_main())
 
 
 def fit_parser() -> argparse.ArgumentParser:
@@ -279,9 +324,12 @@ def fit_parser() -> argparse.ArgumentParser:
 
 
 def fit_main(argv: list[str] | None = None) -> int:
-    parser = fit_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
+    """``say-fit``: fit one track, build or refine the viseme table, or align GRID; the exit code."""
+    command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
+    return _run(fit_parser(), lambda args, parser: _fit(args, parser, command=command), argv)
+
+
+def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: str) -> int:
     modes = [m for m in (args.track, args.build_visemes, args.refine_visemes, args.write_alignments) if m is not None]
     if len(modes) != 1:
         parser.error("give exactly one of TRACK, --build-visemes GRID_DIR, --refine-visemes TABLE, "
@@ -291,54 +339,48 @@ def fit_main(argv: list[str] | None = None) -> int:
     if args.track is None and args.out is None:
         parser.error("--build-visemes, --refine-visemes and --write-alignments need --out DIR")
 
-    from synth.core.errors import SynthError
-    try:
-        if args.build_visemes is not None:
-            import time
-            from synth.fitting.experiment import build_visemes
-            t0 = time.perf_counter()
-            command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
-            doc = build_visemes(args.build_visemes, args.out, phones_dir=args.phones, workers=args.workers,
-                                command=command, boundary_shifts=not args.acoustic_timing,
-                                progress=_ProgressBar(not args.quiet, "fitting", "steps"))
-            fitted = sum(1 for e in doc["visemes"].values() if str(e.get("source", "")).startswith("fitted"))
-            print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
-                  f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")
-        elif args.refine_visemes is not None:
-            import time
-            from synth.fitting.experiment import DEFAULT_GRID_DIR, refine_visemes
-            t0 = time.perf_counter()
-            command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
-            doc = refine_visemes(args.grid or DEFAULT_GRID_DIR, args.refine_visemes, args.out, phones_dir=args.phones,
-                                 workers=args.workers, command=command,
-                                 progress=_ProgressBar(not args.quiet, "refining", "utterances"))
-            print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
-                  f"{doc['generated_by'].count('--refine-visemes')} control-space step(s), this one in "
-                  f"{time.perf_counter() - t0:.0f} s")
-        elif args.write_alignments is not None:
-            from synth.fitting.align import write_grid_alignments
-            from synth.fitting.experiment import grid_ids, split_ids
-            train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
-            paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,
-                                          workers=args.workers,
-                                          progress=_ProgressBar(not args.quiet, "aligning", "steps"))
-            print(f"{args.out}: {len(paths)} alignments")
+    if args.build_visemes is not None:
+        import time
+        from synth.fitting.experiment import build_visemes
+        t0 = time.perf_counter()
+        doc = build_visemes(args.build_visemes, args.out, phones_dir=args.phones, workers=args.workers,
+                            command=command, boundary_shifts=not args.acoustic_timing,
+                            progress=_ProgressBar(not args.quiet, "fitting", "steps"))
+        fitted = sum(1 for e in doc["visemes"].values() if str(e.get("source", "")).startswith("fitted"))
+        print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
+              f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")
+    elif args.refine_visemes is not None:
+        import time
+        from synth.fitting.experiment import DEFAULT_GRID_DIR, refine_visemes
+        t0 = time.perf_counter()
+        doc = refine_visemes(args.grid or DEFAULT_GRID_DIR, args.refine_visemes, args.out, phones_dir=args.phones,
+                             workers=args.workers, command=command,
+                             progress=_ProgressBar(not args.quiet, "refining", "utterances"))
+        print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
+              f"{doc['generated_by'].count('--refine-visemes')} control-space step(s), this one in "
+              f"{time.perf_counter() - t0:.0f} s")
+    elif args.write_alignments is not None:
+        from synth.fitting.align import write_grid_alignments
+        from synth.fitting.experiment import grid_ids, split_ids
+        train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
+        paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,
+                                      workers=args.workers,
+                                      progress=_ProgressBar(not args.quiet, "aligning", "steps"))
+        print(f"{args.out}: {len(paths)} alignments")
+    else:
+        from synth.fitting.fit import fit_dynamic, fit_static, network_for_track, rest_offset_mm, write_fit_csv
+        from synth.fitting.tracks import read_track
+        track = read_track(args.track, align=args.align)
+        net = network_for_track(track.rest_mm)
+        target = track.points_mm if args.raw else track.points_mm - rest_offset_mm(net, track.rest_mm)
+        bar = _ProgressBar(not args.quiet, "fitting", "frames")
+        if args.mode == "static":
+            result = fit_static(net, target, valid=track.valid, progress=bar)
         else:
-            from synth.fitting.fit import fit_dynamic, fit_static, network_for_track, rest_offset_mm, write_fit_csv
-            from synth.fitting.tracks import read_track
-            track = read_track(args.track, align=args.align)
-            net = network_for_track(track.rest_mm)
-            target = track.points_mm if args.raw else track.points_mm - rest_offset_mm(net, track.rest_mm)
-            bar = _ProgressBar(not args.quiet, "fitting", "frames")
-            if args.mode == "static":
-                result = fit_static(net, target, valid=track.valid, progress=bar)
-            else:
-                result = fit_dynamic(net, target, fps=track.fps, valid=track.valid, progress=bar)
-            write_fit_csv(args.output, result, track.times_s, net.controls.names)
-            print(f"{args.output}: {int(result.fitted.sum())} frames, mean residual {result.mean_residual_mm:.3f} mm "
-                  f"({100 * result.mean_residual_mm / net.spec.rest_width_mm:.2f} % of the mouth width)")
-    except (SynthError, KeyboardInterrupt) as exc:
-        return _failure("say-fit", exc)
+            result = fit_dynamic(net, target, fps=track.fps, valid=track.valid, progress=bar)
+        write_fit_csv(args.output, result, track.times_s, net.controls.names)
+        print(f"{args.output}: {int(result.fitted.sum())} frames, mean residual {result.mean_residual_mm:.3f} mm "
+              f"({100 * result.mean_residual_mm / net.spec.rest_width_mm:.2f} % of the mouth width)")
     return EXIT_OK
 
 
@@ -353,27 +395,16 @@ def plot_parser() -> argparse.ArgumentParser:
 
 
 def plot_main(argv: list[str] | None = None) -> int:
-    args = plot_parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
-    from synth.core.errors import SynthError
-    try:
-        from synth.fitting.plots import make_figures
-        paths = make_figures(args.grid, args.out, uid=args.utterance, viseme_path=args.visemes)
-    except (SynthError, KeyboardInterrupt) as exc:
-        return _failure("say-plot", exc)
+    """``say-plot``: the paper's figures from GRID s1; the exit code."""
+    return _run(plot_parser(), _plot, argv)
+
+
+def _plot(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from synth.fitting.plots import make_figures
+    paths = make_figures(args.grid, args.out, uid=args.utterance, viseme_path=args.visemes)
     for path in paths:
         print(path)
     return EXIT_OK
-
-
-def main_fit() -> None:
-    """The ``say-fit`` console script."""
-    sys.exit(fit_main())
-
-
-def main_plot() -> None:
-    """The ``say-plot`` console script."""
-    sys.exit(plot_main())
 
 
 def stimuli_parser() -> argparse.ArgumentParser:
@@ -414,32 +445,48 @@ class _EtaBar(_ProgressBar):
 
 
 def stimuli_main(argv: list[str] | None = None) -> int:
-    parser = stimuli_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
+    """``say-stimuli``: a spec's stimuli, or ``merge`` of a sharded run's manifests; the exit code."""
+    return _run(stimuli_parser(), _stimuli, argv,
+                interrupted="interrupted; finished stimuli are kept, rerun to continue")
+
+
+def _stimuli(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     import signal
 
-    from synth.stimuli import manifest, runner as stimuli
-    from synth.core.errors import SynthError
+    from synth.stimuli.manifest import merge
+    from synth.stimuli.runner import run
 
     # SIGTERM (a batch scheduler's kill) shuts the pool down like Ctrl-C
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
-    try:
-        if args.spec == "merge":
-            if not args.folder:
-                parser.error("merge needs the output folder: say-stimuli merge DIR")
-            print(f"merged manifest: {manifest.merge(args.folder)}")
-            return EXIT_OK
-        if not args.output:
-            parser.error("give the output folder with -o DIR")
-        rep = stimuli.run(args.spec, args.output, jobs=args.jobs, shard=args.shard, progress=_EtaBar(not args.quiet))
-    except (SynthError, KeyboardInterrupt) as exc:
-        return _failure("say-stimuli", exc, interrupted="interrupted; finished stimuli are kept, rerun to continue")
+    if args.spec == "merge":
+        if not args.folder:
+            parser.error("merge needs the output folder: say-stimuli merge DIR")
+        print(f"merged manifest: {merge(args.folder)}")
+        return EXIT_OK
+    if not args.output:
+        parser.error("give the output folder with -o DIR")
+    rep = run(args.spec, args.output, jobs=args.jobs, shard=args.shard, progress=_EtaBar(not args.quiet))
     print(f"{rep.generated} stimuli made, {rep.reused} already done, {rep.removed} no longer in the spec removed"
           + (f", {rep.scaled} scaled down to avoid clipping" if rep.scaled else ""))
     print(f"manifest: {rep.manifest}" + ("" if rep.complete else
           f"  (shard {args.shard}: run `say-stimuli merge {args.output}` when all shards are done)"))
     return EXIT_OK
+
+
+# ---- the console scripts (pyproject.toml) --------------------------------------------------
+def main() -> None:
+    """The ``say`` console script."""
+    sys.exit(say_main())
+
+
+def main_fit() -> None:
+    """The ``say-fit`` console script."""
+    sys.exit(fit_main())
+
+
+def main_plot() -> None:
+    """The ``say-plot`` console script."""
+    sys.exit(plot_main())
 
 
 def main_stimuli() -> None:
