@@ -181,15 +181,15 @@ def _add_export_arguments(out: argparse._ArgumentGroup) -> None:
 
 def _add_speech_arguments(p: argparse.ArgumentParser) -> None:
     """espeak-ng's voice and rate."""
-    from synth.speech import tts
+    from synth.speech import espeak
 
     voice = p.add_argument_group("speech")
     voice.add_argument("--voice", default="en-us",
                        help="espeak-ng voice (default en-us, which matches the ARPAbet lexicon)")
-    voice.add_argument("--rate", type=_ranged(float, tts.RATE_MIN_WPM, tts.RATE_MAX_WPM, "rate"),
-                       default=float(tts.RATE_NORMAL_WPM), metavar="WPM",
-                       help=f"speaking rate in words per minute, {tts.RATE_MIN_WPM}-{tts.RATE_MAX_WPM} "
-                            f"(default {tts.RATE_NORMAL_WPM})")
+    voice.add_argument("--rate", type=_ranged(float, espeak.RATE_MIN_WPM, espeak.RATE_MAX_WPM, "rate"),
+                       default=float(espeak.RATE_NORMAL_WPM), metavar="WPM",
+                       help=f"speaking rate in words per minute, {espeak.RATE_MIN_WPM}-{espeak.RATE_MAX_WPM} "
+                            f"(default {espeak.RATE_NORMAL_WPM})")
 
 
 def _add_model_arguments(p: argparse.ArgumentParser) -> None:
