@@ -5,7 +5,7 @@
 For every one of the 240 utterances, the three methods of ``synth.fitting.align``
 (``proportional``, ``dtw`` and ``hmm``) are run the reproducible way
 (``write_grid_alignments`` into a temporary folder, one fresh process per
-utterance, read back with ``synth.formats.timing.read_timing``; the dtw files are also
+utterance, read back with ``synth.formats.read_timing``; the dtw files are also
 compared byte for byte with ``data/grid_s1/phones_dtw``, the hmm files with
 ``data/grid_s1/phones``) and compared with the
 inner lip aperture of the MediaPipe track (``synth.fitting.tracks.read_track`` +
@@ -66,7 +66,7 @@ sys.path.insert(0, str(REPO))
 from synth.fitting import align  # noqa: E402
 from synth.output.media import read_audio  # noqa: E402
 from synth.core.timeline import SILENCE, VOWELS  # noqa: E402
-from synth.formats.timing import read_timing  # noqa: E402
+from synth.formats import read_timing  # noqa: E402
 from synth.core.landmarks import inner_aperture_mm
 from synth.fitting.tracks import read_track, read_word_alignment  # noqa: E402
 

@@ -67,7 +67,7 @@ from synth.fitting.experiment import (blend_lip_measures, lagged_params, lip_fit
                               lip_measure_keys, phone_onehot)
 from synth.model.geometry import build_network  # noqa: E402
 from synth.articulation.visemes import load_visemes  # noqa: E402
-from synth.formats.timing import read_timing  # noqa: E402
+from synth.formats import read_timing  # noqa: E402
 from synth.fitting.tracks import read_track  # noqa: E402
 
 

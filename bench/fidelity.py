@@ -36,7 +36,7 @@ from synth.articulation.coarticulation import BILABIALS  # noqa: E402
 from synth.model.dynamics import simulate  # noqa: E402
 from synth.model.equilibrium import equilibrium  # noqa: E402
 from synth.fitting.fit import network_for_track, rest_offset_mm  # noqa: E402
-from synth.formats.timing import read_timing  # noqa: E402
+from synth.formats import read_timing  # noqa: E402
 from synth.fitting.tracks import read_track  # noqa: E402
 from synth.articulation.visemes import load_visemes, phone_vectors  # noqa: E402
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from .articulation import coarticulation
 from .output import exports, media
-from .formats import timing
+from . import formats
 from .speech import tts
 from .core.controls import ControlSchedule
 from .model.dynamics import Simulator
@@ -254,7 +254,7 @@ def animate(timeline: Timeline, output: str | Path, *, options: Options = Option
         if options.wav:
             media.write_wav(staged.file(options.wav), timeline.audio, timeline.sample_rate_hz)
         if options.export_timeline:
-            timing.write_timeline_json(staged.file(options.export_timeline), timeline)
+            formats.write_timeline_json(staged.file(options.export_timeline), timeline)
         if output.suffix.lower() in AUDIO_SUFFIXES:
             media.write_wav(staged.file(output), timeline.audio, timeline.sample_rate_hz)
             n_frames = 0
@@ -311,7 +311,7 @@ def import_timeline(timing_path: str | Path, *, fmt: str | None = None, alphabet
     Warns (logging) when the audio and the timeline differ in length by more than
     :data:`LENGTH_MISMATCH_WARN_S`; the video then lasts as long as the audio.
     """
-    timeline = timing.read_timing(timing_path, fmt=fmt, alphabet=alphabet, tier=tier)
+    timeline = formats.read_timing(timing_path, fmt=fmt, alphabet=alphabet, tier=tier)
     if audio_path is None:
         return timeline
     audio, rate = media.read_audio(audio_path)

@@ -15,7 +15,7 @@ from synth.fitting import align as A
 from synth.core.errors import InputError
 from synth.speech.lexicon import pronounce, split_stress
 from synth.core.timeline import SILENCE, VOWELS
-from synth.formats.timing import read_timing
+from synth.formats import read_timing
 from synth.fitting.tracks import read_word_alignment
 from synth.speech.tts import word_phone_durations
 

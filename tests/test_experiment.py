@@ -17,7 +17,7 @@ from synth.fitting.experiment import (
 )
 from synth.core.landmarks import POINT_NAMES
 from synth.model.geometry import build_network
-from synth.formats.timing import read_timing
+from synth.formats import read_timing
 from synth.core.landmarks import inner_aperture_mm
 from synth.articulation.visemes import PHONEMES, load_visemes
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from synth.output import exports as ex
 from synth import pipeline
-from synth.formats import timing
+from synth import formats
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import InputError
 from synth.core.landmarks import POINT_NAMES
@@ -20,7 +20,7 @@ from synth.display.render import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import Phone, Timeline
 from synth.articulation.visemes import PHONEME_CLASS, PHONEMES, VISEME_CLASSES, schedule_from_timeline
 
-# Rhubarb shape -> the phoneme synth.formats.timing's Rhubarb reader gives it (its _RHUBARB_TABLE)
+# Rhubarb shape -> the phoneme synth.formats' Rhubarb reader gives it (synth.formats.labels._RHUBARB_TABLE)
 READER_PHONEME = {"A": "P", "B": "S", "C": "EH", "D": "AA", "E": "AO", "F": "UW", "G": "F", "H": "L", "X": "sil"}
 SHAPE_OF_READER_PHONEME = {v: k for k, v in READER_PHONEME.items()}
 
@@ -260,7 +260,7 @@ def test_dat_preston_blair_names(tmp_path):
 @pytest.mark.parametrize("suffix", [".tsv", ".json"])
 def test_tsv_and_json_read_back_with_the_timing_reader(tmp_path, suffix, fmt):
     path = ex.write_cues(tmp_path / f"c{suffix}", CUES, fps=30, duration_s=0.5)
-    tl = timing.read_timing(path, fmt=fmt)
+    tl = formats.read_timing(path, fmt=fmt)
     assert [SHAPE_OF_READER_PHONEME[p.phoneme] for p in tl.phones] == [c.shape for c in CUES]
     np.testing.assert_allclose([p.start_s for p in tl.phones], [c.start_s for c in CUES], atol=1e-3)
     assert tl.phones[-1].end_s == pytest.approx(0.5)
@@ -283,7 +283,7 @@ def cue_lists(draw):
 def test_random_cues_round_trip_through_the_rhubarb_reader(data, fmt):
     cues, duration = data
     text = ex.format_cues(cues, fmt=fmt, duration_s=duration, source_name="x.wav")
-    tl = timing.parse_timing(text, fmt="rhubarb", name=f"cues.{fmt}")
+    tl = formats.parse_timing(text, fmt="rhubarb", name=f"cues.{fmt}")
     got = [(SHAPE_OF_READER_PHONEME[p.phoneme], p.start_s, p.end_s) for p in tl.phones]
     want = [(c.shape, c.start_s, c.end_s) for c in cues]
     assert [g[0] for g in got] == [w[0] for w in want]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import cli
-from synth.formats import timing
+from synth import formats
 from synth.output.media import read_audio
 from synth.core.timeline import VOWELS
 
@@ -37,7 +37,7 @@ def _check_track_follows(timeline, rows, fps=30.0):
 
 @pytest.mark.parametrize("name", sorted(p.name for p in FIXTURES.iterdir() if p.name != "README.md"))
 def test_each_format_drives_the_video(tmp_path, name):
-    timeline = timing.read_timing(FIXTURES / name)
+    timeline = formats.read_timing(FIXTURES / name)
     _, rows = _say(tmp_path, ["--timing", str(FIXTURES / name), "--no-audio"])
     assert len(rows) == int(np.ceil(timeline.duration_s * 30 - 1e-9))
     _check_track_follows(timeline, rows)
@@ -50,7 +50,7 @@ def test_each_format_drives_the_video(tmp_path, name):
     ("cold_corpus.TextGrid", "cold_corpus.wav"),
 ])
 def test_real_alignments_with_their_audio(tmp_path, grid, audio):
-    timeline = timing.read_timing(ALIGNED / grid)
+    timeline = formats.read_timing(ALIGNED / grid)
     out, rows = _say(tmp_path, ["--timing", str(ALIGNED / grid), "--audio", str(ALIGNED / audio)])
     _check_track_follows(timeline, rows)
     samples, rate = read_audio(ALIGNED / audio)
@@ -93,7 +93,7 @@ def test_export_timeline_round_trips(tmp_path):
     exported = tmp_path / "t.json"
     out = tmp_path / "o.mp4"
     assert cli.say_main(["up", "-o", str(out), "--export-timeline", str(exported), "--fps", "10", "-q"]) == 0
-    back = timing.read_timing(exported)
+    back = formats.read_timing(exported)
     assert [p.phoneme for p in back.phones if p.phoneme != "sil"] == ["AH", "P"]
 
 

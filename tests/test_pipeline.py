@@ -237,7 +237,7 @@ def test_exports_from_say(tmp_path):
     """The cues say what the mouth does when it does it: the P's closure is Rhubarb's A, held
     within a frame of the P, the open vowels are open shapes at their middles (AA wide open,
     D; the first AH open, C), and the silences are idle (X)."""
-    from synth.formats import timing
+    from synth import formats
 
     cues, weights, phones = tmp_path / "doc.tsv", tmp_path / "doc.csv", tmp_path / "doc.json"
     code = cli.say_main(["what's up doc", "-o", str(tmp_path / "doc.mp4"), "--export-cues", str(cues),
@@ -245,7 +245,7 @@ def test_exports_from_say(tmp_path):
     assert code == 0
     starts, shapes = zip(*((float(t), shape) for t, shape in (line.split("\t") for line in cues.read_text().split("\n")
                                                                 if line)))
-    spoken = timing.read_timing(phones).phones
+    spoken = formats.read_timing(phones).phones
     assert starts[0] == 0.0 and starts[-1] == pytest.approx(spoken[-1].end_s, abs=1e-3)
 
     def shape_at(t):
@@ -267,7 +267,7 @@ def test_exports_from_say(tmp_path):
     # second AH ("up", 150 ms before the P) stays B (under 6 mm open), the W never looks puckered
     # (F) between silence and AH, and the K is entered from AA's C.
     assert shapes[:-1] == tuple("XBCBABCDCBX")
-    back = timing.read_timing(cues, fmt="rhubarb")
+    back = formats.read_timing(cues, fmt="rhubarb")
     assert back.phones[0].start_s == 0.0
     rows = list(csv.DictReader(weights.open()))
     assert list(rows[0])[:3] == ["frame", "time_s", "sil"]

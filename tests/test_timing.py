@@ -1,4 +1,4 @@
-"""Tests for synth.formats.timing: importing external phone timelines."""
+"""Tests for synth.formats: importing external phone timelines."""
 from __future__ import annotations
 
 import json
@@ -14,10 +14,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from synth.formats import timing
+from synth.formats import labels
 from synth.core.errors import InputError, OutputError, TimingFormatError
 from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
-from synth.formats.timing import (
+from synth.formats import (
     FORMATS,
     POLLY_LAST_MARK_S,
     detect_format,
@@ -99,6 +99,15 @@ def test_fixture_reads_hello_world(name, fmt, expected, end_s, stressed, has_wor
         assert all(p.word is None for p in t.phones)
     # Forcing the detected format changes nothing.
     assert read_timing(path, fmt=fmt) == t
+
+
+def test_importing_the_formats_is_cheap():
+    """``synth.formats`` (every reader and writer) loads neither OpenCV, PyAV, SciPy nor the TTS."""
+    code = ("import sys, synth.formats\n"
+            "heavy = [m for m in ('cv2', 'av', 'scipy', 'synth.speech.tts') if m in sys.modules]\n"
+            "assert not heavy, heavy\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
 
 
 def test_ipa_fixture_keeps_ipa_stress_marks():
@@ -700,8 +709,8 @@ def test_unknown_alphabet_and_format_are_input_errors():
 
 @pytest.mark.parametrize("alphabet", ["ipa", "sampa", "espeak", "polly", "rhubarb"])
 def test_every_table_entry_is_arpabet(alphabet):
-    table = {"ipa": timing._IPA_TABLE, "sampa": timing._SAMPA_TABLE, "espeak": timing._ESPEAK_TABLE,
-             "polly": timing._POLLY_TABLE, "rhubarb": timing._RHUBARB_TABLE}[alphabet]
+    table = {"ipa": labels._IPA_TABLE, "sampa": labels._SAMPA_TABLE, "espeak": labels._ESPEAK_TABLE,
+             "polly": labels._POLLY_TABLE, "rhubarb": labels._RHUBARB_TABLE}[alphabet]
     for symbol, value in table.items():
         assert all(p in PHONES_OK for p in value.split()), symbol
         assert label_to_phones(symbol, alphabet=alphabet)  # every key reads back

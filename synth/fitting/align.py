@@ -895,7 +895,7 @@ def write_grid_alignments(
 
     Each file holds ``start end PHONE`` lines in seconds (7 decimals), ARPAbet
     without stress or ``sil``, contiguous from 0 s to the end of the word
-    alignment (:func:`synth.formats.timing.write_lab`: temp file + ``os.replace``).
+    alignment (:func:`synth.formats.write_lab`: temp file + ``os.replace``).
 
     ``"hmm"`` (the default) runs the ``"dtw"`` alignment of every utterance,
     trains the speaker's phone HMMs on the ``train_ids`` utterances starting
@@ -947,7 +947,7 @@ def write_grid_alignments(
     import multiprocessing
 
     from ..core.errors import OutputError
-    from ..formats.timing import write_lab
+    from ..formats import write_lab
 
     if method not in METHODS:
         raise InputError(f"method={method!r}; expected one of {', '.join(METHODS)}")

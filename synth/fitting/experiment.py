@@ -46,7 +46,7 @@ from ..model.dynamics import simulate
 from ..core.landmarks import POINT_NAMES
 from ..model.geometry import ModelSpec, build_network
 from ..core.timeline import SILENCE, VOWELS, Timeline
-from ..formats.timing import read_timing
+from ..formats import read_timing
 from ..core.landmarks import inner_aperture_mm
 from .tracks import LipTrack, read_track
 from ..articulation.visemes import (MAX_BOUNDARY_SHIFT_S, PHONEME_CLASS, PHONEMES, VisemeTable, load_visemes, phone_vectors,
