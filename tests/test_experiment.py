@@ -16,7 +16,7 @@ from synth.fitting.experiment import (
     heldout_experiment, split_ids, target_frame, write_split,
 )
 from synth.model.geometry import build_network
-from synth.formats.timing import read_timing
+from synth.formats import read_timing
 from synth.core.landmarks import (
     CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER, X, Y, inner_aperture_mm,
 )
