@@ -64,11 +64,13 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from synth.fitting import align  # noqa: E402
+from synth.fitting.grid import DEFAULT_GRID_DIR, read_grid_index, write_grid_alignments  # noqa: E402
 from synth.output.media import read_audio  # noqa: E402
 from synth.core.timeline import SILENCE, VOWELS  # noqa: E402
 from synth.formats.timing import read_timing  # noqa: E402
 from synth.core.landmarks import inner_aperture_mm
-from synth.fitting.tracks import read_track, read_word_alignment  # noqa: E402
+from synth.fitting.tracks import read_track  # noqa: E402
+from synth.fitting.word_alignment import SILENCE_WORDS, read_word_alignment  # noqa: E402
 
 COMMITTED = {"hmm": REPO / "data" / "grid_s1" / "phones", "dtw": REPO / "data" / "grid_s1" / "phones_dtw"}
 BILABIALS = frozenset(("P", "B", "M"))
@@ -79,7 +81,7 @@ PLATEAU_MM = 0.3
 
 def load(grid: Path):
     data = []
-    for utt in align.read_grid_index(grid):
+    for utt in read_grid_index(grid):
         words = read_word_alignment(grid / "tracks" / f"{utt.id}.align")
         audio, sr = read_audio(grid / "audio" / f"{utt.id}.flac")
         track = read_track(grid / "tracks" / f"{utt.id}.csv", align=words)
@@ -97,7 +99,7 @@ def _word_of(p, words):
     """Index of the speech word whose interval holds the phone's midpoint, or None."""
     mid = 0.5 * (p.start_s + p.end_s)
     for k, (s, e, w) in enumerate(words):
-        if s <= mid < e and w.lower() not in align.SILENCE_WORDS:
+        if s <= mid < e and w.lower() not in SILENCE_WORDS:
             return k
     return None
 
@@ -189,7 +191,7 @@ def generate(grid: Path, data, method: str, folder: Path):
 
     train = split_ids(grid_ids(grid)).fitting if method == "hmm" else None
     t0 = time.perf_counter()
-    paths = align.write_grid_alignments(grid, folder / method, method=method, train_ids=train)
+    paths = write_grid_alignments(grid, folder / method, method=method, train_ids=train)
     seconds = time.perf_counter() - t0
     by_id = {p.stem: read_timing(p) for p in paths}
     return [by_id[uid] for uid, *_ in data], paths, seconds
@@ -207,7 +209,7 @@ def report(name: str, f: dict, seconds: float) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grid", type=Path, default=align.DEFAULT_GRID_DIR)
+    ap.add_argument("--grid", type=Path, default=DEFAULT_GRID_DIR)
     ap.add_argument("--sweep", action="store_true", help="also run DTW variants (in-process)")
     args = ap.parse_args(argv)
     data = load(args.grid)

@@ -316,7 +316,7 @@ def fit_main(argv: list[str] | None = None) -> int:
                   f"{doc['generated_by'].count('--refine-visemes')} control-space step(s), this one in "
                   f"{time.perf_counter() - t0:.0f} s")
         elif args.write_alignments is not None:
-            from synth.fitting.align import write_grid_alignments
+            from synth.fitting.grid import write_grid_alignments
             from synth.fitting.experiment import grid_ids, split_ids
             train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
             paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,

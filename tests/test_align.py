@@ -1,4 +1,4 @@
-"""Tests for synth/align.py: proportional split, MFCC, DTW, GRID phone alignments."""
+"""Tests for synth/fitting/{align,features,dtw,grid}.py: proportional split, MFCC, DTW, GRID phone alignments."""
 from __future__ import annotations
 
 import math
@@ -12,11 +12,14 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from synth.fitting import align as A
+from synth.fitting import dtw as D
+from synth.fitting import features as F
+from synth.fitting import grid as G
 from synth.core.errors import InputError
 from synth.speech.lexicon import pronounce, split_stress
 from synth.core.timeline import SILENCE, VOWELS
 from synth.formats.timing import read_timing
-from synth.fitting.tracks import read_word_alignment
+from synth.fitting.word_alignment import SILENCE_WORDS, read_word_alignment
 from synth.speech.tts import word_phone_durations
 
 from shared_data import GRID_DIR as GRID, needs_shared
@@ -39,7 +42,7 @@ def expected_phonemes(words) -> list[str]:
     for s, e, w in words:
         if s > cursor + 1e-9 and (not out or out[-1] != SILENCE):
             out.append(SILENCE)
-        if w.lower() in A.SILENCE_WORDS:
+        if w.lower() in SILENCE_WORDS:
             if e > s and (not out or out[-1] != SILENCE):
                 out.append(SILENCE)
         else:
@@ -57,7 +60,7 @@ def check_word_timeline(timeline, words, *, min_phone_s: float = 0.0) -> None:
     assert phones[-1].end_s == pytest.approx(words[-1][1], abs=1e-9)
     assert [p.phoneme for p in phones] == expected_phonemes(words)
     for s, e, w in words:
-        if w.lower() in A.SILENCE_WORDS:
+        if w.lower() in SILENCE_WORDS:
             continue
         mine = [p for p in phones if p.word == w and p.start_s >= s - 1e-9 and p.end_s <= e + 1e-9]
         assert [(p.phoneme, p.stress) for p in mine] == [(b, st if b in VOWELS else None) for b, st in pron(w)]
@@ -106,7 +109,7 @@ def test_proportional_durations_are_proportional(words):
     tl = A.split_words_proportional(words, phone_durations=table_durations)
     check_word_timeline(tl, words)
     for s, e, w in words:
-        if w.lower() in A.SILENCE_WORDS:
+        if w.lower() in SILENCE_WORDS:
             continue
         mine = [p for p in tl.phones if p.word == w and p.start_s >= s - 1e-9 and p.end_s <= e + 1e-9]
         want = np.maximum(table_durations(pronounce(w).phonemes), 0.010)
@@ -170,7 +173,7 @@ def tone_then_noise(sr: int, seed: int = 0) -> np.ndarray:
 def test_mfcc_shape_finite_and_normalised(sr, deltas, width):
     x = tone_then_noise(sr)
     x[sr // 4 : sr // 4 + sr // 10] = 0.0  # digital silence must stay finite
-    f = A.mfcc(x, sample_rate_hz=sr, deltas=deltas)
+    f = F.mfcc(x, sample_rate_hz=sr, deltas=deltas)
     hop = round(0.010 * sr)
     assert f.shape == (1 + x.size // hop, width)
     assert np.isfinite(f).all()
@@ -180,7 +183,7 @@ def test_mfcc_shape_finite_and_normalised(sr, deltas, width):
 
 def test_mfcc_separates_tone_from_noise():
     sr = 16000
-    f = A.mfcc(tone_then_noise(sr), sample_rate_hz=sr)
+    f = F.mfcc(tone_then_noise(sr), sample_rate_hz=sr)
     tone, noise = f[5:45], f[55:95]  # away from the junction at frame 50
     between = np.linalg.norm(tone.mean(0) - noise.mean(0))
     within = max(np.linalg.norm(tone - tone.mean(0), axis=1).mean(), np.linalg.norm(noise - noise.mean(0), axis=1).mean())
@@ -190,7 +193,7 @@ def test_mfcc_separates_tone_from_noise():
 def test_mfcc_is_gain_invariant_after_cmvn():
     x = tone_then_noise(16000, seed=3)
     # float32 input: 3 * x is rounded, hence the 1e-4 tolerance.
-    np.testing.assert_allclose(A.mfcc(3.0 * x, sample_rate_hz=16000), A.mfcc(x, sample_rate_hz=16000), atol=1e-4)
+    np.testing.assert_allclose(F.mfcc(3.0 * x, sample_rate_hz=16000), F.mfcc(x, sample_rate_hz=16000), atol=1e-4)
 
 
 def test_mfcc_same_features_at_22050_and_16000():
@@ -202,15 +205,15 @@ def test_mfcc_same_features_at_22050_and_16000():
         return (env * np.sin(2 * np.pi * 500 * t) + (1 - env) * np.sin(2 * np.pi * 2500 * t)
                 + 0.3 * np.sin(2 * np.pi * 1200 * t)).astype(np.float32)
 
-    a = A.mfcc(chord(16000), sample_rate_hz=16000, fmax_hz=8000.0)
-    b = A.mfcc(chord(22050), sample_rate_hz=22050, fmax_hz=8000.0)
+    a = F.mfcc(chord(16000), sample_rate_hz=16000, fmax_hz=8000.0)
+    b = F.mfcc(chord(22050), sample_rate_hz=22050, fmax_hz=8000.0)
     n = min(len(a), len(b))
     assert np.corrcoef(a[3 : n - 3].ravel(), b[3 : n - 3].ravel())[0, 1] > 0.97
 
 
 def test_mfcc_cmvn_span_uses_only_those_frames():
     x = tone_then_noise(16000)
-    f = A.mfcc(x, sample_rate_hz=16000, cmvn_span_s=(0.1, 0.4))
+    f = F.mfcc(x, sample_rate_hz=16000, cmvn_span_s=(0.1, 0.4))
     np.testing.assert_allclose(f[10:41].mean(axis=0), 0.0, atol=1e-9)
     assert np.abs(f.mean(axis=0)).max() > 0.1
 
@@ -221,7 +224,7 @@ def test_mfcc_cmvn_span_uses_only_those_frames():
 )
 def test_mfcc_rejects_bad_input(audio, sr):
     with pytest.raises(InputError):
-        A.mfcc(audio, sample_rate_hz=sr)
+        F.mfcc(audio, sample_rate_hz=sr)
 
 
 # --------------------------------------------------------------------------------------
@@ -245,7 +248,7 @@ def test_dtw_recovers_a_known_warp(seed, band):
     base = rng.standard_normal((25, 4))
     ia, ib = random_stretch(rng, 25), random_stretch(rng, 25)
     x, y = base[ia], base[ib]
-    path = A.dtw_path(pairwise(x, y), band=None if band is None else max(band, abs(len(ia) - len(ib))))
+    path = D.dtw_path(pairwise(x, y), band=None if band is None else max(band, abs(len(ia) - len(ib))))
     # Every matched pair is the same base frame: the path is the true warp.
     assert all(ia[i] == ib[j] for i, j in path)
     assert {int(ia[i]) for i, _ in path} == set(range(25))
@@ -280,7 +283,7 @@ def path_cost(c: np.ndarray, path: np.ndarray) -> float:
 @settings(max_examples=60, deadline=None)
 @given(arrays(np.float64, st.tuples(st.integers(1, 7), st.integers(1, 7)), elements=st.floats(0, 10)))
 def test_dtw_path_is_valid_and_optimal(cost):
-    path = A.dtw_path(cost)
+    path = D.dtw_path(cost)
     assert tuple(path[0]) == (0, 0)
     assert tuple(path[-1]) == (cost.shape[0] - 1, cost.shape[1] - 1)
     steps = {tuple(s) for s in np.diff(path, axis=0)}
@@ -291,7 +294,7 @@ def test_dtw_path_is_valid_and_optimal(cost):
 @pytest.mark.parametrize("n, m, band", [(20, 20, 0), (20, 30, 2), (30, 12, 1), (15, 15, 3)])
 def test_dtw_band_keeps_path_near_diagonal(n, m, band):
     rng = np.random.default_rng(n * m + band)
-    path = A.dtw_path(rng.random((n, m)), band=band)
+    path = D.dtw_path(rng.random((n, m)), band=band)
     long_axis, short_axis = max(n, m) - 1, min(n, m) - 1
     radius = max(band, 0 if n == m else math.ceil(long_axis / short_axis))
     off = np.abs(path[:, 0] / (n - 1) - path[:, 1] / (m - 1)) * long_axis
@@ -303,7 +306,7 @@ def test_dtw_band_keeps_path_near_diagonal(n, m, band):
 @pytest.mark.parametrize("cost, band", [(np.zeros(5), None), (np.zeros((0, 3)), None), (np.full((2, 2), np.nan), None), (np.zeros((3, 3)), -1)])
 def test_dtw_rejects_bad_input(cost, band):
     with pytest.raises(InputError):
-        A.dtw_path(cost, band=band)
+        D.dtw_path(cost, band=band)
 
 
 # --------------------------------------------------------------------------------------
@@ -340,23 +343,23 @@ def test_dtw_alignment_rejects_bad_options():
 
 def test_write_grid_alignments_rejects_bad_options(tmp_path):
     with pytest.raises(InputError):
-        A.write_grid_alignments(tmp_path, tmp_path / "out", method="viterbi")
+        G.write_grid_alignments(tmp_path, tmp_path / "out", method="viterbi")
     with pytest.raises(InputError):
-        A.write_grid_alignments(tmp_path, tmp_path / "out", workers=0)
+        G.write_grid_alignments(tmp_path, tmp_path / "out", workers=0)
     with pytest.raises(InputError, match="train_ids"):
-        A.write_grid_alignments(tmp_path, tmp_path / "out", method="dtw", train_ids=["bbaf2n"])
+        G.write_grid_alignments(tmp_path, tmp_path / "out", method="dtw", train_ids=["bbaf2n"])
     (tmp_path / "index.csv").write_text("id,frames,duration_s,transcript\nbbaf2n,75,3.0,bin blue at f two now\n")
     for bad in (["nope"], []):
         with pytest.raises(InputError, match="train_ids"):
-            A.write_grid_alignments(tmp_path, tmp_path / "out", train_ids=bad)
+            G.write_grid_alignments(tmp_path, tmp_path / "out", train_ids=bad)
     with pytest.raises(InputError, match="write_grid_alignments"):
-        A.align_grid_utterance(tmp_path, "bbaf2n", method="hmm")
+        G.align_grid_utterance(tmp_path, "bbaf2n", method="hmm")
 
 
 @needs_grid
 @needs_phones
 def test_generated_lab_files_round_trip_and_match_the_alignments():
-    utterances = A.read_grid_index(GRID)
+    utterances = G.read_grid_index(GRID)
     files = sorted(PHONES_DTW.glob("*.lab"))
     assert [f.stem for f in files] == sorted(u.id for u in utterances)
     for f in files:
@@ -378,7 +381,7 @@ def test_hmm_lab_files_keep_the_phones_and_stay_near_their_dtw_start():
     from synth.fitting.phone_hmm import DEFAULT_BAND_S, HOP_S, N_STATES
 
     files = sorted(PHONES.glob("*.lab"))
-    assert [f.stem for f in files] == sorted(u.id for u in A.read_grid_index(GRID))
+    assert [f.stem for f in files] == sorted(u.id for u in G.read_grid_index(GRID))
     moved = []
     for f in files:
         tl, start = read_timing(f), read_timing(PHONES_DTW / f.name)
@@ -404,7 +407,7 @@ def test_regenerating_two_utterances_gives_the_committed_bytes(tmp_path):
     os.symlink(GRID / "tracks", grid / "tracks")
     os.symlink(GRID / "audio", grid / "audio")
     seen = []
-    paths = A.write_grid_alignments(grid, tmp_path / "out", method="dtw",
+    paths = G.write_grid_alignments(grid, tmp_path / "out", method="dtw",
                                     progress=lambda done, total: seen.append((done, total)))
     assert seen == [(1, 2), (2, 2)]
     assert [p.name for p in paths] == [lines[7].split(",")[0] + ".lab", lines[200].split(",")[0] + ".lab"]
@@ -415,7 +418,7 @@ def test_regenerating_two_utterances_gives_the_committed_bytes(tmp_path):
     from synth.fitting.phone_hmm import DEFAULT_ITERATIONS
 
     seen.clear()
-    paths = A.write_grid_alignments(grid, tmp_path / "hmm", progress=lambda done, total: seen.append((done, total)))
+    paths = G.write_grid_alignments(grid, tmp_path / "hmm", progress=lambda done, total: seen.append((done, total)))
     total = 4 + DEFAULT_ITERATIONS
     assert seen == [(k, total) for k in range(1, total + 1)]
     for p in paths:

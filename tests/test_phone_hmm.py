@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from synth.fitting import phone_hmm as H
-from synth.fitting.align import mfcc
+from synth.fitting.features import mfcc
 from synth.core.errors import InputError
 from synth.core.timeline import Phone, Timeline
 

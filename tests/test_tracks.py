@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from synth.core import landmarks as L
 from synth.fitting import tracks as T
+from synth.fitting import word_alignment as W
 from synth.core.errors import DataFileError, InputError, TimingFormatError
 
 from shared_data import GRID_DIR as GRID, needs_shared
@@ -146,13 +147,13 @@ def test_apply_similarity_checks_shapes():
 
 
 def test_alignment_seconds_and_raw_units_agree():
-    secs = T.read_word_alignment(DATA / "bbaf2n.align")
-    raw = T.read_word_alignment(DATA / "bbaf2n_raw.align")  # CRLF, 1/1000 frame
+    secs = W.read_word_alignment(DATA / "bbaf2n.align")
+    raw = W.read_word_alignment(DATA / "bbaf2n_raw.align")  # CRLF, 1/1000 frame
     assert [w for *_, w in secs] == ["sil", "bin", "blue", "at", "f", "two", "now", "sil"]
     assert [w for *_, w in raw] == [w for *_, w in secs]
     np.testing.assert_allclose([(s, e) for s, e, _ in raw], [(s, e) for s, e, _ in secs], atol=1e-12)
     assert secs[1] == (0.95, 1.18, "bin")
-    assert T.speech_span_s(secs) == (0.95, 2.12)
+    assert W.speech_span_s(secs) == (0.95, 2.12)
 
 
 @HYP
@@ -177,7 +178,7 @@ def test_alignment_parser_round_trip(tmp_path, durations, words, raw, newline, b
             lines.append("   ")
     path = tmp_path / "x.align"
     path.write_bytes(newline.join(lines).encode() + newline.encode())
-    got = T.read_word_alignment(path)
+    got = W.read_word_alignment(path)
     assert [w for *_, w in got] == names
     np.testing.assert_allclose([s for s, _, _ in got], starts / 25000, atol=1e-9)
     np.testing.assert_allclose([e for _, e, _ in got], ends / 25000, atol=1e-9)
@@ -200,12 +201,12 @@ def test_alignment_parser_rejects_bad_files(tmp_path, text, match):
     path = tmp_path / "bad.align"
     path.write_text(text)
     with pytest.raises(TimingFormatError, match=match):
-        T.read_word_alignment(path)
+        W.read_word_alignment(path)
 
 
 def test_alignment_missing_file_is_an_input_error(tmp_path):
     with pytest.raises(InputError, match="cannot read word alignment"):
-        T.read_word_alignment(tmp_path / "nope.align")
+        W.read_word_alignment(tmp_path / "nope.align")
 
 
 # --------------------------------------------------------------------------------------
@@ -271,7 +272,7 @@ def test_rest_frame_choice(kwargs, source, check):
 
 
 def test_alignment_given_explicitly_or_in_raw_units_is_the_same(bbaf2n):
-    for align in (DATA / "bbaf2n.align", DATA / "bbaf2n_raw.align", T.read_word_alignment(DATA / "bbaf2n.align")):
+    for align in (DATA / "bbaf2n.align", DATA / "bbaf2n_raw.align", W.read_word_alignment(DATA / "bbaf2n.align")):
         track = T.read_track(DATA / "bbaf2n.csv", align=align)
         np.testing.assert_array_equal(track.rest_frames, bbaf2n.rest_frames)
         np.testing.assert_allclose(track.points_mm, bbaf2n.points_mm, atol=1e-12)
@@ -552,7 +553,7 @@ def test_real_grid_tracks_are_plausible():
         t = track.times_s
         in_speech = np.zeros(track.n_frames, bool)
         for start, end, word in track.words:
-            if word not in T.SILENCE_WORDS:
+            if word not in W.SILENCE_WORDS:
                 in_speech |= (t >= start) & (t < end)
         median = float(np.nanmedian(aperture[in_speech & track.valid]))
         speaking.append(median)

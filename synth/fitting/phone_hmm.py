@@ -45,9 +45,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .align import mfcc
 from ..core.errors import InputError
 from ..core.timeline import Timeline
+from .features import mfcc
 
 logger = logging.getLogger(__name__)
 
@@ -181,7 +181,7 @@ def features(audio: np.ndarray, *, sample_rate_hz: int) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n_frames, 39)
-        Normalised per utterance (:func:`synth.fitting.align.mfcc`).
+        Normalised per utterance (:func:`synth.fitting.features.mfcc`).
     """
     return mfcc(audio, sample_rate_hz=sample_rate_hz, hop_s=HOP_S, deltas=True, accelerations=True)
 
