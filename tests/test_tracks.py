@@ -1,4 +1,4 @@
-"""Tests for synth/tracks.py: similarity transforms, alignments, track reading, mouth measures."""
+"""Tests for synth/fitting/{tracks,model_frame,rest,word_alignment}.py and the mouth measures: transforms, alignments, tracks."""
 from __future__ import annotations
 
 import math
@@ -10,6 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from synth.core import landmarks as L
+from synth.fitting import model_frame as MF
 from synth.fitting import tracks as T
 from synth.fitting import word_alignment as W
 from synth.core.errors import DataFileError, InputError, TimingFormatError
@@ -39,7 +40,7 @@ def grid_arrays(path: Path):
 
 def write_grid(path: Path, times, detected, lip, head=None, *, fmt="%.12f") -> Path:
     """Write a GRID-format track (empty cells where a value is NaN)."""
-    names = list(L.POINT_NAMES) + (list(T.HEAD_POINT_NAMES) if head is not None else [])
+    names = list(L.POINT_NAMES) + (list(MF.HEAD_POINT_NAMES) if head is not None else [])
     cols = ["frame", "time_s", "detected"] + [f"{n}_{ax}" for n in names for ax in "xy"]
     pts = lip if head is None else np.concatenate([lip, head], axis=1)
     lines = [",".join(cols)]
@@ -91,30 +92,30 @@ def test_similarity_transform_recovers_a_known_transform(seed, n, scale, angle, 
     rng = np.random.default_rng(seed)
     src = rng.normal(0.0, 10.0, size=(n, 2)) + rng.uniform(-50, 50, size=2)
     t = np.array([tx, ty])
-    dst = T.apply_similarity(src, scale=scale, rotation=rot(angle), translation=t)
-    s_hat, r_hat, t_hat = T.similarity_transform(src, dst)
+    dst = MF.apply_similarity(src, scale=scale, rotation=rot(angle), translation=t)
+    s_hat, r_hat, t_hat = MF.similarity_transform(src, dst)
     assert abs(s_hat - scale) < 1e-9 * max(1.0, scale)
     np.testing.assert_allclose(r_hat, rot(angle), atol=1e-9)
     np.testing.assert_allclose(t_hat, t, atol=1e-9)
-    np.testing.assert_allclose(T.apply_similarity(src, scale=s_hat, rotation=r_hat, translation=t_hat), dst, atol=1e-9)
+    np.testing.assert_allclose(MF.apply_similarity(src, scale=s_hat, rotation=r_hat, translation=t_hat), dst, atol=1e-9)
 
 
 def test_similarity_transform_weights_ignore_an_outlier():
     rng = np.random.default_rng(1)
     src = rng.normal(size=(6, 2))
-    dst = T.apply_similarity(src, scale=2.0, rotation=rot(0.3), translation=np.array([1.0, -2.0]))
+    dst = MF.apply_similarity(src, scale=2.0, rotation=rot(0.3), translation=np.array([1.0, -2.0]))
     dst[5] += 40.0  # a gross outlier, weighted out
-    s, r, t = T.similarity_transform(src, dst, weights=np.array([1, 1, 1, 1, 1, 0.0]))
+    s, r, t = MF.similarity_transform(src, dst, weights=np.array([1, 1, 1, 1, 1, 0.0]))
     assert s == pytest.approx(2.0, abs=1e-12)
     np.testing.assert_allclose(r, rot(0.3), atol=1e-12)
-    unweighted = T.similarity_transform(src, dst)
+    unweighted = MF.similarity_transform(src, dst)
     assert abs(unweighted[0] - 2.0) > 1e-3  # the outlier does matter without the weights
 
 
 def test_similarity_transform_never_reflects():
     src = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [3.0, 1.0]])
     mirrored = src * [-1.0, 1.0]
-    _, r, _ = T.similarity_transform(src, mirrored)
+    _, r, _ = MF.similarity_transform(src, mirrored)
     assert np.linalg.det(r) == pytest.approx(1.0)
 
 
@@ -133,12 +134,12 @@ def test_similarity_transform_never_reflects():
 )
 def test_similarity_transform_rejects_bad_input(src, dst, weights):
     with pytest.raises(InputError):
-        T.similarity_transform(src, dst, weights=weights)
+        MF.similarity_transform(src, dst, weights=weights)
 
 
 def test_apply_similarity_checks_shapes():
     with pytest.raises(InputError, match="rotation"):
-        T.apply_similarity(np.zeros((4, 2)), scale=1.0, rotation=np.eye(3), translation=np.zeros(2))
+        MF.apply_similarity(np.zeros((4, 2)), scale=1.0, rotation=np.eye(3), translation=np.zeros(2))
 
 
 # --------------------------------------------------------------------------------------
@@ -301,7 +302,7 @@ def _head_motion(rng, n_frames, amount):
 def _move(points, angle, scale, shift, centre=np.array([180.0, 144.0])):
     out = np.empty_like(points)
     for f in range(points.shape[0]):
-        out[f] = T.apply_similarity(points[f] - centre, scale=scale[f], rotation=rot(angle[f]), translation=centre + shift[f])
+        out[f] = MF.apply_similarity(points[f] - centre, scale=scale[f], rotation=rot(angle[f]), translation=centre + shift[f])
     return out
 
 
@@ -525,7 +526,7 @@ def test_mouth_measures_reject_wrong_shapes(shape):
 @HYP
 @given(angle=st.floats(-math.pi, math.pi), dx=st.floats(-100, 100), dy=st.floats(-100, 100))
 def test_distance_measures_ignore_rigid_motion(angle, dx, dy):
-    moved = T.apply_similarity(POSE, scale=1.0, rotation=rot(angle), translation=np.array([dx, dy]))
+    moved = MF.apply_similarity(POSE, scale=1.0, rotation=rot(angle), translation=np.array([dx, dy]))
     for fn in (L.inner_aperture_mm, L.outer_aperture_mm, L.width_mm):
         assert fn(moved) == pytest.approx(fn(POSE), abs=1e-9)
 

@@ -1,25 +1,26 @@
-"""Reading and normalising measured lip tracks.
+"""Reading measured lip tracks into the model's frame.
 
 A lip track is the trajectory of the seven points Waters & Frisbie (1995,
 section 5.3) digitised on the mouth: the two lip corners, the upper and lower
 vermilion margins and inner lip edges at the midline, and the chin.  This module
-reads two formats and brings both into the model's frame:
+reads two formats and brings both into the model's frame
+(:mod:`synth.fitting.model_frame`: millimetres, y up, rest-centred, rest width 50 mm):
 
 * **GRID pixel tracks** (``frame,time_s,detected,<point>_x,<point>_y,...``):
   detector output in image pixels, y down, with optional head points
-  (:data:`HEAD_POINT_NAMES`).  See :func:`read_track` for the normalisation.
+  (:data:`~synth.fitting.model_frame.HEAD_POINT_NAMES`).
 * **musclemouth tracks** (``frame,time_s,phoneme,<pt>_x_mm,<pt>_y_mm,<pt>_x_px,
   <pt>_y_px,...,u_<control>``), the project's own ``--track`` output.  Their
   millimetres are already normalised and are read as they are.
 
-The model frame
----------------
-Millimetres, x to image right, y **up**.  The origin is the mouth centre at rest
-(midpoint of the rest ``upper_inner`` and ``lower_inner``), the x axis is
-parallel to the rest line from ``corner_left`` to ``corner_right``, and the
-scale is fixed by the convention *rest mouth width = 50 mm*
-(:data:`REST_WIDTH_MM`).  A threshold in mm then means the same in every data
-set, whatever the camera distance.
+A pixel track is normalised in steps:
+
+1. **Validity.** A frame is valid when ``detected`` (if present) is not 0
+   and all seven lip points and all head points present in the header are
+   numbers.  Invalid frames stay as NaN rows and are never used for rest.
+2. **Rest frames** (:func:`synth.fitting.rest.choose_rest_frames`).
+3. **Head motion, rest pose, normalisation**
+   (:func:`synth.fitting.model_frame.stabilise`, :func:`~synth.fitting.model_frame.normalise`).
 
 The mouth measures over ``(..., 7, 2)`` point arrays in that frame are in
 :mod:`synth.core.landmarks`.
@@ -27,8 +28,6 @@ The mouth measures over ``(..., 7, 2)`` point arrays in that frame are in
 from __future__ import annotations
 
 import csv
-import logging
-import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -37,211 +36,15 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..core.errors import DataFileError, InputError, TimingFormatError
+from ..core.errors import DataFileError, InputError
 from ..core.landmarks import INDEX, POINT_NAMES, point_distance, width_mm
 from ..model.geometry import REST_WIDTH_MM
-from .word_alignment import read_word_alignment, speech_span_s
+from .model_frame import HEAD_POINT_NAMES, HeadMotion, _readonly, normalise, stabilise
+from .rest import (DEFAULT_OFFSET_GUARD_S, DEFAULT_ONSET_GUARD_S, check_rest_options, choose_rest_frames,
+                   words_from_phonemes)
+from .word_alignment import read_word_alignment
 
-logger = logging.getLogger(__name__)
-
-#: The seven lip points, in the order of the ``points`` axis of every array here.
-#: Sides are *image* sides: ``corner_left`` has the smaller image x.
-#: Head reference points of the GRID tracks (MediaPipe mesh 1, 33, 263, 133, 362).
-#: They move with the skull, not the lips, so they carry the head motion.
-HEAD_POINT_NAMES = (
-    "nose_tip",
-    "eye_outer_left",
-    "eye_outer_right",
-    "eye_inner_left",
-    "eye_inner_right",
-)
-#: Weight of each head point in the per-frame head fit, in HEAD_POINT_NAMES order.
-#: Equal weights, checked on 80 GRID s1 utterances: the nose tip follows the mouth
-#: a little (its fit residual grows from 0.23 to 0.62 px as the lips open), but
-#: dropping it (eyes only) made the stabilised lips noisier (rest-frame SD
-#: 0.26/0.37 mm x/y against 0.24/0.33 mm) and weight 0.3 was no better overall.
-HEAD_POINT_WEIGHTS = (1.0, 1.0, 1.0, 1.0, 1.0)
-#: Convention fixing the model's scale: the rest corner-to-corner distance.
-
-#: Default number of leading valid frames used as rest when no alignment is known.
-#: 10 frames = 0.4 s at 25 fps; GRID s1's shortest leading silence is 0.37 s.
-DEFAULT_REST_FRAME_COUNT = 10
-#: Fewest rest frames accepted from a silence before falling back to another source.
-#: Three frames make the per-point median reject one outlier frame.
-MIN_REST_FRAMES = 3
-#: Leading-silence frames this close before the speech onset are not rest.
-#: Tuned on GRID s1 (240 utterances): the median inner aperture rises from
-#: 0.2 mm to ~3.5-3.9 mm 160-200 ms before the acoustic onset (breath and
-#: preparatory opening) and the lips are still in the onset closure at 0-120 ms,
-#: so only frames at least 300 ms before the onset look like rest.
-DEFAULT_ONSET_GUARD_S = 0.30
-#: Trailing-silence frames this close after the speech offset are not rest.
-#: Tuned on GRID s1: the median inner aperture is 0.22 mm at the offset and
-#: settles to 0.15 mm (90th percentile 0.30 mm) 80 ms later; 120 ms adds a frame
-#: of margin at 25 fps.
-DEFAULT_OFFSET_GUARD_S = 0.12
-#: Rounds of generalised Procrustes averaging of the rest-frame head points.
-#: On GRID s1 (48 utterances checked) one round is within 4e-4 px of the
-#: converged mean and two within 1e-7 px; three cost nothing.
-_GPA_ROUNDS = 3
-
-_REST_SOURCES = ("trailing", "leading", "both")
-
-
-# --------------------------------------------------------------------------------------
-# Similarity transforms
-# --------------------------------------------------------------------------------------
-
-
-def similarity_transform(
-    src: np.ndarray, dst: np.ndarray, *, weights: np.ndarray | None = None
-) -> tuple[float, np.ndarray, np.ndarray]:
-    """Least-squares similarity transform mapping ``src`` onto ``dst`` (Umeyama 1991).
-
-    Finds the uniform scale ``s``, proper rotation ``R`` (det +1, no reflection)
-    and translation ``t`` minimising ``sum_i w_i ||s R src_i + t - dst_i||^2``.
-
-    Parameters
-    ----------
-    src, dst : ndarray, shape (N, d)
-        Corresponding points, ``N >= 2``; ``d`` is usually 2.
-    weights : ndarray, shape (N,), optional
-        Non-negative point weights (default all 1); at least two must be > 0.
-
-    Returns
-    -------
-    scale : float
-    rotation : ndarray, shape (d, d)
-    translation : ndarray, shape (d,)
-
-    Raises
-    ------
-    InputError
-        If the shapes differ or are not (N, d) with N >= 2, if a value is not
-        finite, or if ``src`` has all its points in one place.
-    """
-    src = np.asarray(src, dtype=float)
-    dst = np.asarray(dst, dtype=float)
-    if src.ndim != 2 or src.shape != dst.shape or src.shape[0] < 2:
-        raise InputError(
-            f"similarity_transform needs src and dst of one shape (N, d) with N >= 2; got {src.shape} and {dst.shape}"
-        )
-    if not (np.isfinite(src).all() and np.isfinite(dst).all()):
-        raise InputError("similarity_transform got non-finite points; expected finite src and dst")
-    n, d = src.shape
-    if weights is None:
-        w = np.full(n, 1.0 / n)
-    else:
-        w = np.asarray(weights, dtype=float)
-        if w.shape != (n,) or not np.isfinite(w).all() or (w < 0).any() or np.count_nonzero(w) < 2:
-            raise InputError(
-                f"similarity_transform weights {np.asarray(weights).tolist()!r}; expected {n} finite values >= 0, "
-                "at least two of them > 0"
-            )
-        w = w / w.sum()
-    mu_src = w @ src
-    mu_dst = w @ dst
-    x = src - mu_src
-    y = dst - mu_dst
-    var_src = float(w @ (x * x).sum(axis=1))
-    if var_src <= 1e-300:
-        raise InputError(f"similarity_transform: all {n} src points coincide at {mu_src.tolist()}; expected spread points")
-    cov = (y * w[:, None]).T @ x
-    u, sing, vt = np.linalg.svd(cov)
-    sign = np.ones(d)
-    # Force a proper rotation: a reflection would mirror the face.
-    if np.linalg.det(u) * np.linalg.det(vt) < 0:
-        sign[-1] = -1.0
-    rotation = (u * sign) @ vt
-    scale = float((sing * sign).sum() / var_src)
-    translation = mu_dst - scale * rotation @ mu_src
-    return scale, rotation, translation
-
-
-def apply_similarity(points: np.ndarray, *, scale: float, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
-    """Apply ``p -> scale * rotation @ p + translation`` to points.
-
-    Parameters
-    ----------
-    points : ndarray, shape (..., d)
-    scale : float
-    rotation : ndarray, shape (d, d)
-    translation : ndarray, shape (d,)
-
-    Returns
-    -------
-    ndarray, shape (..., d)
-    """
-    points = np.asarray(points, dtype=float)
-    rotation = np.asarray(rotation, dtype=float)
-    translation = np.asarray(translation, dtype=float)
-    d = points.shape[-1] if points.ndim else 0
-    if rotation.shape != (d, d) or translation.shape != (d,):
-        raise InputError(
-            f"apply_similarity: points of dimension {d} need rotation ({d}, {d}) and translation ({d},); "
-            f"got {rotation.shape} and {translation.shape}"
-        )
-    return scale * points @ rotation.T + translation
-
-
-def _rotation_2d(angle_rad: float) -> np.ndarray:
-    c, s = math.cos(angle_rad), math.sin(angle_rad)
-    return np.array([[c, -s], [s, c]])
-
-
-
-# --------------------------------------------------------------------------------------
-# The track
-# --------------------------------------------------------------------------------------
-
-
-def _readonly(a: np.ndarray | None) -> np.ndarray | None:
-    if a is None:
-        return None
-    a = np.array(a)  # own copy, so the caller's array stays writable
-    a.setflags(write=False)
-    return a
-
-
-@dataclass(frozen=True)
-class HeadMotion:
-    """Per-frame head motion removed from a pixel track.
-
-    Transform ``f`` maps frame ``f``'s head points (image px with y flipped
-    up) onto :attr:`reference_px`: ``p -> scale[f] * R(rotation_rad[f]) @ p +
-    translation_px[f]``.
-
-    Attributes
-    ----------
-    scale : ndarray, shape (F,)
-        Uniform scale (NaN on invalid frames); ~1 for a still head.
-    rotation_rad : ndarray, shape (F,)
-        Counter-clockwise rotation in the y-up frame.
-    translation_px : ndarray, shape (F, 2)
-    residual_rms_px : ndarray, shape (F,)
-        RMS distance, over the head points, between the transformed head
-        points and the reference: what a similarity cannot explain (detector
-        noise, out-of-plane rotation).
-    displacement_rms_px : ndarray, shape (F,)
-        RMS distance, over the head points, between the raw head points and
-        their per-point median over the rest frames (image px): how far the
-        head had moved, i.e. what the transform removed.
-    reference_px : ndarray, shape (5, 2)
-        Reference head points in :data:`HEAD_POINT_NAMES` order (y up,
-        centroid at 0, eye line along +x, scaled to the mean rest-frame head
-        size in image px): the Procrustes mean over the rest frames.
-    """
-
-    scale: np.ndarray
-    rotation_rad: np.ndarray
-    translation_px: np.ndarray
-    residual_rms_px: np.ndarray
-    displacement_rms_px: np.ndarray
-    reference_px: np.ndarray
-
-    def __post_init__(self) -> None:
-        for name in ("scale", "rotation_rad", "translation_px", "residual_rms_px", "displacement_rms_px", "reference_px"):
-            object.__setattr__(self, name, _readonly(np.asarray(getattr(self, name), dtype=float)))
+__all__ = ["LipTrack", "read_track"]
 
 
 @dataclass(frozen=True)
@@ -456,27 +259,7 @@ def read_track(
 
     The format is recognised from the header: ``<point>_x_mm`` columns mean a
     musclemouth track (read as is); ``<point>_x``/``<point>_y`` pixel columns
-    mean a GRID track, normalised as follows.
-
-    1. **Validity.** A frame is valid when ``detected`` (if present) is not 0
-       and all seven lip points and all head points present in the header are
-       numbers.  Invalid frames stay as NaN rows and are never used for rest.
-    2. **Rest frames** (see ``rest_frames``, ``align``, ``rest_from``).
-    3. **Head motion.** With head points (:data:`HEAD_POINT_NAMES`), image y is
-       flipped up and the reference head is the generalised-Procrustes mean of
-       the rest frames' head points (3 rounds, seeded by the first rest frame),
-       put in a canonical pose (centroid at 0, line from the mean left eye
-       corner to the mean right eye corner along +x, size = mean raw head size
-       over the rest frames, so pixel figures stay image pixels).  Each
-       frame gets the least-squares similarity (:func:`similarity_transform`)
-       from its head points onto the reference, applied to its lip points.
-       Because every step is equivariant, a per-frame similarity applied to
-       all of a frame's points leaves the result unchanged.
-    4. **Rest pose** = per-point, per-coordinate median of the stabilised lip
-       points over the rest frames.
-    5. **Normalisation.** Origin at the rest ``upper_inner``/``lower_inner``
-       midpoint, rotation making rest ``corner_left -> corner_right`` the +x
-       direction, scale making that distance :data:`REST_WIDTH_MM`; y is up.
+    mean a GRID track, normalised as in the module notes.
 
     Parameters
     ----------
@@ -486,9 +269,9 @@ def read_track(
         An int N: the first N valid frames are rest.  A sequence: these row
         indices (invalid ones are dropped).  None (default): from the word
         alignment if there is one, else the first
-        :data:`DEFAULT_REST_FRAME_COUNT` valid frames.
+        :data:`~synth.fitting.rest.DEFAULT_REST_FRAME_COUNT` valid frames.
     align : path-like, sequence of (start_s, end_s, word), bool or None
-        Word alignment (:func:`read_word_alignment`).  None or True: the
+        Word alignment (:func:`~synth.fitting.word_alignment.read_word_alignment`).  None or True: the
         sibling ``<stem>.align`` if it exists.  False: none.  For musclemouth
         tracks without an alignment, the ``phoneme`` column's ``sil`` runs
         stand in for it.
@@ -498,14 +281,14 @@ def read_track(
         leading silence in 53 of 240 utterances (rest inner aperture
         > 1.5 mm, up to 9.7 mm; breath before speaking) but in 1 of 240 in the
         trailing silence.  If the chosen silence has fewer than
-        :data:`MIN_REST_FRAMES` valid frames the other one is used, then the
+        :data:`~synth.fitting.rest.MIN_REST_FRAMES` valid frames the other one is used, then the
         first frames.
     onset_guard_s : float
         Leading-silence frames later than ``onset - onset_guard_s`` are not
-        rest (:data:`DEFAULT_ONSET_GUARD_S`, tuned on GRID s1).
+        rest (:data:`~synth.fitting.rest.DEFAULT_ONSET_GUARD_S`, tuned on GRID s1).
     offset_guard_s : float
         Trailing-silence frames earlier than ``offset + offset_guard_s`` are
-        not rest (:data:`DEFAULT_OFFSET_GUARD_S`).
+        not rest (:data:`~synth.fitting.rest.DEFAULT_OFFSET_GUARD_S`).
 
     Returns
     -------
@@ -514,7 +297,7 @@ def read_track(
     Notes
     -----
     A fallback of the rest source (too few valid silent frames) is logged as a
-    warning on this module's logger.
+    warning on the logger of :mod:`synth.fitting.rest`.
 
     Raises
     ------
@@ -527,35 +310,34 @@ def read_track(
         If the alignment file is malformed.
     """
     path = Path(path)
-    if rest_from not in _REST_SOURCES:
-        raise InputError(f"rest_from={rest_from!r}; expected one of {', '.join(_REST_SOURCES)}")
-    for name, value in (("onset_guard_s", onset_guard_s), ("offset_guard_s", offset_guard_s)):
-        if not (math.isfinite(value) and value >= 0):
-            raise InputError(f"{name}={value!r}; expected a finite number of seconds >= 0")
+    check_rest_options(rest_from=rest_from, onset_guard_s=onset_guard_s, offset_guard_s=offset_guard_s)
     header, rows = _read_csv(path)
+    fmt = _track_format(path, header, rows)
+    base = _numeric_columns(path, header, rows, ["frame", "time_s"])
+    frames, times_s = base[:, 0], base[:, 1]
+    fps = _fps_from(frames, times_s, path)
+    words = _resolve_alignment(path, align)
+    read = _read_mm_track if fmt == "musclemouth_mm" else _read_px_track
+    return read(path, header, rows, frames, times_s, fps, words,
+                dict(rest_frames=rest_frames, rest_from=rest_from, onset_guard_s=onset_guard_s,
+                     offset_guard_s=offset_guard_s))
+
+
+def _track_format(path: Path, header: list[str], rows: list[list[str]]) -> str:
+    """``"musclemouth_mm"`` or ``"grid_px"``, from the header."""
     if not rows:
         raise DataFileError(f"track {str(path)!r} has a header but no frame rows")
     for col in ("frame", "time_s"):
         if col not in header:
             raise DataFileError(f"track {str(path)!r} has no {col!r} column; header is {','.join(header)}")
     if all(c in header for c in _xy_columns(POINT_NAMES, "_mm")):
-        fmt = "musclemouth_mm"
-    elif all(c in header for c in _xy_columns(POINT_NAMES)):
-        fmt = "grid_px"
-    else:
-        raise DataFileError(
-            f"track {str(path)!r}: header {','.join(header)!r} has neither <point>_x_mm/_y_mm nor <point>_x/_y "
-            f"columns for all of {', '.join(POINT_NAMES)}"
-        )
-    base = _numeric_columns(path, header, rows, ["frame", "time_s"])
-    frames, times_s = base[:, 0], base[:, 1]
-    fps = _fps_from(frames, times_s, path)
-    words = _resolve_alignment(path, align)
-    if fmt == "musclemouth_mm":
-        return _read_mm_track(path, header, rows, frames, times_s, fps, words, rest_frames, rest_from,
-                              onset_guard_s, offset_guard_s)
-    return _read_px_track(path, header, rows, frames, times_s, fps, words, rest_frames, rest_from,
-                          onset_guard_s, offset_guard_s)
+        return "musclemouth_mm"
+    if all(c in header for c in _xy_columns(POINT_NAMES)):
+        return "grid_px"
+    raise DataFileError(
+        f"track {str(path)!r}: header {','.join(header)!r} has neither <point>_x_mm/_y_mm nor <point>_x/_y "
+        f"columns for all of {', '.join(POINT_NAMES)}"
+    )
 
 
 def _resolve_alignment(path: Path, align) -> tuple[tuple[float, float, str], ...] | None:
@@ -576,105 +358,7 @@ def _resolve_alignment(path: Path, align) -> tuple[tuple[float, float, str], ...
         raise InputError(f"align={align!r}; expected a path or a sequence of (start_s, end_s, word)") from exc
     return words
 
-
-def _choose_rest_frames(
-    path: Path,
-    times_s: np.ndarray,
-    valid: np.ndarray,
-    words,
-    rest_frames,
-    rest_from: str,
-    onset_guard_s: float,
-    offset_guard_s: float,
-) -> tuple[np.ndarray, str]:
-    valid_idx = np.flatnonzero(valid)
-    if valid_idx.size == 0:
-        raise DataFileError(f"track {str(path)!r} has no valid frame; expected at least one with all points")
-    if rest_frames is not None and not isinstance(rest_frames, (bool, np.bool_)):
-        if isinstance(rest_frames, (int, np.integer)):
-            if rest_frames < 1:
-                raise InputError(f"rest_frames={rest_frames}; expected a count >= 1 or a sequence of frame rows")
-            return valid_idx[: int(rest_frames)], "first_frames"
-        try:
-            idx = np.asarray(rest_frames, dtype=int).ravel()
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"rest_frames={rest_frames!r}; expected an int or a sequence of row indices") from exc
-        n = len(times_s)
-        if idx.size and (idx.min() < -n or idx.max() >= n):
-            raise InputError(f"rest_frames has rows outside 0..{n - 1}: {idx.tolist()}")
-        idx = np.unique(idx % n)
-        idx = idx[valid[idx]]
-        if idx.size == 0:
-            raise InputError(f"rest_frames {np.asarray(rest_frames).tolist()} has no valid frame of {path}")
-        return idx, "explicit"
-    if rest_frames is not None:
-        raise InputError(f"rest_frames={rest_frames!r}; expected an int or a sequence of row indices")
-    span = speech_span_s(words) if words else None
-    if span is not None:
-        onset_s, offset_s = span
-        eps = 1e-6  # frame times are rounded to 1 ms
-        lead = np.flatnonzero(valid & (times_s < onset_s - onset_guard_s - eps))
-        trail = np.flatnonzero(valid & (times_s >= offset_s + offset_guard_s - eps))
-        order = {
-            "trailing": [(trail, "trailing_silence"), (lead, "leading_silence")],
-            "leading": [(lead, "leading_silence"), (trail, "trailing_silence")],
-            "both": [(np.union1d(lead, trail), "both_silences")],
-        }[rest_from]
-        for idx, label in order:
-            if idx.size >= MIN_REST_FRAMES:
-                if label != order[0][1]:
-                    logger.warning("%s: too few valid %s frames; rest taken from the %s", path, order[0][1], label)
-                return idx, label
-        logger.warning("%s: fewer than %d valid silent frames; rest = first %d valid frames",
-                       path, MIN_REST_FRAMES, DEFAULT_REST_FRAME_COUNT)
-    return valid_idx[:DEFAULT_REST_FRAME_COUNT], "first_frames"
-
-
-def _normaliser(rest: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-    """Similarity (s, R, t) taking a rest pose (7, 2; y up) to the model frame."""
-    origin = 0.5 * (rest[INDEX["upper_inner"]] + rest[INDEX["lower_inner"]])
-    d = rest[INDEX["corner_right"]] - rest[INDEX["corner_left"]]
-    width = float(np.hypot(*d))
-    if not width > 0:
-        raise DataFileError(f"rest mouth width is {width} px; expected corners apart")
-    rot = _rotation_2d(-math.atan2(d[1], d[0]))
-    scale = REST_WIDTH_MM / width
-    return scale, rot, -scale * rot @ origin
-
-
-def _procrustes_reference(heads: np.ndarray) -> np.ndarray:
-    """Generalised Procrustes mean of head point sets (R, 5, 2), canonical pose."""
-    ref = heads[0]
-    for _ in range(_GPA_ROUNDS):
-        aligned = []
-        for h in heads:
-            s, r, t = similarity_transform(h, ref, weights=np.asarray(HEAD_POINT_WEIGHTS))
-            aligned.append(apply_similarity(h, scale=s, rotation=r, translation=t))
-        ref = np.mean(aligned, axis=0)
-    ref = ref - ref.mean(axis=0)
-    # Procrustes means live at the scale of the seed frame; rescale to the mean
-    # raw head size so pixel figures (rest_width_px) are typical image pixels.
-    # A uniform rescale of the reference scales every stabilised point alike,
-    # which the normalisation removes, so points_mm do not depend on it.
-    size = np.sqrt((ref**2).sum(axis=1).mean())
-    raw_size = np.mean([np.sqrt(((h - h.mean(axis=0)) ** 2).sum(axis=1).mean()) for h in heads])
-    ref = ref * (raw_size / size)
-    h = {n: i for i, n in enumerate(HEAD_POINT_NAMES)}
-    left = 0.5 * (ref[h["eye_outer_left"]] + ref[h["eye_inner_left"]])
-    right = 0.5 * (ref[h["eye_outer_right"]] + ref[h["eye_inner_right"]])
-    d = right - left
-    return ref @ _rotation_2d(-math.atan2(d[1], d[0])).T
-
-
-def _affine(scale: float, rot: np.ndarray, t: np.ndarray) -> np.ndarray:
-    m = np.eye(3)
-    m[:2, :2] = scale * rot
-    m[:2, 2] = t
-    return m
-
-
-def _read_px_track(path, header, rows, frames, times_s, fps, words, rest_frames, rest_from,
-                   onset_guard_s, offset_guard_s) -> LipTrack:
+def _read_px_track(path, header, rows, frames, times_s, fps, words, rest_options) -> LipTrack:
     n = len(rows)
     lip_px = _numeric_columns(path, header, rows, _xy_columns(POINT_NAMES)).reshape(n, len(POINT_NAMES), 2)
     has_head = all(c in header for c in _xy_columns(HEAD_POINT_NAMES))
@@ -689,50 +373,9 @@ def _read_px_track(path, header, rows, frames, times_s, fps, words, rest_frames,
     if "detected" in header:
         detected = _numeric_columns(path, header, rows, ["detected"])[:, 0]
         valid &= detected != 0
-    rest_idx, rest_source = _choose_rest_frames(
-        path, times_s, valid, words, rest_frames, rest_from, onset_guard_s, offset_guard_s
-    )
-
-    flip = np.array([1.0, -1.0])  # image y down -> model y up
-    lip_up = lip_px * flip
-    stab = np.full_like(lip_up, np.nan)
-    frame_maps = np.full((n, 3, 3), np.nan)  # y-up px -> stabilised px
-    head_motion = None
-    if has_head:
-        head_up = head_px * flip
-        ref = _procrustes_reference(head_up[rest_idx])
-        scale = np.full(n, np.nan)
-        angle = np.full(n, np.nan)
-        shift = np.full((n, 2), np.nan)
-        resid = np.full(n, np.nan)
-        disp = np.full(n, np.nan)
-        for f in np.flatnonzero(valid):
-            s, r, t = similarity_transform(head_up[f], ref, weights=np.asarray(HEAD_POINT_WEIGHTS))
-            scale[f], angle[f], shift[f] = s, math.atan2(r[1, 0], r[0, 0]), t
-            stab[f] = apply_similarity(lip_up[f], scale=s, rotation=r, translation=t)
-            frame_maps[f] = _affine(s, r, t)
-            moved = apply_similarity(head_up[f], scale=s, rotation=r, translation=t) - ref
-            resid[f] = math.sqrt(float((moved**2).sum(axis=1).mean()))
-        # Displacement: how far the raw head points are from where they sit at rest,
-        # in image pixels -- the motion the stabilisation had to remove.
-        rest_head = np.median(head_up[rest_idx], axis=0)
-        disp[valid] = np.sqrt(((head_up[valid] - rest_head) ** 2).sum(axis=2).mean(axis=1))
-        head_motion = HeadMotion(scale, angle, shift, resid, disp, ref)
-    else:
-        stab[valid] = lip_up[valid]
-        frame_maps[valid] = np.eye(3)
-
-    rest_px = np.median(stab[rest_idx], axis=0)
-    k, rot, t = _normaliser(rest_px)
-    points_mm = np.full_like(stab, np.nan)
-    points_mm[valid] = apply_similarity(stab[valid], scale=k, rotation=rot, translation=t)
-    rest_mm = apply_similarity(rest_px, scale=k, rotation=rot, translation=t)
-    norm = _affine(k, rot, t)
-    flip_m = np.diag([1.0, -1.0, 1.0])
-    px_to_mm = np.full((n, 3, 3), np.nan)
-    for f in np.flatnonzero(valid):
-        px_to_mm[f] = norm @ frame_maps[f] @ flip_m
-    rest_width_px = float(REST_WIDTH_MM / k)
+    rest_idx, rest_source = choose_rest_frames(path, times_s, valid, words=words, **rest_options)
+    stab, frame_maps, head_motion = stabilise(lip_px, head_px, valid=valid, rest_idx=rest_idx)
+    points_mm, rest_mm, px_to_mm, rest_width_px = normalise(stab, frame_maps, valid=valid, rest_idx=rest_idx)
     return LipTrack(
         source=str(path),
         format="grid_px",
@@ -754,21 +397,7 @@ def _read_px_track(path, header, rows, frames, times_s, fps, words, rest_frames,
     )
 
 
-def _words_from_phonemes(times_s: np.ndarray, phonemes: Sequence[str], fps: float):
-    """A stand-in alignment: one entry per run of equal per-frame phonemes."""
-    words = []
-    start = 0
-    for i in range(1, len(phonemes) + 1):
-        if i == len(phonemes) or phonemes[i] != phonemes[start]:
-            end_s = times_s[i] if i < len(phonemes) else times_s[-1] + 1.0 / fps
-            label = phonemes[start] if phonemes[start] else "sil"
-            words.append((float(times_s[start]), float(end_s), label))
-            start = i
-    return tuple(words)
-
-
-def _read_mm_track(path, header, rows, frames, times_s, fps, words, rest_frames, rest_from,
-                   onset_guard_s, offset_guard_s) -> LipTrack:
+def _read_mm_track(path, header, rows, frames, times_s, fps, words, rest_options) -> LipTrack:
     n = len(rows)
     points_mm = _numeric_columns(path, header, rows, _xy_columns(POINT_NAMES, "_mm")).reshape(n, len(POINT_NAMES), 2)
     valid = np.isfinite(points_mm).all(axis=(1, 2))
@@ -787,10 +416,8 @@ def _read_mm_track(path, header, rows, frames, times_s, fps, words, rest_frames,
         controls = {c[2:]: vals[:, i] for i, c in enumerate(control_cols)}
     rest_words = words
     if rest_words is None and phonemes is not None:
-        rest_words = _words_from_phonemes(times_s, phonemes, fps)
-    rest_idx, rest_source = _choose_rest_frames(
-        path, times_s, valid, rest_words, rest_frames, rest_from, onset_guard_s, offset_guard_s
-    )
+        rest_words = words_from_phonemes(times_s, phonemes, fps=fps)
+    rest_idx, rest_source = choose_rest_frames(path, times_s, valid, words=rest_words, **rest_options)
     rest_mm = np.median(points_mm[rest_idx], axis=0)
     rest_width_px = px_per_mm = None
     if points_px is not None:
