@@ -27,7 +27,10 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from synth.fitting.fit import DEFAULT_REGULARISATION_MM, fit_dynamic, fit_static, network_for_track, rest_offset_mm  # noqa: E402
+from synth.fitting.dynamic import fit_dynamic  # noqa: E402
+from synth.fitting.fit import network_for_track, rest_offset_mm  # noqa: E402
+from synth.fitting.search import DEFAULT_REGULARISATION_MM  # noqa: E402
+from synth.fitting.static import fit_static  # noqa: E402
 from synth.fitting.tracks import read_track  # noqa: E402
 
 TRACKS = Path("/work/shared/data/grid_s1/tracks")

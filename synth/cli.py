@@ -324,7 +324,9 @@ def fit_main(argv: list[str] | None = None) -> int:
                                           progress=_ProgressBar(not args.quiet, "aligning", "steps"))
             print(f"{args.out}: {len(paths)} alignments")
         else:
-            from synth.fitting.fit import fit_dynamic, fit_static, network_for_track, rest_offset_mm, write_fit_csv
+            from synth.fitting.dynamic import fit_dynamic
+            from synth.fitting.fit import network_for_track, rest_offset_mm, write_fit_csv
+            from synth.fitting.static import fit_static
             from synth.fitting.tracks import read_track
             track = read_track(args.track, align=args.align)
             net = network_for_track(track.rest_mm)

@@ -1,4 +1,4 @@
-"""Tests for synth/fit.py: the per-frame Nelder-Mead parameter determination (section 5.3)."""
+"""Tests for synth/fitting/{fit,search,static,dynamic}.py: the per-frame Nelder-Mead parameter determination (section 5.3)."""
 from __future__ import annotations
 
 import csv
@@ -7,15 +7,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import synth.fitting.fit as fit_module
+import synth.fitting.static as static_module
 from synth.core.controls import ControlSchedule
 from synth.model.dynamics import State, simulate
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import InputError, OutputError
-from synth.fitting.fit import (
-    PRECISE_SEARCH, FitResult, SearchOptions, fit_dynamic, fit_static, network_for_track, rest_offset_mm,
-    write_fit_csv,
-)
+from synth.fitting.dynamic import fit_dynamic
+from synth.fitting.fit import FitResult, network_for_track, rest_offset_mm, write_fit_csv
+from synth.fitting.search import PRECISE_SEARCH, SearchOptions
+from synth.fitting.static import fit_static
 from synth.fitting.tracks import read_track
 
 from shared_data import GRID_DIR, needs_shared
@@ -64,13 +64,13 @@ def test_every_tried_vector_is_within_bounds(net, monkeypatch):
     """Unreachable targets (mouth 80 mm wide, chin 30 mm below its range) push the search to
     the bounds; no vector it tries, nor the result, leaves them."""
     seen = []
-    real = fit_module.equilibrium
+    real = static_module.equilibrium
 
     def spy(net_, u=None, **kw):
         seen.append(np.array(u, float))
         return real(net_, u, **kw)
 
-    monkeypatch.setattr(fit_module, "equilibrium", spy)
+    monkeypatch.setattr(static_module, "equilibrium", spy)
     target = net.landmarks(net.rest_positions_mm).copy()
     target[0, 0], target[1, 0] = -40.0, 40.0
     target[[3, 5, 6], 1] -= 30.0

@@ -40,8 +40,10 @@ from ..core.data import CHECKOUT_DIR, SHARED_DATA_DIR, load_yaml
 from ..core.errors import DataFileError, InputError, OutputError
 from ..model.equilibrium import equilibrium
 from ..core.fileio import atomic_output
-from .fit import (DEFAULT_REGULARISATION_MM, SearchOptions, fit_dynamic, fit_static, network_for_track,
-                  rest_offset_mm)
+from .dynamic import fit_dynamic
+from .fit import network_for_track, rest_offset_mm
+from .search import DEFAULT_REGULARISATION_MM, SearchOptions
+from .static import fit_static
 from ..model.dynamics import simulate
 from ..core.landmarks import POINT_NAMES
 from ..model.geometry import ModelSpec, build_network
