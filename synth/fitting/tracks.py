@@ -376,16 +376,9 @@ def _read_px_track(path, header, rows, frames, times_s, fps, words, rest_options
     rest_idx, rest_source = choose_rest_frames(path, times_s, valid, words=words, **rest_options)
     stab, frame_maps, head_motion = stabilise(lip_px, head_px, valid=valid, rest_idx=rest_idx)
     points_mm, rest_mm, px_to_mm, rest_width_px = normalise(stab, frame_maps, valid=valid, rest_idx=rest_idx)
-    return LipTrack(
-        source=str(path),
-        format="grid_px",
-        times_s=times_s,
+    return _lip_track(
+        path, "grid_px", frames, times_s, fps, valid, rest_idx, rest_source,
         points_mm=points_mm,
-        valid=valid,
-        fps=fps,
-        frame_index=np.nan_to_num(frames, nan=-1).astype(int),
-        rest_frames=rest_idx,
-        rest_source=rest_source,
         rest_mm=rest_mm,
         rest_width_px=rest_width_px,
         px_per_mm=rest_width_px / REST_WIDTH_MM,
@@ -426,16 +419,9 @@ def _read_mm_track(path, header, rows, frames, times_s, fps, words, rest_options
             ratio = point_distance(points_px[ok], "corner_left", "corner_right") / width_mm(points_mm[ok])
             px_per_mm = float(np.median(ratio))
             rest_width_px = px_per_mm * REST_WIDTH_MM
-    return LipTrack(
-        source=str(path),
-        format="musclemouth_mm",
-        times_s=times_s,
+    return _lip_track(
+        path, "musclemouth_mm", frames, times_s, fps, valid, rest_idx, rest_source,
         points_mm=points_mm,
-        valid=valid,
-        fps=fps,
-        frame_index=np.nan_to_num(frames, nan=-1).astype(int),
-        rest_frames=rest_idx,
-        rest_source=rest_source,
         rest_mm=rest_mm,
         rest_width_px=rest_width_px,
         px_per_mm=px_per_mm,
@@ -445,3 +431,18 @@ def _read_mm_track(path, header, rows, frames, times_s, fps, words, rest_options
         controls=controls,
     )
 
+
+def _lip_track(path: Path, fmt: str, frames: np.ndarray, times_s: np.ndarray, fps: float, valid: np.ndarray,
+               rest_idx: np.ndarray, rest_source: str, **fields) -> LipTrack:
+    """The :class:`LipTrack` of either format: the columns both share, and the format's ``fields``."""
+    return LipTrack(
+        source=str(path),
+        format=fmt,
+        times_s=times_s,
+        valid=valid,
+        fps=fps,
+        frame_index=np.nan_to_num(frames, nan=-1).astype(int),
+        rest_frames=rest_idx,
+        rest_source=rest_source,
+        **fields,
+    )
