@@ -9,7 +9,7 @@ import pytest
 
 import synth.fitting.static as static_module
 from synth.core.controls import ControlSchedule
-from synth.model.dynamics import State, simulate
+from synth.model.dynamics import Simulator, State, simulate
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import InputError, OutputError
 from synth.fitting.dynamic import fit_dynamic
@@ -178,6 +178,21 @@ def test_dynamic_carries_the_state_across_an_invalid_frame(net, table):
     full = fit_dynamic(net, target_full, fps=25.0, options=TINY)
     assert np.isfinite(gap.controls[2]).all()
     assert not np.allclose(gap.positions_mm[2], full.positions_mm[2], atol=1e-3)
+
+
+def test_dynamic_holds_the_last_fitted_vector_over_an_invalid_frame(net, table):
+    """Frame 2's posture is frame 0's state driven one interval by frame 0's vector (the gap),
+    then one by frame 2's: replayed step by step, the simulation lands on the fitted positions."""
+    target = _four_frames(net, table)[:3]
+    r = fit_dynamic(net, target, fps=25.0, options=TINY)
+    dt = 1.0 / 25.0
+    schedule = ControlSchedule.constant(net.controls.rest(), net.controls.names)
+    state = State(0.0, r.positions_mm[0].copy(), np.zeros((net.n_bodies, 2)))
+    for u in (r.controls[0], r.controls[2]):
+        sim = Simulator(net, schedule, state=state)
+        sim.step(net.controls.expand(u), dt)
+        state = State(state.time_s + dt, sim.X, sim.V)
+    np.testing.assert_allclose(state.positions_mm, r.positions_mm[2], atol=1e-9)
 
 
 def test_no_valid_frames_gives_all_nan(net):
