@@ -74,7 +74,8 @@ def fit_dynamic(net: Network, target_points_mm: np.ndarray, *, fps: float, valid
     ModelError
         If the simulation diverges.
     """
-    target, ok, reg, u_prev, options = prepare_fit(net, target_points_mm, valid, regularisation, towards, x0, options)
+    target, ok, reg, u_prev, options = prepare_fit(
+        net, target_points_mm, valid=valid, regularisation=regularisation, towards=towards, x0=x0, options=options)
     dt = 1.0 / _check_fps(fps, integrator)
     F = target.shape[0]
     tf = BoundsTransform(net)

@@ -28,8 +28,8 @@ from __future__ import annotations
 import csv
 import os
 import time
-from dataclasses import dataclass, field
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -180,7 +180,7 @@ def _check_valid(target: np.ndarray, valid) -> np.ndarray:
     return v
 
 
-def prepare_fit(net, target_points_mm, valid, regularisation, towards, x0, options):
+def prepare_fit(net, target_points_mm, *, valid, regularisation, towards, x0, options):
     """Checked inputs of a fit: targets (F, 7, 2), frames to fit (F,), ridge weight, start vector, options."""
     target = _check_points(target_points_mm, what="target points")
     ok = _check_valid(target, valid)

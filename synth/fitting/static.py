@@ -73,7 +73,8 @@ def fit_static(net: Network, target_points_mm: np.ndarray, *, valid: np.ndarray 
         within bounds).  Vectors tried by the search whose equilibrium does not converge are
         scored as infinite (logged at debug level).
     """
-    target, ok, reg, u_prev, options = prepare_fit(net, target_points_mm, valid, regularisation, towards, x0, options)
+    target, ok, reg, u_prev, options = prepare_fit(
+        net, target_points_mm, valid=valid, regularisation=regularisation, towards=towards, x0=x0, options=options)
     weights = check_point_weights(point_weights)
     F = target.shape[0]
     tf = BoundsTransform(net)
