@@ -360,7 +360,7 @@ def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: 
               f"{doc['generated_by'].count('--refine-visemes')} control-space step(s), this one in "
               f"{time.perf_counter() - t0:.0f} s")
     elif args.write_alignments is not None:
-        from synth.fitting.align import write_grid_alignments
+        from synth.fitting.grid import write_grid_alignments
         from synth.fitting.experiment import grid_ids, split_ids
         train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
         paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,
@@ -368,7 +368,9 @@ def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: 
                                       progress=_ProgressBar(not args.quiet, "aligning", "steps"))
         print(f"{args.out}: {len(paths)} alignments")
     else:
-        from synth.fitting.fit import fit_dynamic, fit_static, network_for_track, rest_offset_mm, write_fit_csv
+        from synth.fitting.dynamic import fit_dynamic
+        from synth.fitting.fit import network_for_track, rest_offset_mm, write_fit_csv
+        from synth.fitting.static import fit_static
         from synth.fitting.tracks import read_track
         track = read_track(args.track, align=args.align)
         net = network_for_track(track.rest_mm)
