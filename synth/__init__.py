@@ -4,14 +4,16 @@ The names a library user needs, imported on first use (PEP 562), so that ``impor
 cheap and loads neither OpenCV, PyAV nor espeak-ng::
 
     import synth
-    synth.say("what's up doc", output="doc.mp4")                  # text -> video with speech
-    timeline = synth.read_timing("speech.TextGrid")               # any supported timing file
-    synth.animate(timeline, "lips.mp4", options=synth.Options(audio="speech.wav"))
-    animator = synth.Animator()                                    # stream postures live
+    synth.say("what's up doc", output="doc.mp4")                 # text -> video with speech
+    synth.say_timing("speech.TextGrid", audio_path="speech.wav", output="lips.mp4")
+    timeline = synth.read_timing("speech.TextGrid")              # any supported timing file
+    synth.animate(timeline, "lips.mp4", options=synth.Options(fps=25, audio=False))
+    face = synth.Animator(grid_hz=30)                            # stream postures live
 
 The stages live in subpackages, lowest first: ``core``; ``speech``, ``formats``,
-``articulation``, ``model``; ``display``; ``output``; then :mod:`synth.pipeline`, and on top
-:mod:`synth.stream`, ``stimuli`` and ``fitting``.  Each imports only from the stages below it.
+``articulation``, ``model``; ``display``; ``output``; then :mod:`synth.pipeline`; on top ``stream``,
+``stimuli`` and ``fitting``; ``synth.cli`` last.  Each imports only from the stages below it
+(docs/layout.md; tests/test_layout.py checks it).
 """
 from __future__ import annotations
 
