@@ -13,7 +13,7 @@ muscle model out: each measure is predicted directly from per-phoneme key values
   interpolation (keys at phone midpoints) over every valid frame of the 200 fitting
   utterances; scored on the 40 held-out ones.
 * ``LS dominance``: the same with the default coarticulation's blend weights
-  (synth.articulation.coarticulation.dominance_weights, delayed by synth.fitting.experiment.RESPONSE_LAG_S as
+  (synth.articulation.coarticulation.dominance_weights, delayed by synth.fitting.drive.RESPONSE_LAG_S as
   the viseme build does), the jaw weights for the lower-lip height.
 * ``token oracle``: each held-out phone's *own* measured value at its mid frame, keyframe
   interpolated: what the alignment and interpolation allow when the context-dependence of
@@ -29,7 +29,7 @@ which is how the model times the phones.
   previous phone and one for the next (ridge 5 frames' worth towards 0): context-dependent
   keys, which the design card's one viseme per phoneme does not allow.
 * ``lip-fitted times``: ``LS dominance`` keys, but every phone boundary of each held-out
-  utterance moved (synth.fitting.experiment.lip_fitted_boundaries: +-10 to 80 ms, two sweeps of
+  utterance moved (synth.fitting.boundary_shifts.lip_fitted_boundaries: +-10 to 80 ms, two sweeps of
   coordinate descent) to fit that utterance's *measured* outer aperture and lower lip.  It uses the answer, so it overstates (it also
   fits noise); it bounds what better timing alone could be worth.
 
@@ -63,8 +63,9 @@ sys.path.insert(0, str(REPO / "bench"))
 from fidelity import GRID, MEASURES, PHONES, measures, split_ids  # noqa: E402
 from synth.articulation import coarticulation  # noqa: E402
 from synth.articulation.boundaries import articulatory_timeline, with_boundaries  # noqa: E402
-from synth.fitting.experiment import (blend_lip_measures, lagged_params, lip_fitted_boundaries,  # noqa: E402
-                              lip_measure_keys, phone_onehot)
+from synth.fitting.boundary_shifts import (blend_lip_measures, lip_fitted_boundaries, lip_measure_keys,  # noqa: E402
+                                           phone_onehot)
+from synth.fitting.drive import lagged_params  # noqa: E402
 from synth.model.geometry import build_network  # noqa: E402
 from synth.articulation.visemes import load_visemes  # noqa: E402
 from synth.formats.timing import read_timing  # noqa: E402
@@ -155,7 +156,7 @@ def run_diagnostics(F, H, phonemes, lagged, Y_fit, Y_held) -> None:
                                   @ context_design(tl, phonemes) for t, _, tl in H]) @ keys
     print(f"{'+ context keys':16s} " + " ".join(
         f"{np.corrcoef(pred[k], Y_held[:, k])[0, 1]:15.3f}" if k in pred else f"{'':15s}" for k in range(len(MEASURES))))
-    # lip-fitted times (synth.fitting.experiment.lip_fitted_boundaries, the boundary-shift fit's search)
+    # lip-fitted times (synth.fitting.boundary_shifts.lip_fitted_boundaries, the boundary-shift fit's search)
     ko, kl = measured
     col = {p: j for j, p in enumerate(phonemes)}
     keys = lip_measure_keys([(t, m[:, [ko, kl]], tl) for t, m, tl in F], col, lagged)

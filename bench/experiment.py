@@ -30,8 +30,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from synth.fitting.experiment import (DEFAULT_GRID_DIR, HELDOUT_SEARCH, Split, grid_ids, heldout_experiment,  # noqa: E402
-                              split_ids, summarise)
+from synth.fitting.experiment import HELDOUT_SEARCH, heldout_experiment, summarise  # noqa: E402
+from synth.fitting.grid import DEFAULT_GRID_DIR, Split, grid_ids, split_ids  # noqa: E402
 from synth.core.fileio import atomic_output  # noqa: E402
 from synth.core.landmarks import POINT_NAMES
 

@@ -4,7 +4,7 @@
 
 For each ``upper_anchor_factor`` (how much more firmly the upper lip is anchored than the
 lower), the viseme table is rebuilt from the GRID s1 fitting set on that model variant
-(synth.fitting.experiment.build_visemes, into a temporary file) and the issue-2 checks it decides are
+(synth.fitting.build.build_visemes, into a temporary file) and the issue-2 checks it decides are
 measured on the model's default rest shape:
 
 - the inner aperture of the fitted P, B, M equilibria (the check asks <= 0.3 mm);
@@ -35,7 +35,8 @@ from synth.articulation.coarticulation import DEFAULT  # noqa: E402
 from synth.core.data import VISEME_PACKAGE, resource_path  # noqa: E402
 from synth.model.dynamics import worst_step_overshoot  # noqa: E402
 from synth.model.equilibrium import equilibrium  # noqa: E402
-from synth.fitting.experiment import DEFAULT_GRID_DIR, build_visemes  # noqa: E402
+from synth.fitting.build import build_visemes  # noqa: E402
+from synth.fitting.grid import DEFAULT_GRID_DIR  # noqa: E402
 from synth.model.geometry import build_network, load_muscle_model  # noqa: E402
 from synth.articulation.visemes import VISEME_CLASSES, load_visemes  # noqa: E402
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from synth.articulation import coarticulation as co
 from synth.articulation.boundaries import MAX_SHIFT_FRACTION, articulatory_timeline, boundary_class, boundary_keys
 from synth.core.errors import DataFileError, InputError
-from synth.fitting.experiment import blend_lip_measures, fit_boundary_shifts
+from synth.fitting.boundary_shifts import blend_lip_measures, fit_boundary_shifts
 from synth.model.geometry import build_network
 from synth.core.timeline import Phone, Timeline
 from synth.articulation.visemes import BOUNDARY_CLASSES, load_visemes

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from synth.articulation import coarticulation as co
 from synth.core.controls import JAW, ControlSchedule, activation_rise
 from synth.core.errors import InputError
-from synth.fitting.experiment import _trajectory_targets
+from synth.fitting.targets import trajectory_targets
 from synth.core.timeline import Phone, Timeline
 
 NAMES = ("mentalis", "orbicularis_marginalis", JAW)
@@ -131,11 +131,11 @@ def test_trajectory_targets_recover_the_keys_that_made_the_tracks(seed):
     p = phonemes.index("P")
     prior = keys + 1.0                    # wrong everywhere but at the fixed P
     prior[p] = keys[p]
-    got = _trajectory_targets(trajectories, phonemes, prior, ridge=1e-9, fixed=frozenset({"P"}))
+    got = trajectory_targets(trajectories, phonemes, prior, ridge=1e-9, fixed=frozenset({"P"}))
     np.testing.assert_allclose(got, keys, atol=1e-5)
     # a fixed phoneme keeps its prior whatever the tracks say
     prior[p] = keys[p] + 2.0
-    got = _trajectory_targets(trajectories, phonemes, prior, ridge=1e-9, fixed=frozenset({"P"}))
+    got = trajectory_targets(trajectories, phonemes, prior, ridge=1e-9, fixed=frozenset({"P"}))
     # (exactly, but for rounding: the fixed key comes back through a least-squares solve)
     np.testing.assert_allclose(got[p], prior[p], rtol=1e-7, atol=1e-9)
 

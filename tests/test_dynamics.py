@@ -210,7 +210,7 @@ def _class_representatives():
 
 
 # Both tables meet the allowance.  The fitted table's worst step is S -> TH at 0.96x (table
-# of 2026-12-18, refined: synth.fitting.experiment.REFINE_PRIOR; 0.85x before the refinement).
+# of 2026-12-18, refined: synth.fitting.refine.REFINE_PRIOR; 0.85x before the refinement).
 # The builds with the bilabial release at 10 ms (and releases not lagged in the build) missed it:
 # IH -> S passed by 1.16-1.18x, and the bound was 1.25x; a muscle time constant of
 # 25 / 30 / 35 ms gave 1.22 / 1.16 / 1.13x there.

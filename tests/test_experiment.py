@@ -1,4 +1,5 @@
-"""Tests for synth/experiment.py (viseme build, section-6 experiment) and the say-fit CLI."""
+"""Tests for synth/fitting (the GRID split, the viseme build and its refinement, the section-6 experiment) and
+the say-fit CLI."""
 from __future__ import annotations
 
 import csv
@@ -11,10 +12,10 @@ import yaml
 
 import cli
 from synth.core.errors import InputError
-from synth.fitting.experiment import (
-    BORROWED, DEFAULT_PHONES_DIR, Split, build_visemes, grid_ids, keyframe_baseline, read_split, rmse_mm,
-    heldout_experiment, split_ids, target_frame, write_split,
-)
+from synth.fitting.build import BORROWED, build_visemes
+from synth.fitting.experiment import heldout_experiment, keyframe_baseline, rmse_mm
+from synth.fitting.grid import DEFAULT_PHONES_DIR, Split, grid_ids, read_split, split_ids, write_split
+from synth.fitting.targets import target_frame
 from synth.core.landmarks import POINT_NAMES
 from synth.model.geometry import build_network
 from synth.formats.timing import read_timing
@@ -165,11 +166,11 @@ def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp
     uncorrected one; the corrected shifts alone lower its error (same vectors, the corrections
     taken back out); the critical phonemes keep their vectors."""
     from synth.articulation import coarticulation as co
-    from synth.fitting import experiment
-    from synth.fitting.experiment import _model_residual, lagged_params
+    from synth.fitting import boundary_shifts
+    from synth.fitting.drive import lagged_params, model_residual
 
     # two utterances see each class pair once or twice: let every pair be corrected
-    monkeypatch.setattr(experiment, "SHIFT_CORRECTION_MIN_TOKENS", 1)
+    monkeypatch.setattr(boundary_shifts, "SHIFT_CORRECTION_MIN_TOKENS", 1)
     s = split_ids(grid_ids(GRID_DIR))
     split = Split(s.fitting[:2], s.heldout[:1])
     tables, docs = {}, {}
@@ -184,7 +185,7 @@ def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp
     def sse(table, shifts):
         total = 0.0
         for uid in split.fitting:
-            *_, error = _model_residual((str(GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
+            *_, error = model_residual((str(GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
                                          table.vectors, shifts, co.DEFAULT, lagged_params(), None))
             total += float(np.sum(error ** 2))
         return total
@@ -203,7 +204,7 @@ def test_synthesis_corrections_lower_the_models_error_where_they_were_fitted(tmp
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_bounded_step_is_least_squares_within_its_bounds(seed):
     from scipy.optimize import lsq_linear
-    from synth.fitting.experiment import _bounded_step
+    from synth.fitting.refine import _bounded_step
     rng = np.random.default_rng(seed)
     A = rng.normal(size=(60, 8)) * rng.uniform(0.1, 10.0, 8)  # badly scaled columns
     r = rng.normal(size=60)
@@ -233,14 +234,15 @@ def test_bounded_step_is_least_squares_within_its_bounds(seed):
     ({"every": True}, "every = True; expected an integer >= 1"),
 ])
 def test_refinement_rejects_bad_settings_before_any_work(tmp_path, kwargs, message):
-    from synth.fitting.experiment import refine_visemes
+    from synth.fitting.refine import refine_visemes
     with pytest.raises(InputError, match=re.escape(message)):
         refine_visemes(tmp_path, REPO_TABLE, tmp_path / "out.yaml", **kwargs)
     assert not (tmp_path / "out.yaml").exists()
 
 
 def test_objective_rows_are_the_points_then_the_weighted_lip_measures():
-    from synth.fitting.experiment import _objective_rows, lip_measures
+    from synth.fitting.boundary_shifts import lip_measures
+    from synth.fitting.refine import _objective_rows
     P = np.random.default_rng(3).normal(size=(5, 7, 2))
     got = P.reshape(5, 14) @ _objective_rows(2.0).T
     np.testing.assert_allclose(got[:, :14], P.reshape(5, 14))
@@ -254,7 +256,8 @@ def test_refinement_lowers_the_models_error_where_it_was_fitted(tmp_path, capsys
     and lip measures by less; P B M F V and sil keep their vectors; every vector stays in
     bounds; the table records the step and both commands."""
     from synth.articulation import coarticulation as co
-    from synth.fitting.experiment import REFINE_EVERY, REFINE_MEASURE_WEIGHT, _model_residual, _objective_rows, lagged_params
+    from synth.fitting.drive import lagged_params, model_residual
+    from synth.fitting.refine import REFINE_EVERY, REFINE_MEASURE_WEIGHT, _objective_rows
     from synth.articulation.visemes import load_visemes
     s = split_ids(grid_ids(GRID_DIR))
     uids = s.fitting[:2]
@@ -283,7 +286,7 @@ def test_refinement_lowers_the_models_error_where_it_was_fitted(tmp_path, capsys
     def error(table):
         total = 0.0
         for uid in refined_on:
-            *_, miss = _model_residual((str(GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
+            *_, miss = model_residual((str(GRID_DIR), str(DEFAULT_PHONES_DIR), uid, table.names,
                                         table.vectors, table.boundary_shifts_s, co.DEFAULT, lagged_params(), None))
             total += float(np.sum((miss.reshape(-1, 14) @ rows.T) ** 2))
         return total
@@ -357,15 +360,15 @@ def test_say_fit_needs_exactly_one_mode(capsys):
 
 
 def test_median_target_puts_lips_in_contact_only_within_tracker_noise():
-    from synth.fitting.experiment import CONTACT_NOISE_MM, _median_target
+    from synth.fitting.targets import CONTACT_NOISE_MM, median_target
     rest = np.zeros((7, 2))
     rng = np.random.default_rng(5)
     closed = rng.normal(0.0, 0.05, size=(9, 7, 2))
     closed[:, 4, 1] += 0.1          # upper lip a little above the lower: tracker noise
-    target = _median_target(rest, closed)
+    target = median_target(rest, closed)
     assert target[4, 1] == target[5, 1]
     np.testing.assert_allclose(target[[0, 1, 2, 3, 6]], np.median(closed, axis=0)[[0, 1, 2, 3, 6]])
     apart = closed.copy()
     apart[:, 4, 1] += 2 * CONTACT_NOISE_MM
-    target = _median_target(rest, apart)
+    target = median_target(rest, apart)
     assert target[4, 1] - target[5, 1] > CONTACT_NOISE_MM

@@ -48,9 +48,9 @@ def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
 # The fitted default table is checked against what GRID s1 does, not against textbook shapes.
 # The speaker's median at the target frames of the fitting set (width as a fraction of rest,
 # inner aperture): UW 0.956 / 4.6 mm, OW 0.969, W 0.950, IY 1.018, EY 1.040, AA 9.9 mm, AE 9.1 mm
-# (fitting set, target frames of synth.fitting.experiment.target_frame).
+# (fitting set, target frames of synth.fitting.targets.target_frame).
 # Rounding and spreading are mild in this speaker; the fitted keys are the blend's targets that
-# reproduce whole tracks (synth.fitting.experiment._trajectory_targets), which for AE opens less than its
+# reproduce whole tracks (synth.fitting.targets.trajectory_targets), which for AE opens less than its
 # peak frames (7.2 mm on the default rest shape), so "opens wide" is 6 mm.  The hand-set table
 # keeps the textbook thresholds (test_hand_set_postures).
 #

@@ -6,7 +6,7 @@ they close for the P of "place" well before its burst, the only thing an aligner
 it, and they stay in the shape of a final N after the voicing has stopped.  A fitted viseme
 table therefore carries, per pair of viseme classes (left phone's class, right phone's
 class), the mean offset of the lips' boundary from the acoustic one on its fitting set
-(:func:`synth.fitting.experiment.fit_boundary_shifts`); the coarticulation stage moves every
+(:func:`synth.fitting.boundary_shifts.fit_boundary_shifts`); the coarticulation stage moves every
 boundary by it before it builds the schedule (:func:`articulatory_timeline`).  A table
 without shifts (the hand-set one) leaves the timeline as it is.
 

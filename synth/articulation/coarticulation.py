@@ -124,7 +124,7 @@ class Params:
     sample_s: float = 0.01
     #: :func:`dominance_weights` are evaluated this long behind real time.  0 for the
     #: schedules; the viseme build predicts the measured lips from the weights
-    #: ``synth.fitting.experiment.RESPONSE_LAG_S`` behind, as the dynamics will show them.
+    #: ``synth.fitting.drive.RESPONSE_LAG_S`` behind, as the dynamics will show them.
     response_lag_s: float = 0.0
     #: activation time constants of the muscles and of the jaw (synth.core.controls.activation_rise),
     #: both dynamic models.  Raw steps of activation make the lips overshoot: on steps between
@@ -392,7 +392,7 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
     their onset minus ``bilabial_extra_lead_s`` (and the group's lead) to their end minus
     :func:`release_s`: a closure that is only dominant would be pulled open by its vowels.
 
-    Dense, for short utterances (the fits of :mod:`synth.fitting.experiment`); the schedule blends
+    Dense, for short utterances (the fits of :mod:`synth.fitting.build`); the schedule blends
     through :func:`dominance_band`, of which these are the dense matrices, so phones whose
     weight is below :data:`DOMINANCE_EPS` at a time are 0 there.
 
@@ -401,7 +401,7 @@ def dominance_weights(timeline: Timeline, times_s: np.ndarray, *, params: Params
     lips, jaw : ndarray, shape (F, n_phones)
         Rows sum to 1.  The control schedule is ``lips @ targets`` (lip controls) and
         ``jaw @ targets`` (jaw); the viseme build fits its key postures through the same
-        weights (:func:`synth.fitting.experiment.build_visemes`).
+        weights (:func:`synth.fitting.build.build_visemes`).
     """
     lips, jaw = dominance_band(timeline, times_s, params=params)
     return lips.dense(), jaw.dense()

@@ -208,15 +208,15 @@ def make_figures(grid_dir: str | os.PathLike | None, out_dir: str | os.PathLike,
     Returns the four PNG paths (``fig3_horizontal.png``, ``fig4_vertical.png``,
     ``fig5_phase.png``, ``table3_postures.png`` in ``out_dir``).
     """
-    from .experiment import (DEFAULT_GRID_DIR, DEFAULT_PHONES_DIR, HELDOUT_SEARCH, _load, grid_ids, run_utterance,
-                             split_ids)
+    from .experiment import HELDOUT_SEARCH, run_utterance
     from .fit import network_for_track
+    from .grid import DEFAULT_GRID_DIR, DEFAULT_PHONES_DIR, grid_ids, load_utterance, split_ids
 
     grid = Path(grid_dir) if grid_dir is not None else DEFAULT_GRID_DIR
     split = split_ids(grid_ids(grid))
     uid = uid if uid is not None else split.heldout[0]
     result = run_utterance((str(grid), str(DEFAULT_PHONES_DIR), uid, viseme_path, HELDOUT_SEARCH, None))
-    track, _ = _load(grid, DEFAULT_PHONES_DIR, uid)
+    track, _ = load_utterance(grid, DEFAULT_PHONES_DIR, uid)
     net = network_for_track(track.rest_mm)
     paths = displacement_figures(result, net.landmarks(net.rest_positions_mm), out_dir)
     paths.append(table3_sheet(Path(out_dir) / "table3_postures.png"))
