@@ -16,14 +16,9 @@ import numpy as np
 
 from ..core.errors import InputError, OutputError
 from ..core.fileio import atomic_output
-from ..core.landmarks import POINT_NAMES
+from ..core.landmarks import CORNER_RIGHT, LOWER_OUTER, X, Y, inner_aperture_mm
 
 log = logging.getLogger(__name__)
-
-#: The two points the paper plots: the right lip corner (horizontal) and the lower lip at
-#: the vermilion margin (vertical).
-CORNER = POINT_NAMES.index("corner_right")
-LOWER = POINT_NAMES.index("lower_outer")
 
 #: Table 3's ten postures of "What's up Doc?": label and how its frame is picked.
 TABLE3 = (("rest", "rest"), ("pre-speech", "pre"), ("W", "W"), ("AH", "AH"), ("T/S", "S"),
@@ -75,7 +70,9 @@ def displacement_figures(result, rest_points_mm: np.ndarray, out_dir: str | os.P
     for key in keys:
         P = np.array(getattr(result, key), float)
         P[~ok] = np.nan
-        series[key] = (P[:, CORNER, 0] - rest[CORNER, 0], P[:, LOWER, 1] - rest[LOWER, 1])
+        # the two points the paper plots: the right lip corner (horizontal), the lower lip at the
+        # vermilion margin (vertical)
+        series[key] = (P[:, CORNER_RIGHT, X] - rest[CORNER_RIGHT, X], P[:, LOWER_OUTER, Y] - rest[LOWER_OUTER, Y])
     style = {"measured": dict(color="k", lw=1.5, label="measured"),
              "per_frame": dict(ls="none", marker="o", mfc="none", color="tab:blue", ms=5,
                                label="model, fitted vector every frame"),
@@ -126,7 +123,6 @@ def table3_frames(timeline, points: np.ndarray, times_s: np.ndarray, rest_points
     times_s : ndarray, shape (F,)
     rest_points_mm : ndarray, shape (7, 2)
     """
-    from ..core.landmarks import inner_aperture_mm
     phones = timeline.phones
     t = np.asarray(times_s, float)
     seen: dict[str, int] = {}
