@@ -185,7 +185,7 @@ def run(data, method: str, **options):
 def generate(grid: Path, data, method: str, folder: Path):
     """The reproducible route: write_grid_alignments (fresh process per utterance; the HMMs
     trained on the fitting set, as say-fit --write-alignments does), read back."""
-    from synth.fitting.grid import grid_ids, split_ids
+    from synth.fitting.split import grid_ids, split_ids
 
     train = split_ids(grid_ids(grid)).fitting if method == "hmm" else None
     t0 = time.perf_counter()

@@ -31,7 +31,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from synth.fitting.experiment import HELDOUT_SEARCH, heldout_experiment, summarise  # noqa: E402
-from synth.fitting.grid import DEFAULT_GRID_DIR, Split, grid_ids, split_ids  # noqa: E402
+from synth.fitting.split import DEFAULT_GRID_DIR, Split, grid_ids, split_ids  # noqa: E402
 from synth.core.fileio import atomic_output  # noqa: E402
 from synth.core.landmarks import POINT_NAMES
 

@@ -36,7 +36,7 @@ from synth.core.data import VISEME_PACKAGE, resource_path  # noqa: E402
 from synth.model.dynamics import worst_step_overshoot  # noqa: E402
 from synth.model.equilibrium import equilibrium  # noqa: E402
 from synth.fitting.build import build_visemes  # noqa: E402
-from synth.fitting.grid import DEFAULT_GRID_DIR  # noqa: E402
+from synth.fitting.split import DEFAULT_GRID_DIR  # noqa: E402
 from synth.model.geometry import build_network, load_muscle_model  # noqa: E402
 from synth.articulation.visemes import VISEME_CLASSES, load_visemes  # noqa: E402
 

@@ -306,7 +306,7 @@ def fit_main(argv: list[str] | None = None) -> int:
                   f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")
         elif args.refine_visemes is not None:
             import time
-            from synth.fitting.grid import DEFAULT_GRID_DIR
+            from synth.fitting.split import DEFAULT_GRID_DIR
             from synth.fitting.refine import refine_visemes
             t0 = time.perf_counter()
             command = "say-fit " + " ".join(sys.argv[1:] if argv is None else argv)
@@ -318,7 +318,7 @@ def fit_main(argv: list[str] | None = None) -> int:
                   f"{time.perf_counter() - t0:.0f} s")
         elif args.write_alignments is not None:
             from synth.fitting.align import write_grid_alignments
-            from synth.fitting.grid import grid_ids, split_ids
+            from synth.fitting.split import grid_ids, split_ids
             train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
             paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,
                                           workers=args.workers,

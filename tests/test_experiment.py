@@ -14,7 +14,7 @@ import cli
 from synth.core.errors import InputError
 from synth.fitting.build import BORROWED, build_visemes
 from synth.fitting.experiment import heldout_experiment, keyframe_baseline, rmse_mm
-from synth.fitting.grid import DEFAULT_PHONES_DIR, Split, grid_ids, read_split, split_ids, write_split
+from synth.fitting.split import DEFAULT_PHONES_DIR, Split, grid_ids, read_split, split_ids, write_split
 from synth.fitting.targets import target_frame
 from synth.core.landmarks import POINT_NAMES
 from synth.model.geometry import build_network

@@ -26,7 +26,7 @@ from ..articulation.visemes import MAX_BOUNDARY_SHIFT_S
 from ..core.landmarks import LOWER_OUTER, UPPER_OUTER, Y
 from ..core.timeline import Timeline
 from .drive import RESPONSE_LAG_S, Progress, run_jobs, utterance_drive
-from .grid import load_utterance
+from .split import load_utterance
 
 #: Moves tried per boundary by :func:`lip_fitted_boundaries` (seconds).  Finer steps or a third
 #: sweep moved the held-out outer-aperture r of bench/ceiling.py by under 0.001.

@@ -61,7 +61,7 @@ from .boundary_shifts import (BOUNDARY_SHRINK_TOKENS, SHIFT_CORRECTION_MIN_TOKEN
                               SHIFT_PROBES_S, corrected_shifts, grid_boundary_shifts)
 from .drive import RESPONSE_LAG_S, Progress, lagged_params, model_residual, run_jobs
 from .fit import DEFAULT_REGULARISATION_MM, SearchOptions, fit_static, network_for_track
-from .grid import DEFAULT_PHONES_DIR, Split, grid_ids, split_ids
+from .split import DEFAULT_PHONES_DIR, Split, grid_ids, split_ids
 from .targets import (TRAJECTORY_RIDGE, choose_tokens, median_target, read_tokens, trajectory_targets,
                       with_contact)
 
@@ -168,7 +168,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     out_path : path-like
         The YAML to write (a folder means ``<folder>/visemes.yaml``).
     split : Split, optional
-        Default: :func:`synth.fitting.grid.split_ids` of the index.
+        Default: :func:`synth.fitting.split.split_ids` of the index.
     phones_dir : path-like, optional
         ``<id>.lab`` alignments (default: the repository's ``data/grid_s1/phones``).
     workers : int or None

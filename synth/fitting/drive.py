@@ -21,7 +21,7 @@ from ..articulation.visemes import VisemeTable
 from ..core.timeline import Timeline
 from ..model.dynamics import simulate
 from .fit import network_for_track, rest_offset_mm
-from .grid import load_utterance
+from .split import load_utterance
 from .tracks import LipTrack
 
 #: ``progress(done, total)``, called as work completes.

@@ -3,7 +3,7 @@
 Waters & Frisbie (1995) section 6 compare measured lip points with the model driven two
 ways: a fitted input vector every frame (their circles) and one key vector per phoneme
 (their crosses).  :func:`heldout_experiment` runs, on every held-out utterance
-(:func:`synth.fitting.grid.split_ids`) and with the fitted viseme table
+(:func:`synth.fitting.split.split_ids`) and with the fitted viseme table
 (:mod:`synth.fitting.build`), the RMSE of
 
 (a) per-frame dynamic fits,
@@ -34,7 +34,7 @@ from ..model.dynamics import simulate
 from ..model.equilibrium import equilibrium
 from .drive import Progress, run_jobs
 from .fit import SearchOptions, fit_dynamic, network_for_track, rest_offset_mm
-from .grid import DEFAULT_PHONES_DIR, Split, grid_ids, load_utterance, split_ids
+from .split import DEFAULT_PHONES_DIR, Split, grid_ids, load_utterance, split_ids
 
 #: The held-out dynamic fits (the paper's circles) are 3000 frames; the default search
 #: (about 300 evaluations, 1.1 s per frame) would take an hour on 2 cores.  200 evaluations

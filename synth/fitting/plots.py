@@ -206,7 +206,7 @@ def make_figures(grid_dir: str | os.PathLike | None, out_dir: str | os.PathLike,
     """
     from .experiment import HELDOUT_SEARCH, run_utterance
     from .fit import network_for_track
-    from .grid import DEFAULT_GRID_DIR, DEFAULT_PHONES_DIR, grid_ids, load_utterance, split_ids
+    from .split import DEFAULT_GRID_DIR, DEFAULT_PHONES_DIR, grid_ids, load_utterance, split_ids
 
     grid = Path(grid_dir) if grid_dir is not None else DEFAULT_GRID_DIR
     split = split_ids(grid_ids(grid))

@@ -45,7 +45,7 @@ from ..core.landmarks import LOWER_OUTER, UPPER_OUTER, Y
 from ..model.geometry import ModelSpec, build_network
 from .build import BORROWED, rounded_controls, table_paths, write_table
 from .drive import Progress, lagged_params, run_jobs, utterance_drive
-from .grid import Split, grid_ids, split_ids
+from .split import Split, grid_ids, split_ids
 
 log = logging.getLogger(__name__)
 
@@ -210,7 +210,7 @@ def refine_visemes(grid_dir: str | os.PathLike, table_path: str | os.PathLike, o
     out_path : path-like
         The YAML to write (a folder means ``<folder>/visemes.yaml``; may be ``table_path``).
     split : Split, optional
-        Default: :func:`synth.fitting.grid.split_ids` of the GRID index; every ``every``-th
+        Default: :func:`synth.fitting.split.split_ids` of the GRID index; every ``every``-th
         fitting utterance is simulated.
     phones_dir, workers, spec, progress
         As :func:`synth.fitting.build.build_visemes` (``progress(done, total)`` per utterance).

@@ -22,7 +22,7 @@ from ..core.landmarks import CHIN, LOWER_INNER, UPPER_INNER, X, Y, inner_apertur
 from ..core.timeline import SILENCE, VOWELS
 from ..formats.timing import read_timing
 from .drive import run_jobs
-from .grid import load_utterance
+from .split import load_utterance
 
 #: GRID s1's tracker noise, 0.5 px (the data's README) at about 38 px per 50 mm of mouth width:
 #: inner apertures this small are contact.
