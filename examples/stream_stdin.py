@@ -6,7 +6,7 @@
         | python examples/stream_stdin.py --fps 30
 
 This is the DECface arrangement (Waters & Levergood 1994): a speech engine emits phonemes with
-their timing as it speaks, and the face follows on the audio clock (:class:`synth.stream.Animator`).
+their timing as it speaks, and the face follows on the audio clock (:class:`synth.stream.animator.Animator`).
 
 Input: one JSON value per line, in time order (blank lines are skipped):
 
@@ -28,7 +28,7 @@ timeline's end::
 with the seven points of ``synth.core.landmarks.POINT_NAMES`` in model millimetres (x to the image
 right, y up), the phoneme heard at that instant (``"sil"`` outside phones) and whether the
 posture is final (no later input can change it).  The integration grid is the frame rate, so
-the postures are exactly those of ``synth.stream.Animator(timeline, grid_hz=N)`` given the whole
+the postures are exactly those of ``synth.stream.animator.Animator(timeline, grid_hz=N)`` given the whole
 timeline (with ``options=Options(expression=...)`` under ``--expression``): the stream's rule,
 each viseme switched on at its phone's onset, P, B and M pressing (``say``'s default blend
 looks further ahead; README, "Streaming").
@@ -65,12 +65,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # runnable from a checkout
 
-from synth.output import media  # noqa: E402
+from synth.output import video  # noqa: E402
 from synth.core.errors import InputError, SynthError                  # noqa: E402
 from synth.articulation.expressions import parse_expression                   # noqa: E402
 from synth.core.landmarks import POINT_NAMES
 from synth.pipeline import Options                               # noqa: E402
-from synth.stream import DEFAULT_LOOKAHEAD_S, Animator, phone_from_json  # noqa: E402
+from synth.stream.animator import DEFAULT_LOOKAHEAD_S, Animator  # noqa: E402
+from synth.stream.phones import phone_from_json                   # noqa: E402
 
 PROG = "stream_stdin"
 END = "end"
@@ -126,7 +127,7 @@ class Writer:
 
     def done(self) -> bool:
         end = self.anim.duration_s
-        return end is not None and self.k >= media.video_frame_count(end, fps=self.fps)
+        return end is not None and self.k >= video.video_frame_count(end, fps=self.fps)
 
 
 def apply(anim: Animator, event) -> None:
@@ -203,8 +204,8 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format=f"{PROG}: %(levelname)s: %(message)s")
     try:
-        if not (media.MIN_FPS <= args.fps <= media.MAX_FPS):
-            raise InputError(f"--fps {args.fps} is out of range; expected {media.MIN_FPS} to {media.MAX_FPS}")
+        if not (video.MIN_FPS <= args.fps <= video.MAX_FPS):
+            raise InputError(f"--fps {args.fps} is out of range; expected {video.MIN_FPS} to {video.MAX_FPS}")
         if not args.delay_s >= 0:
             raise InputError(f"--delay-s {args.delay_s} is negative; expected seconds >= 0")
         # the grid at the frame rate: every frame on it, so each costs what a video frame does

@@ -17,16 +17,18 @@ from typing import Callable, Iterator
 import numpy as np
 
 from .articulation import coarticulation
-from .output import exports, media
-from .formats import timing
-from .speech import tts
+from .output import cues, video, viseme_weights
+from .output.audio import read_audio, write_wav
+from . import formats
+from .speech import espeak, tts
 from .core.controls import ControlSchedule
 from .model.dynamics import Simulator
 from .core.errors import InputError, OutputError
 from .core.fileio import StagedOutputs, check_output_folder
 from .display.face import Face, load_face
 from .core.landmarks import POINT_NAMES
-from .model.geometry import Network, RestShape, build_network
+from .model.geometry import Network, build_network
+from .model.spec import RestShape
 from .display.render import FaceRenderer
 from .core.timeline import Timeline
 from .output.track import TRACK_EXTENSIONS, TrackRecorder
@@ -40,7 +42,7 @@ Progress = Callable[[int, int], None]
 
 #: x264 preset and CRF per ``--quality`` level; "default" is what the benchmark measures.
 QUALITY = {"draft": ("ultrafast", 28), "default": ("veryfast", 20), "high": ("slow", 17)}
-VIDEO_SUFFIXES = tuple(media.VIDEO_EXTENSIONS)
+VIDEO_SUFFIXES = tuple(video.VIDEO_EXTENSIONS)
 AUDIO_SUFFIXES = (".wav",)
 
 
@@ -74,7 +76,7 @@ class Options:
     visemes : path or None
         A viseme table YAML; None: the packaged ``visemes/visemes.yaml``.
     export_cues : path or None
-        Rhubarb Lip Sync mouth cues (``.tsv``/``.json``/``.xml``/``.dat``), see :mod:`synth.output.exports`.
+        Rhubarb Lip Sync mouth cues (``.tsv``/``.json``/``.xml``/``.dat``), see :mod:`synth.output.cues`.
     export_visemes : path or None
         MPEG-4 / Oculus viseme weights per frame (``.csv``).
     dat_preston_blair : bool
@@ -91,7 +93,7 @@ class Options:
 
     voice: str = "en-us"
     export_timeline: str | Path | None = None
-    rate_wpm: float = tts.RATE_NORMAL_WPM
+    rate_wpm: float = espeak.RATE_NORMAL_WPM
     fps: float = 30.0
     size: tuple[int, int] | None = None
     quality: str = "default"
@@ -147,7 +149,7 @@ def parse_quality(quality: str) -> tuple[str, int]:
     if quality in QUALITY:
         return QUALITY[quality]
     preset, _, crf = quality.partition(":")
-    if preset not in media.X264_PRESETS or not crf.isdigit() or not 0 <= int(crf) <= 51:
+    if preset not in video.X264_PRESETS or not crf.isdigit() or not 0 <= int(crf) <= 51:
         raise InputError(f"quality {quality!r} is not usable; expected one of {', '.join(QUALITY)} "
                          f"or PRESET:CRF with an x264 preset and CRF 0-51 (e.g. medium:18)")
     return preset, int(crf)
@@ -155,7 +157,7 @@ def parse_quality(quality: str) -> tuple[str, int]:
 
 def frame_times(duration_s: float, *, fps: float) -> np.ndarray:
     """Sample instants ``k / fps`` of the video frames covering ``duration_s`` (shape (F,))."""
-    return np.arange(media.video_frame_count(duration_s, fps=fps)) / float(fps)
+    return np.arange(video.video_frame_count(duration_s, fps=fps)) / float(fps)
 
 
 def check_output_path(path: str | Path, *, allowed: tuple[str, ...], what: str) -> Path:
@@ -252,11 +254,11 @@ def animate(timeline: Timeline, output: str | Path, *, options: Options = Option
     duration_s = (timeline.audio.size / timeline.sample_rate_hz) if timeline.audio is not None else timeline.duration_s
     with StagedOutputs() as staged:
         if options.wav:
-            media.write_wav(staged.file(options.wav), timeline.audio, timeline.sample_rate_hz)
+            write_wav(staged.file(options.wav), timeline.audio, timeline.sample_rate_hz)
         if options.export_timeline:
-            timing.write_timeline_json(staged.file(options.export_timeline), timeline)
+            formats.write_timeline_json(staged.file(options.export_timeline), timeline)
         if output.suffix.lower() in AUDIO_SUFFIXES:
-            media.write_wav(staged.file(output), timeline.audio, timeline.sample_rate_hz)
+            write_wav(staged.file(output), timeline.audio, timeline.sample_rate_hz)
             n_frames = 0
         else:
             n_frames = _write_video(staged, output, timeline, duration_s, scene or build_scene(options), options,
@@ -279,7 +281,7 @@ def _write_video(staged: StagedOutputs, output: Path, timeline: Timeline, durati
     frames_dir = staged.folder(options.frames_dir, replace=options.force) if options.frames_dir else None
     frames = _frames(scene, timeline, schedule, times, options, recorder, frames_dir)
     audio = timeline.audio if options.audio else None
-    media.write_video(staged.file(output), frames, fps=options.fps, n_frames=times.size, audio=audio,
+    video.write_video(staged.file(output), frames, fps=options.fps, n_frames=times.size, audio=audio,
                       sample_rate_hz=timeline.sample_rate_hz, size=options.size, preset=preset, crf=crf,
                       progress=progress)
     if options.track:
@@ -287,16 +289,16 @@ def _write_video(staged: StagedOutputs, output: Path, timeline: Timeline, durati
     if options.export_cues or options.export_visemes:
         points = np.array(recorder.points_mm)
     if options.export_cues:
-        exports.export_cues(staged.file(options.export_cues), points_mm=points,
-                            rest_points_mm=scene.net.landmarks(scene.net.rest_positions_mm), fps=options.fps,
-                            duration_s=duration_s, phonemes=recorder.phonemes,
-                            source_name=str(options.wav or output), preston_blair=options.dat_preston_blair)
+        cues.export_cues(staged.file(options.export_cues), points_mm=points,
+                         rest_points_mm=scene.net.landmarks(scene.net.rest_positions_mm), fps=options.fps,
+                         duration_s=duration_s, phonemes=recorder.phonemes,
+                         source_name=str(options.wav or output), preston_blair=options.dat_preston_blair)
     if options.export_visemes:
         # the unmixing's segments are the phones: the inertia model's step schedule, whatever model
         # drove the postures (the dominance schedule's 10 ms knots are blends, not phones)
         phones = control_schedule(scene, timeline, replace(options, coarticulation="inertia"))
-        exports.export_visemes(staged.file(options.export_visemes), scene.net, phones, times_s=times,
-                               points_mm=points, table=scene.visemes)
+        viseme_weights.export_visemes(staged.file(options.export_visemes), scene.net, phones, times_s=times,
+                                      points_mm=points, table=scene.visemes)
     return int(times.size)
 
 
@@ -311,10 +313,10 @@ def import_timeline(timing_path: str | Path, *, fmt: str | None = None, alphabet
     Warns (logging) when the audio and the timeline differ in length by more than
     :data:`LENGTH_MISMATCH_WARN_S`; the video then lasts as long as the audio.
     """
-    timeline = timing.read_timing(timing_path, fmt=fmt, alphabet=alphabet, tier=tier)
+    timeline = formats.read_timing(timing_path, fmt=fmt, alphabet=alphabet, tier=tier)
     if audio_path is None:
         return timeline
-    audio, rate = media.read_audio(audio_path)
+    audio, rate = read_audio(audio_path)
     audio_s = audio.size / rate
     phones_s = timeline.phones[-1].end_s
     if abs(audio_s - phones_s) > LENGTH_MISMATCH_WARN_S:
@@ -434,9 +436,9 @@ def _extra_paths(options: Options) -> tuple[Path, ...]:
     if options.export_timeline:
         paths.append(check_output_path(options.export_timeline, allowed=(".json",), what="--export-timeline file"))
     if options.export_cues:
-        paths.append(check_output_path(options.export_cues, allowed=exports.CUE_EXTENSIONS, what="--export-cues file"))
+        paths.append(check_output_path(options.export_cues, allowed=cues.CUE_EXTENSIONS, what="--export-cues file"))
     if options.export_visemes:
-        paths.append(check_output_path(options.export_visemes, allowed=exports.VISEME_EXTENSIONS,
+        paths.append(check_output_path(options.export_visemes, allowed=viseme_weights.VISEME_EXTENSIONS,
                                        what="--export-visemes file"))
     if options.frames_dir:
         paths.append(Path(options.frames_dir))
@@ -462,5 +464,5 @@ def _frames(scene: Scene, timeline: Timeline, schedule: ControlSchedule, times: 
                          points_px=face_out.mm_to_px(points), controls=controls,
                          contour_mm={name: X[net.rows[name]] for name in net.rows})
         if frames_dir is not None:
-            media.write_png_frames(frames_dir, [frame], start=k)
+            video.write_png_frames(frames_dir, [frame], start=k)
         yield frame

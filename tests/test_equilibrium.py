@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from synth.core.controls import ControlSchedule
-from synth.model.dynamics import Simulator, mechanics
+from synth.model.dynamics import Simulator
 from synth.model.equilibrium import LOOSE_FACTOR, _newton, equilibrium
+from synth.model.mechanics import mechanics
 from synth.core.errors import InputError, ModelError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -224,7 +225,7 @@ def test_simulator_warns_once_per_run_when_the_contours_fold(net, caplog):
 # Every caller chooses
 # --------------------------------------------------------------------------------------------
 def _callers() -> list[Path]:
-    paths = [*sorted((ROOT / "synth").glob("*.py")), *sorted((ROOT / "bench").glob("*.py")),
+    paths = [*sorted((ROOT / "synth").rglob("*.py")), *sorted((ROOT / "bench").glob("*.py")),
              *sorted((ROOT / "examples").glob("*.py")), ROOT / "docs" / "make_figures.py", ROOT / "cli.py"]
     return [p for p in paths if p.exists()]
 

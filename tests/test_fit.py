@@ -1,4 +1,4 @@
-"""Tests for synth/fit.py: the per-frame Nelder-Mead parameter determination (section 5.3)."""
+"""Tests for synth/fitting/{fit,search,static,dynamic}.py: the per-frame Nelder-Mead parameter determination (section 5.3)."""
 from __future__ import annotations
 
 import csv
@@ -7,15 +7,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import synth.fitting.fit as fit_module
+import synth.fitting.static as static_module
 from synth.core.controls import ControlSchedule
-from synth.model.dynamics import State, simulate
+from synth.model.dynamics import Simulator, State, simulate
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import InputError, OutputError
-from synth.fitting.fit import (
-    PRECISE_SEARCH, FitResult, SearchOptions, fit_dynamic, fit_static, network_for_track, rest_offset_mm,
-    write_fit_csv,
-)
+from synth.core.landmarks import CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, X, Y
+from synth.fitting.dynamic import fit_dynamic
+from synth.fitting.fit import FitResult, network_for_track, rest_offset_mm, write_fit_csv
+from synth.fitting.search import PRECISE_SEARCH, SearchOptions
+from synth.fitting.static import fit_static
 from synth.fitting.tracks import read_track
 
 from shared_data import GRID_DIR, needs_shared
@@ -64,16 +65,16 @@ def test_every_tried_vector_is_within_bounds(net, monkeypatch):
     """Unreachable targets (mouth 80 mm wide, chin 30 mm below its range) push the search to
     the bounds; no vector it tries, nor the result, leaves them."""
     seen = []
-    real = fit_module.equilibrium
+    real = static_module.equilibrium
 
     def spy(net_, u=None, **kw):
         seen.append(np.array(u, float))
         return real(net_, u, **kw)
 
-    monkeypatch.setattr(fit_module, "equilibrium", spy)
+    monkeypatch.setattr(static_module, "equilibrium", spy)
     target = net.landmarks(net.rest_positions_mm).copy()
-    target[0, 0], target[1, 0] = -40.0, 40.0
-    target[[3, 5, 6], 1] -= 30.0
+    target[CORNER_LEFT, X], target[CORNER_RIGHT, X] = -40.0, 40.0
+    target[[LOWER_OUTER, LOWER_INNER, CHIN], Y] -= 30.0
     r = fit_static(net, np.stack([target, target]), regularisation=0.0)
     tried = np.array(seen)
     lo, hi = net.controls.lower, net.controls.upper
@@ -178,6 +179,21 @@ def test_dynamic_carries_the_state_across_an_invalid_frame(net, table):
     full = fit_dynamic(net, target_full, fps=25.0, options=TINY)
     assert np.isfinite(gap.controls[2]).all()
     assert not np.allclose(gap.positions_mm[2], full.positions_mm[2], atol=1e-3)
+
+
+def test_dynamic_holds_the_last_fitted_vector_over_an_invalid_frame(net, table):
+    """Frame 2's posture is frame 0's state driven one interval by frame 0's vector (the gap),
+    then one by frame 2's: replayed step by step, the simulation lands on the fitted positions."""
+    target = _four_frames(net, table)[:3]
+    r = fit_dynamic(net, target, fps=25.0, options=TINY)
+    dt = 1.0 / 25.0
+    schedule = ControlSchedule.constant(net.controls.rest(), net.controls.names)
+    state = State(0.0, r.positions_mm[0].copy(), np.zeros((net.n_bodies, 2)))
+    for u in (r.controls[0], r.controls[2]):
+        sim = Simulator(net, schedule, state=state)
+        sim.step(net.controls.expand(u), dt)
+        state = State(state.time_s + dt, sim.X, sim.V)
+    np.testing.assert_allclose(state.positions_mm, r.positions_mm[2], atol=1e-9)
 
 
 def test_no_valid_frames_gives_all_nan(net):

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import cli
-from synth.output import media
+from synth.output import video
 from synth.core.errors import OutputError, SynthError
 from synth.core.fileio import StagedOutputs
 from synth.pipeline import Options, say
@@ -193,7 +193,7 @@ def test_a_run_replaces_every_output(tmp_path):
 
 def _fail_after(monkeypatch, n_frames: int, error: BaseException) -> None:
     """Make the encoder fail on frame ``n_frames`` (after the PNGs of the earlier frames)."""
-    real = media._fit_frame
+    real = video._fit_frame
     count = [0]
 
     def fit(*args, **kwargs):
@@ -202,7 +202,7 @@ def _fail_after(monkeypatch, n_frames: int, error: BaseException) -> None:
             raise error
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(media, "_fit_frame", fit)
+    monkeypatch.setattr(video, "_fit_frame", fit)
 
 
 @pytest.mark.parametrize("error", [OutputError("injected encoder failure"), KeyboardInterrupt()],
@@ -216,13 +216,13 @@ def test_a_late_failure_leaves_every_old_output_as_it_was(tmp_path, monkeypatch,
 
 
 def test_a_failure_after_the_track_and_cues_are_staged_leaves_every_old_output(tmp_path, monkeypatch):
-    from synth.output import exports
+    from synth.output import viseme_weights
     old = _old_outputs(tmp_path)
 
     def fail(path, *args, **kwargs):
         raise OutputError("injected failure in the last export")
 
-    monkeypatch.setattr(exports, "export_visemes", fail)
+    monkeypatch.setattr(viseme_weights, "export_visemes", fail)
     with pytest.raises(OutputError, match="last export"):
         _run(tmp_path)
     _assert_untouched(tmp_path, old)

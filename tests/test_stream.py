@@ -19,14 +19,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from synth.output import media
-from synth import pipeline, stream
+from synth.output import video
+from synth import pipeline
+from synth.stream import schedule as schedule_module
 from synth.articulation.coarticulation import target_vectors
 from synth.core.controls import ControlSchedule
 from synth.model.dynamics import Simulator
 from synth.core.errors import InputError
-from synth.core.landmarks import POINT_NAMES
-from synth.stream import Animator, Posture, phone_from_json
+from synth.core.landmarks import CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, POINT_NAMES, UPPER_INNER, X, Y
+from synth.stream.animator import Animator
+from synth.stream.phones import phone_from_json
+from synth.stream.posture import Posture
 from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
 from synth.articulation.visemes import schedule_from_timeline
 
@@ -196,7 +199,7 @@ def test_frames_cover_the_timeline_like_the_video(scene, timeline, batch30):
     times, ref = batch30
     anim = Animator(timeline, scene=scene)
     got = list(anim.frames(30, render=False))
-    assert len(got) == media.video_frame_count(timeline.duration_s, fps=30) == times.size
+    assert len(got) == video.video_frame_count(timeline.duration_s, fps=30) == times.size
     assert [t for t, _, _ in got] == list(times)
     assert all(f is None for _, _, f in got)
     assert max_diff([p for _, p, _ in got], ref) == 0.0
@@ -303,8 +306,8 @@ def test_late_phones_give_provisional_postures_then_the_batch_ones(scene, timeli
 
 def test_a_rule_looking_further_ahead_than_the_lookahead_is_reported(scene, timeline, monkeypatch, caplog):
     # a schedule rule with a 0.3 s lead, hidden from the Animator, breaks the 0.15 s contract
-    real = stream.schedule_from_timeline
-    monkeypatch.setattr(stream, "schedule_from_timeline", lambda tl, table, **kw: real(tl, table, **{**kw, "lead_s": 0.3}))
+    real = schedule_module.schedule_from_timeline
+    monkeypatch.setattr(schedule_module, "schedule_from_timeline", lambda tl, table, **kw: real(tl, table, **{**kw, "lead_s": 0.3}))
     anim = Animator(scene=scene)
     with caplog.at_level(logging.WARNING, logger="synth.stream"):
         for p in timeline.phones:
@@ -405,11 +408,11 @@ def test_an_expression_streams_as_say_draws_it(scene):
     got = [smiling.posture_at(t) for t in times]
     assert max(float(np.abs(p.positions_mm - X).max()) for p, X in zip(got, ref)) <= 1e-9
     neutral = Animator(pipeline.control_schedule(scene, timeline), scene=scene)
-    def width(p):                                             # corner_right - corner_left
-        return p.points_mm[1, 0] - p.points_mm[0, 0]
+    def width(p):
+        return p.points_mm[CORNER_RIGHT, X] - p.points_mm[CORNER_LEFT, X]
     wider = [width(p) - width(neutral.posture_at(t)) for p, t in zip(got, times)]
     assert min(wider[len(wider) // 4:]) > 1.0                 # mm, once the smile has risen
-    inner = np.array([p.points_mm[4, 1] - p.points_mm[5, 1] for p in got])
+    inner = np.array([p.points_mm[UPPER_INNER, Y] - p.points_mm[LOWER_INNER, Y] for p in got])
     in_p = np.array([p.phoneme == "P" for p in got])
     assert inner[in_p].min() <= 0.3
 
@@ -448,7 +451,7 @@ def test_streamed_bilabials_close(scene, closure_timelines, name, expression):
         times = np.arange(0.0, timeline.duration_s, 0.01)
         anim = Animator(timeline, scene=scene, options=opts)
         points = np.array([anim.posture_at(t).points_mm for t in times])
-        inner = points[:, 4, 1] - points[:, 5, 1]                 # upper_inner - lower_inner
+        inner = points[:, UPPER_INNER, Y] - points[:, LOWER_INNER, Y]
         for i, ph in enumerate(timeline.phones):
             if ph.phoneme in ("P", "B", "M"):
                 bilabials += 1
@@ -623,7 +626,8 @@ def test_the_stdin_example_speaks_through_an_expression(scene, timeline):
     neutral = Animator(timeline, scene=scene, grid_hz=25)
     last = rows[-1]["points_mm"]
     plain = neutral.posture_at(rows[-1]["time_s"]).points_mm
-    assert (last["corner_right"][0] - last["corner_left"][0]) - (plain[1, 0] - plain[0, 0]) > 1.0   # mm wider
+    wider_mm = (last["corner_right"][0] - last["corner_left"][0]) - (plain[CORNER_RIGHT, X] - plain[CORNER_LEFT, X])
+    assert wider_mm > 1.0
 
 
 @pytest.fixture(scope="module")

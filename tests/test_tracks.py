@@ -1,4 +1,4 @@
-"""Tests for synth/tracks.py: similarity transforms, alignments, track reading, mouth measures."""
+"""Tests for synth/fitting/{tracks,model_frame,rest,word_alignment}.py and the mouth measures: transforms, alignments, tracks."""
 from __future__ import annotations
 
 import math
@@ -10,13 +10,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from synth.core import landmarks as L
+from synth.fitting import model_frame as MF
 from synth.fitting import tracks as T
+from synth.fitting import word_alignment as W
 from synth.core.errors import DataFileError, InputError, TimingFormatError
 
 from shared_data import GRID_DIR as GRID, needs_shared
 
 DATA = Path(__file__).resolve().parent / "data" / "tracks"
-LIP = {n: i for i, n in enumerate(L.POINT_NAMES)}
 
 HYP = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 
@@ -38,7 +39,7 @@ def grid_arrays(path: Path):
 
 def write_grid(path: Path, times, detected, lip, head=None, *, fmt="%.12f") -> Path:
     """Write a GRID-format track (empty cells where a value is NaN)."""
-    names = list(L.POINT_NAMES) + (list(T.HEAD_POINT_NAMES) if head is not None else [])
+    names = list(L.POINT_NAMES) + (list(MF.HEAD_POINT_NAMES) if head is not None else [])
     cols = ["frame", "time_s", "detected"] + [f"{n}_{ax}" for n in names for ax in "xy"]
     pts = lip if head is None else np.concatenate([lip, head], axis=1)
     lines = [",".join(cols)]
@@ -90,30 +91,30 @@ def test_similarity_transform_recovers_a_known_transform(seed, n, scale, angle, 
     rng = np.random.default_rng(seed)
     src = rng.normal(0.0, 10.0, size=(n, 2)) + rng.uniform(-50, 50, size=2)
     t = np.array([tx, ty])
-    dst = T.apply_similarity(src, scale=scale, rotation=rot(angle), translation=t)
-    s_hat, r_hat, t_hat = T.similarity_transform(src, dst)
+    dst = MF.apply_similarity(src, scale=scale, rotation=rot(angle), translation=t)
+    s_hat, r_hat, t_hat = MF.similarity_transform(src, dst)
     assert abs(s_hat - scale) < 1e-9 * max(1.0, scale)
     np.testing.assert_allclose(r_hat, rot(angle), atol=1e-9)
     np.testing.assert_allclose(t_hat, t, atol=1e-9)
-    np.testing.assert_allclose(T.apply_similarity(src, scale=s_hat, rotation=r_hat, translation=t_hat), dst, atol=1e-9)
+    np.testing.assert_allclose(MF.apply_similarity(src, scale=s_hat, rotation=r_hat, translation=t_hat), dst, atol=1e-9)
 
 
 def test_similarity_transform_weights_ignore_an_outlier():
     rng = np.random.default_rng(1)
     src = rng.normal(size=(6, 2))
-    dst = T.apply_similarity(src, scale=2.0, rotation=rot(0.3), translation=np.array([1.0, -2.0]))
+    dst = MF.apply_similarity(src, scale=2.0, rotation=rot(0.3), translation=np.array([1.0, -2.0]))
     dst[5] += 40.0  # a gross outlier, weighted out
-    s, r, t = T.similarity_transform(src, dst, weights=np.array([1, 1, 1, 1, 1, 0.0]))
+    s, r, t = MF.similarity_transform(src, dst, weights=np.array([1, 1, 1, 1, 1, 0.0]))
     assert s == pytest.approx(2.0, abs=1e-12)
     np.testing.assert_allclose(r, rot(0.3), atol=1e-12)
-    unweighted = T.similarity_transform(src, dst)
+    unweighted = MF.similarity_transform(src, dst)
     assert abs(unweighted[0] - 2.0) > 1e-3  # the outlier does matter without the weights
 
 
 def test_similarity_transform_never_reflects():
     src = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 2.0], [3.0, 1.0]])
     mirrored = src * [-1.0, 1.0]
-    _, r, _ = T.similarity_transform(src, mirrored)
+    _, r, _ = MF.similarity_transform(src, mirrored)
     assert np.linalg.det(r) == pytest.approx(1.0)
 
 
@@ -132,12 +133,12 @@ def test_similarity_transform_never_reflects():
 )
 def test_similarity_transform_rejects_bad_input(src, dst, weights):
     with pytest.raises(InputError):
-        T.similarity_transform(src, dst, weights=weights)
+        MF.similarity_transform(src, dst, weights=weights)
 
 
 def test_apply_similarity_checks_shapes():
     with pytest.raises(InputError, match="rotation"):
-        T.apply_similarity(np.zeros((4, 2)), scale=1.0, rotation=np.eye(3), translation=np.zeros(2))
+        MF.apply_similarity(np.zeros((4, 2)), scale=1.0, rotation=np.eye(3), translation=np.zeros(2))
 
 
 # --------------------------------------------------------------------------------------
@@ -146,13 +147,13 @@ def test_apply_similarity_checks_shapes():
 
 
 def test_alignment_seconds_and_raw_units_agree():
-    secs = T.read_word_alignment(DATA / "bbaf2n.align")
-    raw = T.read_word_alignment(DATA / "bbaf2n_raw.align")  # CRLF, 1/1000 frame
+    secs = W.read_word_alignment(DATA / "bbaf2n.align")
+    raw = W.read_word_alignment(DATA / "bbaf2n_raw.align")  # CRLF, 1/1000 frame
     assert [w for *_, w in secs] == ["sil", "bin", "blue", "at", "f", "two", "now", "sil"]
     assert [w for *_, w in raw] == [w for *_, w in secs]
     np.testing.assert_allclose([(s, e) for s, e, _ in raw], [(s, e) for s, e, _ in secs], atol=1e-12)
     assert secs[1] == (0.95, 1.18, "bin")
-    assert T.speech_span_s(secs) == (0.95, 2.12)
+    assert W.speech_span_s(secs) == (0.95, 2.12)
 
 
 @HYP
@@ -177,7 +178,7 @@ def test_alignment_parser_round_trip(tmp_path, durations, words, raw, newline, b
             lines.append("   ")
     path = tmp_path / "x.align"
     path.write_bytes(newline.join(lines).encode() + newline.encode())
-    got = T.read_word_alignment(path)
+    got = W.read_word_alignment(path)
     assert [w for *_, w in got] == names
     np.testing.assert_allclose([s for s, _, _ in got], starts / 25000, atol=1e-9)
     np.testing.assert_allclose([e for _, e, _ in got], ends / 25000, atol=1e-9)
@@ -200,12 +201,12 @@ def test_alignment_parser_rejects_bad_files(tmp_path, text, match):
     path = tmp_path / "bad.align"
     path.write_text(text)
     with pytest.raises(TimingFormatError, match=match):
-        T.read_word_alignment(path)
+        W.read_word_alignment(path)
 
 
 def test_alignment_missing_file_is_an_input_error(tmp_path):
     with pytest.raises(InputError, match="cannot read word alignment"):
-        T.read_word_alignment(tmp_path / "nope.align")
+        W.read_word_alignment(tmp_path / "nope.align")
 
 
 # --------------------------------------------------------------------------------------
@@ -216,11 +217,11 @@ def test_alignment_missing_file_is_an_input_error(tmp_path):
 def test_rest_pose_defines_the_frame(bbaf2n):
     rest = bbaf2n.rest_mm
     assert L.width_mm(rest) == pytest.approx(T.REST_WIDTH_MM, abs=1e-9)
-    np.testing.assert_allclose(0.5 * (rest[LIP["upper_inner"]] + rest[LIP["lower_inner"]]), [0.0, 0.0], atol=1e-9)
-    assert rest[LIP["corner_left"], 1] == pytest.approx(rest[LIP["corner_right"], 1], abs=1e-9)
+    np.testing.assert_allclose(0.5 * (rest[L.UPPER_INNER] + rest[L.LOWER_INNER]), [0.0, 0.0], atol=1e-9)
+    assert rest[L.CORNER_LEFT, L.Y] == pytest.approx(rest[L.CORNER_RIGHT, L.Y], abs=1e-9)
     # y is up and sides are image sides
-    assert rest[LIP["corner_left"], 0] < 0 < rest[LIP["corner_right"], 0]
-    assert rest[LIP["upper_outer"], 1] > 0 > rest[LIP["lower_outer"], 1] > rest[LIP["chin"], 1]
+    assert rest[L.CORNER_LEFT, L.X] < 0 < rest[L.CORNER_RIGHT, L.X]
+    assert rest[L.UPPER_OUTER, L.Y] > 0 > rest[L.LOWER_OUTER, L.Y] > rest[L.CHIN, L.Y]
     assert bbaf2n.px_per_mm == pytest.approx(bbaf2n.rest_width_px / 50.0)
     # the per-frame median over the rest frames is close to the rest pose (lips still)
     np.testing.assert_allclose(np.median(bbaf2n.points_mm[bbaf2n.rest_frames], axis=0), rest, atol=0.5)
@@ -271,7 +272,7 @@ def test_rest_frame_choice(kwargs, source, check):
 
 
 def test_alignment_given_explicitly_or_in_raw_units_is_the_same(bbaf2n):
-    for align in (DATA / "bbaf2n.align", DATA / "bbaf2n_raw.align", T.read_word_alignment(DATA / "bbaf2n.align")):
+    for align in (DATA / "bbaf2n.align", DATA / "bbaf2n_raw.align", W.read_word_alignment(DATA / "bbaf2n.align")):
         track = T.read_track(DATA / "bbaf2n.csv", align=align)
         np.testing.assert_array_equal(track.rest_frames, bbaf2n.rest_frames)
         np.testing.assert_allclose(track.points_mm, bbaf2n.points_mm, atol=1e-12)
@@ -300,7 +301,7 @@ def _head_motion(rng, n_frames, amount):
 def _move(points, angle, scale, shift, centre=np.array([180.0, 144.0])):
     out = np.empty_like(points)
     for f in range(points.shape[0]):
-        out[f] = T.apply_similarity(points[f] - centre, scale=scale[f], rotation=rot(angle[f]), translation=centre + shift[f])
+        out[f] = MF.apply_similarity(points[f] - centre, scale=scale[f], rotation=rot(angle[f]), translation=centre + shift[f])
     return out
 
 
@@ -349,7 +350,7 @@ def test_track_without_head_points_is_only_normalised(tmp_path):
     times, detected, lip, _ = grid_arrays(DATA / "bbaf2n.csv")
     track = T.read_track(write_grid(tmp_path / "lips.csv", times, detected, lip), align=DATA / "bbaf2n.align")
     rest_px = np.median(lip[track.rest_frames] * [1, -1], axis=0)
-    scale = 50.0 / np.hypot(*(rest_px[1] - rest_px[0]))
+    scale = 50.0 / np.hypot(*(rest_px[L.CORNER_RIGHT] - rest_px[L.CORNER_LEFT]))
     # distances are the pixel distances times the one scale
     np.testing.assert_allclose(L.inner_aperture_mm(track.points_mm), L.inner_aperture_mm(lip) * scale, atol=1e-9)
     assert track.rest_width_px == pytest.approx(50.0 / scale)
@@ -524,7 +525,7 @@ def test_mouth_measures_reject_wrong_shapes(shape):
 @HYP
 @given(angle=st.floats(-math.pi, math.pi), dx=st.floats(-100, 100), dy=st.floats(-100, 100))
 def test_distance_measures_ignore_rigid_motion(angle, dx, dy):
-    moved = T.apply_similarity(POSE, scale=1.0, rotation=rot(angle), translation=np.array([dx, dy]))
+    moved = MF.apply_similarity(POSE, scale=1.0, rotation=rot(angle), translation=np.array([dx, dy]))
     for fn in (L.inner_aperture_mm, L.outer_aperture_mm, L.width_mm):
         assert fn(moved) == pytest.approx(fn(POSE), abs=1e-9)
 
@@ -552,7 +553,7 @@ def test_real_grid_tracks_are_plausible():
         t = track.times_s
         in_speech = np.zeros(track.n_frames, bool)
         for start, end, word in track.words:
-            if word not in T.SILENCE_WORDS:
+            if word not in W.SILENCE_WORDS:
                 in_speech |= (t >= start) & (t < end)
         median = float(np.nanmedian(aperture[in_speech & track.valid]))
         speaking.append(median)

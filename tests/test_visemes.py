@@ -7,8 +7,10 @@ import pytest
 from synth.articulation.coarticulation import target_vectors
 from synth.model.equilibrium import equilibrium
 from synth.core.errors import DataFileError
-from synth.model.geometry import build_network, load_muscle_model
-from synth.display.render import UPPER_INCISOR_EDGE_MM
+from synth.core.landmarks import CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, UPPER_INNER, X, Y
+from synth.model.geometry import build_network
+from synth.model.spec import load_muscle_model
+from synth.display.interior import UPPER_INCISOR_EDGE_MM
 from synth.core.timeline import Phone, Timeline
 from synth.articulation.visemes import PHONEMES, load_visemes, schedule_from_timeline
 
@@ -21,11 +23,11 @@ def postures(net, table):
 
 
 def _aperture(pts):
-    return pts[4, 1] - pts[5, 1]
+    return pts[UPPER_INNER, Y] - pts[LOWER_INNER, Y]
 
 
 def _width(pts):
-    return pts[1, 0] - pts[0, 0]
+    return pts[CORNER_RIGHT, X] - pts[CORNER_LEFT, X]
 
 
 def test_table_covers_every_phoneme_with_provenance(table):
@@ -40,7 +42,7 @@ def test_bilabials_close(postures, phoneme):
 
 @pytest.mark.parametrize("phoneme", ["F", "V"])
 def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
-    lower_lip = postures[phoneme][5, 1]
+    lower_lip = postures[phoneme][LOWER_INNER, Y]
     assert abs(lower_lip - UPPER_INCISOR_EDGE_MM) <= 1.0
     assert _aperture(postures[phoneme]) > 0.5  # the upper lip is lifted off the teeth
 
@@ -58,7 +60,7 @@ def test_labiodentals_put_the_lower_lip_to_the_upper_teeth(postures, phoneme):
 # gives on the default model (measured: width UW 46.89 mm = 0.938 of rest, OW 48.27 = 0.965,
 # W 47.85 = 0.957, IY 50.72 = 1.014, so UW is 7.7 % of rest narrower than IY, OW 4.9 %, W 5.7 %).
 # Opening the jaw alone narrows the mouth too (AA 0.969, AE 0.962 of rest), so the lips'
-# own rounding is the jaw-corrected ratio of the cue export (synth.output.exports.shape_features:
+# own rounding is the jaw-corrected ratio of the cue export (synth.output.cues.shape_features:
 # width + 0.37 mm per mm of jaw): UW 0.960, W 0.957, but OW 1.005, i.e. the packaged OW's
 # narrowing is all its 5.4 mm of jaw; the cue export (rounded below 0.95) calls it unrounded.
 ROUNDED = [  # phoneme, width / rest at most, (IY - width) / rest at least, jaw-corrected at most
@@ -70,8 +72,8 @@ ROUNDED = [  # phoneme, width / rest at most, (IY - width) / rest at least, jaw-
 
 @pytest.fixture(scope="module")
 def rounding(net, table):
-    """Jaw-corrected width ratio (synth.output.exports.shape_features) of each phoneme's posture."""
-    from synth.output.exports import shape_features
+    """Jaw-corrected width ratio (synth.output.cues.shape_features) of each phoneme's posture."""
+    from synth.output.cues import shape_features
 
     rest = net.landmarks(net.rest_positions_mm)
     out = {}

@@ -56,12 +56,14 @@ from ..core.fileio import atomic_output
 from ..core.landmarks import LOWER_INNER, POINT_NAMES, UPPER_INNER, Y
 from ..core.timeline import SILENCE
 from ..model.equilibrium import equilibrium
-from ..model.geometry import ModelSpec
+from ..model.spec import ModelSpec
 from .boundary_shifts import (BOUNDARY_SHRINK_TOKENS, SHIFT_CORRECTION_MIN_TOKENS, SHIFT_CORRECTION_ROUNDS,
                               SHIFT_PROBES_S, corrected_shifts, grid_boundary_shifts)
 from .drive import RESPONSE_LAG_S, Progress, lagged_params, model_residual, run_jobs
-from .fit import DEFAULT_REGULARISATION_MM, SearchOptions, fit_static, network_for_track
+from .fit import network_for_track
+from .search import DEFAULT_REGULARISATION_MM, SearchOptions
 from .split import DEFAULT_PHONES_DIR, Split, grid_ids, split_ids
+from .static import fit_static
 from .targets import (TRAJECTORY_RIDGE, choose_tokens, median_target, read_tokens, trajectory_targets,
                       with_contact)
 

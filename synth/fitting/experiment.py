@@ -33,7 +33,9 @@ from ..core.landmarks import POINT_NAMES
 from ..model.dynamics import simulate
 from ..model.equilibrium import equilibrium
 from .drive import Progress, run_jobs
-from .fit import SearchOptions, fit_dynamic, network_for_track, rest_offset_mm
+from .dynamic import fit_dynamic
+from .fit import network_for_track, rest_offset_mm
+from .search import SearchOptions
 from .split import DEFAULT_PHONES_DIR, Split, grid_ids, load_utterance, split_ids
 
 #: The held-out dynamic fits (the paper's circles) are 3000 frames; the default search

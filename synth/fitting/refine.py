@@ -42,7 +42,8 @@ from ..core.controls import JAW
 from ..core.data import load_yaml
 from ..core.errors import DataFileError, InputError
 from ..core.landmarks import LOWER_OUTER, UPPER_OUTER, Y
-from ..model.geometry import ModelSpec, build_network
+from ..model.geometry import build_network
+from ..model.spec import ModelSpec
 from .build import BORROWED, rounded_controls, table_paths, write_table
 from .drive import Progress, lagged_params, run_jobs, utterance_drive
 from .split import Split, grid_ids, split_ids

@@ -1,4 +1,5 @@
-"""GRID s1 on disk: its folders, its utterance ids, the fitting / held-out split, and one utterance.
+"""GRID s1 for the viseme build and the experiment: the utterance ids, the fitting / held-out split,
+the repository's alignments and one utterance's track and phones.
 
 The split is deterministic (:func:`split_ids`): the viseme build (:mod:`synth.fitting.build`)
 and its refinement (:mod:`synth.fitting.refine`) see the fitting set only, the paper's
@@ -13,16 +14,14 @@ from pathlib import Path
 
 import yaml
 
-from ..core.data import CHECKOUT_DIR, SHARED_DATA_DIR
+from ..core.data import CHECKOUT_DIR
 from ..core.errors import DataFileError, InputError, OutputError
 from ..core.fileio import atomic_output
 from ..core.timeline import Timeline
-from ..formats.timing import read_timing
+from ..formats import read_timing
 from .tracks import LipTrack, read_track
 
-#: GRID s1 folder next to the repository (``/work/shared/data/grid_s1`` in the dev tree).
-DEFAULT_GRID_DIR = SHARED_DATA_DIR / "grid_s1"
-#: Phoneme alignments of GRID s1 (synth.fitting.align.write_grid_alignments), in the repository.
+#: Phoneme alignments of GRID s1 (synth.fitting.grid.write_grid_alignments), in the repository.
 DEFAULT_PHONES_DIR = CHECKOUT_DIR / "data" / "grid_s1" / "phones"
 
 #: Every ``HOLDOUT_EVERY``-th utterance of the sorted ids (starting with the first) is held

@@ -20,7 +20,7 @@ from ..articulation import coarticulation
 from ..articulation.boundaries import articulatory_timeline
 from ..core.landmarks import CHIN, LOWER_INNER, UPPER_INNER, X, Y, inner_aperture_mm
 from ..core.timeline import SILENCE, VOWELS
-from ..formats.timing import read_timing
+from ..formats import read_timing
 from .drive import run_jobs
 from .split import load_utterance
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -106,9 +106,6 @@ class Mechanics:
             C[1::2, 1::2] += self.contact_damping_s * Kc
             C[np.diag_indices_from(C)] += self.node_damping_dof
         return K, C
-
-    def contact_active(self, X: np.ndarray) -> np.ndarray:
-        return sp.contact_gaps(self.Gc, X) < 0
 
     def contact_closing(self, X: np.ndarray, V: np.ndarray, margin_mm: float) -> np.ndarray:
         """Pairs overlapping, or closing (gap shrinking) and within ``margin_mm``: (P,) bool."""
@@ -215,3 +212,10 @@ class Mechanics:
 
     def rest_full(self) -> np.ndarray:
         return self.net.controls.expand(self.net.controls.rest())
+
+
+@lru_cache(maxsize=32)
+def mechanics(net: Network) -> Mechanics:
+    """The (cached) :class:`Mechanics` of a network: the simulator and the equilibrium solver
+    share one per network, with its incidence matrices and the integrators' memoised bounds."""
+    return Mechanics(net)
