@@ -341,7 +341,7 @@ def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: 
 
     if args.build_visemes is not None:
         import time
-        from synth.fitting.experiment import build_visemes
+        from synth.fitting.build import build_visemes
         t0 = time.perf_counter()
         doc = build_visemes(args.build_visemes, args.out, phones_dir=args.phones, workers=args.workers,
                             command=command, boundary_shifts=not args.acoustic_timing,
@@ -351,7 +351,8 @@ def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: 
               f"{fitted} phonemes fitted in {time.perf_counter() - t0:.0f} s")
     elif args.refine_visemes is not None:
         import time
-        from synth.fitting.experiment import DEFAULT_GRID_DIR, refine_visemes
+        from synth.fitting.grid import DEFAULT_GRID_DIR
+        from synth.fitting.refine import refine_visemes
         t0 = time.perf_counter()
         doc = refine_visemes(args.grid or DEFAULT_GRID_DIR, args.refine_visemes, args.out, phones_dir=args.phones,
                              workers=args.workers, command=command,
@@ -361,7 +362,7 @@ def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: 
               f"{time.perf_counter() - t0:.0f} s")
     elif args.write_alignments is not None:
         from synth.fitting.grid import write_grid_alignments
-        from synth.fitting.experiment import grid_ids, split_ids
+        from synth.fitting.split import grid_ids, split_ids
         train = split_ids(grid_ids(args.write_alignments)).fitting if args.method == "hmm" else None
         paths = write_grid_alignments(args.write_alignments, args.out, method=args.method, train_ids=train,
                                       workers=args.workers,
