@@ -14,7 +14,7 @@ fit:
   target_frame: 'consonants: min inner aperture (the constriction); vowels: max summed distance of the seven points from the
     utterance''s rest'
   aggregate: the key motions from rest that best reproduce every valid frame of the fitting set through the dominance blend
-    (least squares, ridge towards the target-frame medians); added to the fitting set's median rest and fitted once (synth.fitting.fit.fit_static)
+    (least squares, ridge towards the target-frame medians); added to the fitting set's median rest and fitted once (synth.fitting.static.fit_static)
   blend:
     theta_anticipatory_per_s: 6.5
     theta_carryover_per_s: 22.0
@@ -33,7 +33,7 @@ fit:
   residual_mm: mean point distance of the fitted posture from that target
   token_spread_mm: median over tokens of their mean point distance from the median target
   max_tokens_per_phoneme: null
-  control_refinement: 'then one Gauss-Newton step in control space (say-fit --refine-visemes; synth.fitting.experiment.refine_visemes):
+  control_refinement: 'then one Gauss-Newton step in control space (say-fit --refine-visemes; synth.fitting.refine.refine_visemes):
     the model driven by the table through the default coarticulation over every second fitting utterance, its sensitivity
     to each control measured by moving that control of every refined phoneme at once (0.05 activation, 1.0 mm of jaw) and
     shared among the phonemes by their dominance weights, and the step that best lowers the seven points'' squared error plus
@@ -42,10 +42,10 @@ fit:
     M F V and sil unchanged, borrowed vectors copied again; residual_mm is the posture fit''s, before this step'
 boundary_shifts:
   method: 'per (left, right) viseme class: the mean over the fitting set''s boundaries of the lip-fitted boundary minus the
-    acoustic one, over tokens + 2 (synth.fitting.experiment.fit_boundary_shifts; applied by synth.articulation.boundaries)'
+    acoustic one, over tokens + 2 (synth.fitting.boundary_shifts.fit_boundary_shifts; applied by synth.articulation.boundaries)'
   model_correction: 'then analysis by synthesis (after the vectors'' synthesis correction): the model driven by the vectors
     over the fitting set with every other boundary moved by -40, -20, +20, +40 ms; each pair with at least 5 tokens moves
-    by the probe that lowers the model''s error near its boundaries most, if any, in each of 1 round(s) (synth.fitting.experiment._corrected_shifts);
+    by the probe that lowers the model''s error near its boundaries most, if any, in each of 1 round(s) (synth.fitting.boundary_shifts.corrected_shifts);
     model_correction_s is the total; the vectors'' synthesis correction is then repeated on these shifts'
   pairs:
     CH E:

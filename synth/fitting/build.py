@@ -360,7 +360,7 @@ def _fit_record(aggregate: str, params: coarticulation.Params, correct: bool, ma
     return {"target_frame": "consonants: min inner aperture (the constriction); vowels: max summed "
                             "distance of the seven points from the utterance's rest",
             "aggregate": (AGGREGATE_TEXT[aggregate] + "; added to the fitting set's median rest and "
-                          "fitted once (synth.fitting.fit.fit_static)"),
+                          "fitted once (synth.fitting.static.fit_static)"),
             **({"blend": {"theta_anticipatory_per_s": params.theta_anticipatory_per_s,
                           "theta_carryover_per_s": params.theta_carryover_per_s,
                           "exponent": params.exponent, "lips_lead_s": params.lips_lead_s,

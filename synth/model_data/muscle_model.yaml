@@ -1,5 +1,5 @@
 # Muscle-model geometry and material constants (Waters & Frisbie 1995, section 5.1, Figure 1).
-# Hand-written; read through synth.core.data.load_muscle_model, which validates every key.
+# Hand-written; read through synth.model.spec.load_muscle_model, which validates every key.
 #
 # Units: millimetres, seconds, grams (so forces are g*mm/s^2).  x points to the image right,
 # y points UP, the origin is the mouth centre at rest (midpoint of the inner lip points).
