@@ -14,9 +14,18 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import pipeline
+from ..articulation import coarticulation
 from ..core.errors import InputError, OutputError
 from ..core.fileio import atomic_output
 from ..core.landmarks import CORNER_RIGHT, LOWER_OUTER, X, Y, inner_aperture_mm
+from ..display.sheet import contact_sheet, mouth_box_px
+from ..model.dynamics import simulate
+from ..speech import tts
+from .experiment import HELDOUT_SEARCH, run_utterance
+from .fit import network_for_track
+from .grid import DEFAULT_GRID_DIR
+from .split import DEFAULT_PHONES_DIR, grid_ids, load_utterance, split_ids
 
 log = logging.getLogger(__name__)
 
@@ -165,12 +174,6 @@ def table3_sheet(out_path: str | os.PathLike, *, text: str = "What's up Doc?", f
     (the default coarticulation drives the model, as in ``say``)."""
     import cv2
 
-    from ..articulation import coarticulation
-    from .. import pipeline
-    from ..speech import tts
-    from ..model.dynamics import simulate
-    from ..display.sheet import contact_sheet, mouth_box_px
-
     scene = pipeline.build_scene()
     net = scene.net
     timeline = tts.synthesize(text)
@@ -204,11 +207,6 @@ def make_figures(grid_dir: str | os.PathLike | None, out_dir: str | os.PathLike,
     Returns the four PNG paths (``fig3_horizontal.png``, ``fig4_vertical.png``,
     ``fig5_phase.png``, ``table3_postures.png`` in ``out_dir``).
     """
-    from .experiment import HELDOUT_SEARCH, run_utterance
-    from .fit import network_for_track
-    from .grid import DEFAULT_GRID_DIR
-    from .split import DEFAULT_PHONES_DIR, grid_ids, load_utterance, split_ids
-
     grid = Path(grid_dir) if grid_dir is not None else DEFAULT_GRID_DIR
     split = split_ids(grid_ids(grid))
     uid = uid if uid is not None else split.heldout[0]

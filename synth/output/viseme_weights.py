@@ -39,6 +39,7 @@ from ..core.controls import ControlSchedule
 from ..core.errors import InputError
 from ..core.fileio import write_text_atomic
 from ..core.landmarks import POINT_NAMES
+from ..model.dynamics import simulate
 from ..model.equilibrium import equilibrium
 from ..model.geometry import Network
 from .checks import frame_points, positive
@@ -204,7 +205,6 @@ def _frame_displacements(net: Network, schedule: ControlSchedule, times: np.ndar
                          points_mm: np.ndarray | None, rest: np.ndarray, integrator: str) -> np.ndarray:
     """The seven points' displacement from rest per frame, (F, 14): given, or simulated here."""
     if points_mm is None:
-        from ..model.dynamics import simulate  # only when asked to simulate
         points = net.landmarks(simulate(net, schedule, times, integrator=integrator).positions_mm)
     else:
         points = frame_points(points_mm)

@@ -16,7 +16,7 @@ from ..speech import espeak
 from ..articulation.coarticulation import DEFAULT_MODEL as DEFAULT_COARTICULATION, MODELS as COARTICULATION_MODELS
 from ..core.data import Checker, YamlDoc, load_yaml, parse_yaml
 from ..articulation.expressions import EXPRESSIONS, check_expression
-from ..speech.lexicon import parse_phoneme_string
+from ..speech.lexicon import cmudict_lookup, curated_lexicon, normalize_word, parse_phoneme_string
 from ..pipeline import parse_quality
 from ..core.errors import InputError
 from ..core.timeline import VOWELS
@@ -417,7 +417,6 @@ def _has_consonant(item: Item) -> bool:
         return any(p not in VOWELS for p in phones)
     # text: the lexicon's pronunciation (curated, then cmudict; never espeak-ng here), else
     # consonant letters; the synthesized timeline is checked again at alignment
-    from ..speech.lexicon import cmudict_lookup, curated_lexicon, normalize_word
     found = False
     for word in item.target.split():
         key = normalize_word(word)
