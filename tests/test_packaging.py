@@ -76,3 +76,13 @@ def test_cli_py_runs_as_a_script(argv):
     proc = subprocess.run([sys.executable, str(REPO / "cli.py"), *argv], capture_output=True, text=True,
                           timeout=120, cwd=REPO)
     assert proc.returncode == 0 and proc.stdout.startswith("usage: say"), proc.stderr
+
+
+def test_every_synth_subpackage_is_in_the_packages_list():
+    # setuptools builds the wheel from the explicit list alone: a folder missing from it is
+    # left out of the wheel, and its imports fail only after installation.
+    listed = set(tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    on_disk = {".".join(init.parent.relative_to(REPO).parts)
+               for init in (REPO / "synth").rglob("__init__.py") if "__pycache__" not in init.parts}
+    assert on_disk, "no synth package found"
+    assert on_disk <= listed, f"not in pyproject's packages: {sorted(on_disk - listed)}"
