@@ -24,14 +24,14 @@ MODEL_PACKAGE = "synth.model_data"
 VISEME_PACKAGE = "synth.visemes_data"
 LEXICON_PACKAGE = "synth.lexicon_data"
 
-#: Where the mapped packages live in a source checkout, relative to the repository root.
-#: Only pyproject's package-dir mapping makes them importable, so a checkout that was never
-#: installed (``python -m pytest`` in a fresh clone) reads them from these folders instead.
 #: The repository checkout this package sits in (its data folders, ``data/``, ``../shared``).
 CHECKOUT_DIR = Path(__file__).resolve().parents[2]
 #: The shared data folder beside the checkout: ``$MUSCLEMOUTH_SHARED/data``, else ``../shared/data``
 #: (the same rule as the tests' ``shared_data.shared_dir``).
 SHARED_DATA_DIR = Path(os.environ.get("MUSCLEMOUTH_SHARED") or CHECKOUT_DIR.parent / "shared") / "data"
+#: Where the mapped packages live in a source checkout, relative to the repository root.
+#: Only pyproject's package-dir mapping makes them importable, so a checkout that was never
+#: installed (``python -m pytest`` in a fresh clone) reads them from these folders instead.
 CHECKOUT_FOLDERS = {VISEME_PACKAGE: "visemes", LEXICON_PACKAGE: "lexicon"}
 
 
