@@ -51,7 +51,8 @@ def imports_of(source: str, module: str, *, is_package: bool = False) -> list[tu
     """(imported module, imported name or '', line) for every import in ``source``, at any depth."""
     package = module if is_package else module.rpartition(".")[0]
     found = []
-    for node in ast.walk(ast.parse(source)):
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             found += [(a.name, "", node.lineno) for a in node.names if a.name.split(".")[0] == "synth"]
         elif isinstance(node, ast.ImportFrom):
@@ -66,11 +67,33 @@ def imports_of(source: str, module: str, *, is_package: bool = False) -> list[tu
             for a in node.names:
                 # `from synth.core import errors` imports the module synth.core.errors
                 found.append((target, a.name, node.lineno))
+    if any(isinstance(n, ast.Import) and any(a.name.split(".")[0] == "synth" and not a.asname for a in n.names)
+           for n in ast.walk(tree)):
+        # `import synth` then `synth.say(...)`: the attribute is what is loaded (a lazy export)
+        found += [("synth", n.attr, n.lineno) for n in ast.walk(tree)
+                  if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name) and n.value.id == "synth"]
     return found
 
 
+def lazy_exports(init: Path = Path(__file__).resolve().parents[1] / "synth" / "__init__.py") -> dict[str, str]:
+    """synth/__init__.py's ``_EXPORTS`` (public name -> defining module), read from its source."""
+    for node in ast.walk(ast.parse(init.read_text(encoding="utf-8"))):
+        if isinstance(node, (ast.AnnAssign, ast.Assign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if any(getattr(t, "id", None) == "_EXPORTS" for t in targets):
+                return ast.literal_eval(node.value)
+    raise AssertionError("synth/__init__.py has no _EXPORTS table")
+
+
+#: `from synth import say` loads synth.pipeline through the lazy exports, so it counts as that import.
+EXPORTS = lazy_exports()
+
+
 def resolve(target: str, name: str, modules: set[str]) -> str:
-    """The module an import loads: ``target.name`` when that is a module, else ``target``."""
+    """The module an import loads: ``target.name`` when that is a module, the defining module of
+    a lazy export of ``synth``, else ``target``."""
+    if target == "synth" and name in EXPORTS:
+        return EXPORTS[name]
     return f"{target}.{name}" if name and f"{target}.{name}" in modules else target
 
 
@@ -101,6 +124,32 @@ def private_imports(edges) -> list[str]:
     return [f"{mod}:{line} takes {target}.{name}"
             for mod, targets in edges.items() for target, name, line in targets
             if name.startswith("_") and stage_of(target) != stage_of(mod) and mod not in OUTSIDE]
+
+
+def private_attributes(sources: dict[str, tuple[str, bool]]) -> list[str]:
+    """``module._name`` on a module of another stage (``from ..model import dynamics`` then
+    ``dynamics._helper()``): its internals, reached through the module instead of by name."""
+    modules = set(sources)
+    bad = []
+    for mod, (src, is_pkg) in sources.items():
+        if mod in OUTSIDE:
+            continue
+        tree = ast.parse(src)
+        aliases = {}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                aliases.update({a.asname: a.name for a in node.names if a.asname and a.name in modules})
+            elif isinstance(node, ast.ImportFrom):
+                for target, name, _ in imports_of(ast.unparse(node), mod, is_package=is_pkg):
+                    if f"{target}.{name}" in modules:
+                        alias = next(a.asname or a.name for a in node.names if a.name == name)
+                        aliases[alias] = f"{target}.{name}"
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
+                    and node.attr.startswith("_") and not node.attr.startswith("__")
+                    and stage_of(aliases[node.value.id]) != stage_of(mod)):
+                bad.append(f"{mod}:{node.lineno} takes {aliases[node.value.id]}.{node.attr}")
+    return sorted(bad)
 
 
 def cycles(edges) -> list[list[str]]:
@@ -174,6 +223,24 @@ def test_the_checker_sees_private_names_across_stages():
     assert private_imports(edges) == ["synth.output.a:1 takes synth.model.b._hidden"]
 
 
+def test_the_checker_sees_private_names_taken_through_a_module():
+    sources = {"synth.output.a": ("from ..model import b\nimport synth.model.c as c\nfrom ..core.t import T\n"
+                                  "from . import d\n"
+                                  "b._hidden(); c._x; b.public(); T._replace(); d._own; b.__doc__\n", False),
+               "synth.model.b": ("", False), "synth.model.c": ("", False), "synth.core.t": ("", False),
+               "synth.output.d": ("", False)}
+    assert private_attributes(sources) == ["synth.output.a:5 takes synth.model.b._hidden",
+                                           "synth.output.a:5 takes synth.model.c._x"]
+
+
+@pytest.mark.parametrize("source", ["from synth import Animator\n", "from .. import Animator\n",
+                                    "def f():\n    import synth\n    return synth.Animator\n"])
+def test_the_checker_follows_the_lazy_exports(source):
+    """``synth.Animator`` is defined in synth.stream.animator: taking it from ``synth`` is that import."""
+    edges = graph({"synth.model.a": (source, False), "synth.stream.animator": ("", False)})
+    assert upward_imports(edges) and EXPORTS["Animator"] == "synth.stream.animator"
+
+
 # ---------------------------------------------------------------------------------------------
 # the package
 # ---------------------------------------------------------------------------------------------
@@ -194,6 +261,7 @@ def test_imports_only_run_downward():
 
 def test_no_stage_takes_another_stages_private_names():
     assert private_imports(EDGES) == []
+    assert private_attributes(SOURCES) == []
 
 
 @pytest.mark.parametrize("module", sorted(SOURCES))
