@@ -113,3 +113,10 @@ def test_the_measure_table_names_its_functions():
     for name, fn in L.MOUTH_MEASURES.items():
         assert fn.__name__ == name
     assert len(set(L.MOUTH_MEASURES.values())) == len(L.MOUTH_MEASURES)
+
+
+@pytest.mark.parametrize("a,b", [("nose", "chin"), ("chin", "Chin")])
+def test_point_distance_names_an_unknown_point(a, b):
+    bad = a if a not in L.POINT_NAMES else b
+    with pytest.raises(InputError, match=rf"unknown lip point '{bad}'; expected one of corner_left"):
+        L.point_distance(np.zeros((7, 2)), a, b)

@@ -41,6 +41,9 @@ def _check_points(points_mm: np.ndarray) -> np.ndarray:
 
 def point_distance(points_mm: np.ndarray, a: str, b: str) -> np.ndarray:
     """Euclidean distance from point ``a`` to point ``b`` (names of :data:`POINT_NAMES`), shape (...)."""
+    unknown = [name for name in (a, b) if name not in INDEX]
+    if unknown:
+        raise InputError(f"unknown lip point {unknown[0]!r}; expected one of {', '.join(POINT_NAMES)}")
     p = _check_points(points_mm)
     diff = p[..., INDEX[b], :] - p[..., INDEX[a], :]
     return np.hypot(diff[..., X], diff[..., Y])
