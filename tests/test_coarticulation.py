@@ -245,3 +245,35 @@ def test_no_weight_array_spans_all_samples_and_all_phones():
         tracemalloc.stop()
     assert sched.values.shape == (n_samples, len(NAMES))
     assert peak < dense_bytes / 4, (peak / 1e6, dense_bytes / 1e6)
+
+
+def test_without_the_hold_critical_phones_are_only_dominant():
+    """``Params(critical_hold=False)`` (bench/closure_aids.py's "no hold"): inside M's window
+    the weights are the plain dominance blend, so the vowels keep a share; with the hold the
+    M owns the lips there.  The press still acts over the window, weighted by M's share."""
+    from synth.articulation.visemes import VisemeTable
+
+    tl = _timeline(("sil", 0.1), ("AA", 0.15), ("M", 0.07), ("AO", 0.2), ("sil", 0.1))
+    t = np.arange(0.0, tl.duration_s, 0.005)
+    p = co.DEFAULT
+    m = tl.phones[2]
+    own = (t >= m.start_s - p.bilabial_extra_lead_s - p.lips_lead_s) & (t < m.end_s - co.release_s(m, p))
+    held, _ = co.dominance_weights(tl, t, params=p)
+    free, _ = co.dominance_weights(tl, t, params=co.Params(critical_hold=False))
+    assert np.all(held[own, 2] == 1.0)
+    assert free[own, 2].max() < 0.99 and free[own][:, [1, 3]].sum(axis=1).min() > 0.01
+    np.testing.assert_allclose(free[~own], held[~own], atol=1e-12)
+    vectors = {"sil": np.zeros(3), "AA": np.array([0.1, 0.05, 8.0]), "AO": np.array([0.3, 0.05, 6.0]),
+               "M": np.array([0.2, 0.4, 5.0])}
+    table = VisemeTable(names=NAMES, vectors=vectors)
+    p_free = co.Params(critical_hold=False)
+    sched = co.dominance_schedule(tl, table, params=p_free)
+    lips, _ = co.dominance_weights(tl, sched.times_s, params=p_free)
+    plain = np.array([vectors[ph.phoneme] for ph in tl.phones])
+    window = co.critical_holds(tl, sched.times_s, lead_s=p.lips_lead_s, params=p_free)[:, 2]
+    marg = NAMES.index("orbicularis_marginalis")
+    np.testing.assert_allclose(sched.values[window, marg],
+                               (lips @ plain)[window, marg] + p.bilabial_press * lips[window, 2])
+    # inertia: the vowel after M takes the lips at its own lead, not at M's release
+    ins = co.inertia_schedule(tl, table, params=p_free)
+    assert ins.times_s.min() >= 0 and np.any(np.isclose(ins.times_s, tl.phones[3].start_s - p.lips_lead_s))

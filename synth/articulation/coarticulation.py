@@ -105,6 +105,11 @@ class Params:
     #: bought a map" stay 1.4 / 0.5 / 0 mm apart at 0.1 / 0.2 / 0.3.
     release_lead_s: float = 0.06
     release_share: float = 0.5
+    #: critical phones own the lips and the jaw outright over their hold (:func:`critical_holds`).
+    #: False only to measure what the hold adds (bench/closure_aids.py): the blend is then the
+    #: dominance blend throughout, and a bilabial's press still acts over its hold window,
+    #: weighted by its dominance; in the inertia schedule the next phone does not wait.
+    critical_hold: bool = True
     #: speaking through an expression (:func:`for_expression`): the press added at full load,
     #: and the total expression weight at which the load is full
     expression_press: float = 0.3
@@ -202,7 +207,7 @@ def inertia_schedule(timeline: Timeline, table: VisemeTable, *, params: Params =
     jaw_t = np.maximum(starts - params.jaw_lead_s - extra, 0.0)
     # a critical phone (P B M F V) holds until its release: the next phone may not take over
     # the lips (or the jaw) before the critical phone's acoustic end minus the release lead
-    after_bilabial = np.array([i > 0 and timeline.phones[i - 1].phoneme in CRITICAL
+    after_bilabial = np.array([params.critical_hold and i > 0 and timeline.phones[i - 1].phoneme in CRITICAL
                                for i in range(len(timeline.phones))])
     hold = np.concatenate([[0.0], [p.end_s - release_s(p, params) for p in timeline.phones[:-1]]])
     lip_t = np.where(after_bilabial, np.maximum(lip_t, hold), lip_t)
@@ -354,6 +359,8 @@ class _Dominance:
     def held_band(self, times_s: np.ndarray, *, lead_s: float, group: str) -> DominanceBand:
         """:meth:`band`, its rows replaced by the owner's alone while a critical phone holds."""
         band = self.band(times_s, lead_s=lead_s, group=group)
+        if not self.params.critical_hold:
+            return band
         owner = self.owner(np.asarray(times_s, float) - self.params.response_lag_s, lead_s=lead_s)
         held = owner >= 0
         if held.any():
