@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from synth.core.errors import DataFileError
-from synth.fitting.choices import REQUIRED, SETS, Choice, choices_table, load_choices
+from synth.fitting.choices import REQUIRED, SETS, Choice, choices_by_set, choices_table, load_choices
 
 GOOD = {"id": "default-model", "choice": "The default model", "value": "dominance", "alternatives": ["inertia"],
         "figure": "outer r 0.851 against 0.72", "set": "dev", "where": "coarticulation.DEFAULT_MODEL"}
@@ -35,6 +35,11 @@ def test_the_packaged_record_loads_and_names_the_dev_choices():
     assert {c.set for c in choices} <= set(SETS)
     table = choices_table(choices)
     assert table.count("\n") == len(choices) + 2 and "| dominance | dev |" in table
+    dev = choices_table(choices, sets=("dev",))
+    assert dev.count("\n") == sum(c.set == "dev" for c in choices) + 2 and "| hand-set |" not in dev
+    summary = choices_by_set(choices)
+    n_dev = sum(c.set == "dev" for c in choices)
+    assert f"| dev | {n_dev} | " in summary and "| cv | 0 | - |" in summary
 
 
 def test_a_good_entry_loads(tmp_path):

@@ -34,8 +34,9 @@ the lips do (:func:`synth.articulation.boundaries.articulatory_timeline`, with t
 ``boundary_shifts``); "onset" and "end" below are those of the moved phones.  The keyframe
 baseline keeps the acoustic timing.
 
-The parameters (:class:`Params`) were fitted on the GRID s1 fitting set (see
-``bench/fidelity.py`` and README); :data:`DEFAULT` holds them.
+The parameters (:class:`Params`) are fitted, chosen or set as each one's comment says; where
+each was chosen (fitting set, a part of it, the dev set, by hand) is recorded in
+``data/grid_s1/choices.yaml``.  :data:`DEFAULT` holds them.
 """
 from __future__ import annotations
 
@@ -50,7 +51,7 @@ from ..core.timeline import SILENCE, Timeline
 from .visemes import PHONEME_CLASS, VisemeTable, phone_vectors
 
 MODELS = ("inertia", "dominance", "keyframe")
-#: The default model, chosen by bench/fidelity.py on the held-out GRID s1 utterances (README).
+#: The default model, chosen by bench/fidelity.py on the 40 GRID s1 dev utterances (data/grid_s1/choices.yaml).
 DEFAULT_MODEL = "dominance"
 BILABIALS = frozenset(("P", "B", "M"))
 #: Phonemes whose lip target must actually be reached (closure, lip-teeth contact).
@@ -453,7 +454,7 @@ def dominance_schedule(timeline: Timeline, table: VisemeTable, *, params: Params
     times = np.arange(0.0, timeline.duration_s + params.sample_s, params.sample_s)
     # The bilabials press harder only while they own the lips: the press blended into the
     # vowels' share around a closure would close them too (the equilibrium of the blend,
-    # no dynamics, on the 40 held-out GRID utterances: outer-aperture r 0.824 with the
+    # no dynamics, on the 40 dev GRID utterances: outer-aperture r 0.824 with the
     # pressed targets blended, 0.837 with none; the P<->vowel transitions carried 70 % of
     # the difference).
     plain = phone_vectors(timeline, table)

@@ -112,12 +112,22 @@ def load_choices(path: str | os.PathLike | None = None) -> tuple[Choice, ...]:
     return tuple(_entry(c, i, seen) for i in range(len(entries)))
 
 
-def choices_table(choices: tuple[Choice, ...]) -> str:
-    """A Markdown table of the choices (choice, value, set, figure), grouped by set in
-    :data:`SETS` order."""
+def choices_table(choices: tuple[Choice, ...], *, sets: tuple[str, ...] = SETS) -> str:
+    """A Markdown table of the choices (choice, value, set, figure) whose set is in ``sets``,
+    grouped by set in :data:`SETS` order."""
     rows = ["| choice | value | set | chosen on |", "| --- | --- | --- | --- |"]
-    for s in SETS:
+    for s in (s for s in SETS if s in sets):
         rows += ["| " + " | ".join(cell.replace("|", "\\|").replace("\n", " ")
                                    for cell in (ch.choice, ch.value, ch.set, ch.figure)) + " |"
                  for ch in choices if ch.set == s]
+    return "\n".join(rows) + "\n"
+
+
+def choices_by_set(choices: tuple[Choice, ...]) -> str:
+    """A short Markdown table: each set of :data:`SETS`, its number of choices, and their ids
+    (docs/fidelity.md#where-each-choice-was-made)."""
+    rows = ["| set | choices | ids |", "| --- | --- | --- |"]
+    for s in SETS:
+        ids = [ch.id for ch in choices if ch.set == s]
+        rows.append(f"| {s} | {len(ids)} | {', '.join(ids) or '-'} |")
     return "\n".join(rows) + "\n"
