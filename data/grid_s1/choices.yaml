@@ -400,7 +400,9 @@ choices:
     0.1/60 ms; 0.1/80 and 0/50 left 2 and 26 of 86 bilabials open
   set: fitting-subset
   where: synth.articulation.coarticulation.Params.release_lead_s
-  note: 67 fitting utterances (every third), bench/fidelity.py's evaluate.
+  note: 67 fitting utterances (every third), bench/fidelity.py's evaluate.  On the dev
+    set (bench/closure_aids.py, same keys) the 60 ms lead makes the lips part a mean 21.5 ms early;
+    with 0 ms +5.9 ms at 0.013 less outer r (docs/fidelity.md#what-each-closure-aid-adds).
 - id: release-share
   choice: Cap of the release lead
   value: half the phone
