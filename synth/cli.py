@@ -307,6 +307,14 @@ def fit_parser() -> argparse.ArgumentParser:
     p.add_argument("--grid", help="--refine-visemes: GRID s1 folder (default: shared/data/grid_s1 next to the "
                    "repository)")
     p.add_argument("--write-alignments", metavar="GRID_DIR", help="write <id>.lab phone alignments of GRID")
+    p.add_argument("--identify-dynamics", metavar="GRID_DIR",
+                   help="identify the model's dynamics (mass, damping, activation rise and fall, jaw) on GRID "
+                   "s1's fitting set, the visemes held fixed; --out: the muscle-model YAML whose dynamics "
+                   "section to write (see docs/fitting.md)")
+    p.add_argument("--search-size", type=_ranged(int, 1, 200, "search-size"), default=24,
+                   help="--identify-dynamics: fitting utterances the search runs on (default 24)")
+    p.add_argument("--max-evals", type=_ranged(int, 1, 1000, "max-evals"), default=40,
+                   help="--identify-dynamics: objective evaluations of the search (default 40)")
     p.add_argument("--method", choices=("hmm", "dtw", "proportional"), default="hmm",
                    help="--write-alignments: hmm (default) = the speaker's phone HMMs, trained on the fitting "
                    "set from the dtw alignments; dtw = espeak-ng's rendition warped onto each word; "
@@ -330,14 +338,15 @@ def fit_main(argv: list[str] | None = None) -> int:
 
 
 def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: str) -> int:
-    modes = [m for m in (args.track, args.build_visemes, args.refine_visemes, args.write_alignments) if m is not None]
+    modes = [m for m in (args.track, args.build_visemes, args.refine_visemes, args.write_alignments,
+                         args.identify_dynamics) if m is not None]
     if len(modes) != 1:
         parser.error("give exactly one of TRACK, --build-visemes GRID_DIR, --refine-visemes TABLE, "
-                     "--write-alignments GRID_DIR")
+                     "--write-alignments GRID_DIR, --identify-dynamics GRID_DIR")
     if args.track is not None and args.output is None:
         parser.error("TRACK needs -o OUT.csv")
     if args.track is None and args.out is None:
-        parser.error("--build-visemes, --refine-visemes and --write-alignments need --out DIR")
+        parser.error("--build-visemes, --refine-visemes, --write-alignments and --identify-dynamics need --out")
 
     if args.build_visemes is not None:
         import time
@@ -360,6 +369,11 @@ def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: 
         print(f"{Path(args.out) / 'visemes.yaml' if Path(args.out).is_dir() else args.out}: "
               f"{doc['generated_by'].count('--refine-visemes')} control-space step(s), this one in "
               f"{time.perf_counter() - t0:.0f} s")
+    elif args.identify_dynamics is not None:
+        from synth.fitting.identify import identify_to_file
+        result = identify_to_file(args.identify_dynamics, args.out, phones_dir=args.phones, workers=args.workers,
+                                  search_size=args.search_size, max_evals=args.max_evals, command=command)
+        print(f"{args.out}: dynamics identified; {result.report()}")
     elif args.write_alignments is not None:
         from synth.fitting.grid import write_grid_alignments
         from synth.fitting.split import grid_ids, split_ids

@@ -134,6 +134,11 @@ class Params:
     #: (the upper lip comes down before the jaw has risen).
     activation_rise_s: float = 0.03
     jaw_rise_s: float = 0.01
+    #: the time constants of a falling activation (relaxing muscle, closing jaw); equal to the
+    #: rise's as the packaged model's ``dynamics`` section records (say-fit --identify-dynamics
+    #: measures both on GRID s1: docs/fitting.md)
+    activation_fall_s: float = 0.03
+    jaw_fall_s: float = 0.01
 
 
 DEFAULT = Params()
@@ -482,7 +487,8 @@ def control_schedule(timeline: Timeline, table: VisemeTable, *, model: str = DEF
         commands = inertia_schedule(timeline, table, params=params)
     else:
         commands = dominance_schedule(timeline, table, params=params)
-    return activation_rise(commands, rise_s=params.activation_rise_s, jaw_rise_s=params.jaw_rise_s)
+    return activation_rise(commands, rise_s=params.activation_rise_s, jaw_rise_s=params.jaw_rise_s,
+                           fall_s=params.activation_fall_s, jaw_fall_s=params.jaw_fall_s)
 
 
 def keyframe_positions(timeline: Timeline, target_positions: np.ndarray, times_s: np.ndarray,

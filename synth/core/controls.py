@@ -185,23 +185,28 @@ class ControlSchedule:
 
 
 def activation_rise(schedule: ControlSchedule, *, rise_s: float, jaw_rise_s: float = 0.0, sample_s: float = 0.01,
-                    initial: np.ndarray | None = None) -> ControlSchedule:
+                    initial: np.ndarray | None = None, fall_s: float | None = None,
+                    jaw_fall_s: float | None = None) -> ControlSchedule:
     """The muscle activations that follow a schedule of neural commands.
 
     A muscle's force does not follow its command at once: activation rises and falls with a
-    time constant of some tens of ms (excitation-contraction coupling).  Every muscle control
-    is passed through a first-order lag ``da/dt = (u - a) / rise_s``, exactly for the
-    piecewise-constant commands; the jaw control (an opening in mm, which the jaw body follows
-    through its own stiff spring) through one of ``jaw_rise_s`` (0: unfiltered).  The result
-    is piecewise constant again: on every interval of the original switches refined to
-    ``sample_s``, the mean activation over that interval.
+    time constant of some tens of ms (excitation-contraction coupling), and a muscle contracts
+    faster than it relaxes.  Every muscle control is passed through a first-order lag
+    ``da/dt = (u - a) / tau`` with ``tau = rise_s`` while the command is above the activation
+    and ``fall_s`` while it is below, exactly for the piecewise-constant commands (on an
+    interval of constant command the activation moves monotonically towards it, so one time
+    constant holds throughout); the jaw control (an opening in mm, which the jaw body follows
+    through its own stiff spring) through one of ``jaw_rise_s`` opening and ``jaw_fall_s``
+    closing (0: unfiltered).  The result is piecewise constant again: on every interval of the
+    original switches refined to ``sample_s``, the mean activation over that interval.
 
     Parameters
     ----------
     schedule : ControlSchedule
         Neural commands; the jaw is the control named :data:`JAW`.
     rise_s, jaw_rise_s : float
-        Time constants (s, >= 0) of the muscles and of the jaw; both 0 returns ``schedule``.
+        Time constants (s, >= 0) of a rising activation, of the muscles and of the jaw;
+        all four 0 returns ``schedule``.
     sample_s : float
         Longest interval of the result (s, > 0).  Every knot costs the simulator a new
         Jacobian: at 5 ms, a 3 s inertia schedule took 2.4x as long to simulate as without the
@@ -209,23 +214,30 @@ def activation_rise(schedule: ControlSchedule, *, rise_s: float, jaw_rise_s: flo
         schedule alone, and the step overshoots of tests/test_dynamics.py were unchanged.
     initial : ndarray, shape (n_controls,), optional
         The activations at the schedule's start (default: its first command, at rest).
+    fall_s, jaw_fall_s : float, optional
+        Time constants (s, >= 0) of a falling activation (default: ``rise_s``, ``jaw_rise_s``).
 
     Returns
     -------
     ControlSchedule
-        Knots: the original switches, refined to ``sample_s``, and continued for 6 time
-        constants past the last switch, after which the last command holds.
+        Knots: the original switches, refined to ``sample_s``, and continued for 6 of the
+        longest time constants past the last switch, after which the last command holds.
     """
-    for name, value in (("rise_s", rise_s), ("jaw_rise_s", jaw_rise_s)):
+    fall_s = rise_s if fall_s is None else fall_s
+    jaw_fall_s = jaw_rise_s if jaw_fall_s is None else jaw_fall_s
+    for name, value in (("rise_s", rise_s), ("jaw_rise_s", jaw_rise_s), ("fall_s", fall_s),
+                        ("jaw_fall_s", jaw_fall_s)):
         if not (np.isfinite(value) and value >= 0):
             raise InputError(f"{name} = {value!r}; expected a finite time constant >= 0 s")
     if not (np.isfinite(sample_s) and sample_s > 0):
         raise InputError(f"sample_s = {sample_s!r}; expected a finite interval > 0 s")
-    if rise_s == 0 and jaw_rise_s == 0:
+    if rise_s == 0 and jaw_rise_s == 0 and fall_s == 0 and jaw_fall_s == 0:
         return schedule
-    tau = np.where(np.array(schedule.names) == JAW, float(jaw_rise_s), float(rise_s))
+    is_jaw = np.array(schedule.names) == JAW
+    tau_up = np.where(is_jaw, float(jaw_rise_s), float(rise_s))
+    tau_down = np.where(is_jaw, float(jaw_fall_s), float(fall_s))
     t = schedule.times_s
-    end = float(t[-1]) + 6.0 * float(tau.max())
+    end = float(t[-1]) + 6.0 * float(max(tau_up.max(), tau_down.max()))
     grid = np.union1d(t, np.arange(float(t[0]), end, sample_s))
     idx = np.searchsorted(t, grid, side="right") - 1
     u = schedule.values[idx]
@@ -233,13 +245,14 @@ def activation_rise(schedule: ControlSchedule, *, rise_s: float, jaw_rise_s: flo
     if a.shape != (len(schedule.names),):
         raise InputError(f"initial activations have shape {a.shape}; expected ({len(schedule.names)},)")
     h = np.diff(np.append(grid, end))
-    lagged = tau > 0
-    safe_tau = np.where(lagged, tau, 1.0)
     out = np.empty((grid.size + 1, u.shape[1]))
     for k in range(grid.size):
+        tau = np.where(u[k] >= a, tau_up, tau_down)
+        lagged = tau > 0
         if h[k] <= 0:
             out[k] = np.where(lagged, a, u[k])
             continue
+        safe_tau = np.where(lagged, tau, 1.0)
         decay = np.where(lagged, np.exp(-h[k] / safe_tau), 0.0)
         out[k] = u[k] + (a - u[k]) * np.where(lagged, safe_tau / h[k] * (1.0 - decay), 0.0)
         a = u[k] + (a - u[k]) * decay

@@ -7,7 +7,7 @@ millimetres, masses grams, and tissue properties are given per millimetre of tis
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -76,6 +76,40 @@ class RestShape:
         return shape
 
 
+#: The ``dynamics`` section's scales and their ranges: each multiplies the hand-set value(s) it
+#: names (:func:`apply_dynamics`).
+DYNAMICS_SCALES = {
+    "mass_scale": (0.01, 100.0),               # tissue inertia (density_g_per_mm); not the damping
+    "node_damping_scale": (0.01, 100.0),       # the per-node dashpots' coefficient (node_per_s x mass)
+    "spring_damping_scale": (0.01, 100.0),     # the spring dashpots (spring_s)
+    "tissue_stiffness_scale": (0.1, 10.0),     # anchors, rows, rungs, braces
+    "muscle_stiffness_scale": (0.1, 10.0),     # radial muscles and the marginalis' tension
+    "jaw_frequency_scale": (0.1, 10.0),        # the jaw's natural frequency (mass and damping ratio kept)
+}
+#: The ``dynamics`` section's activation time constants (s) and their range
+#: (synth.core.controls.activation_rise).
+DYNAMICS_TIMES = ("activation_rise_s", "activation_fall_s", "jaw_rise_s", "jaw_fall_s")
+DYNAMICS_TIME_RANGE_S = (0.0, 0.5)
+#: The ``dynamics`` section's provenance keys (a generated section says which command made it).
+PROVENANCE_KEYS = ("command", "data", "objective", "score")
+
+
+@dataclass(frozen=True)
+class DynamicsSpec:
+    """The ``dynamics`` section: scales of the hand-set mechanics and the activation time constants.
+
+    ``scales`` maps each key of :data:`DYNAMICS_SCALES` to its factor, ``times_s`` each key
+    of :data:`DYNAMICS_TIMES` to seconds; ``provenance`` holds ``command``, ``data``,
+    ``objective`` (strings) and ``score`` (a number, or None for a hand-set section).
+    """
+
+    scales: dict = field(default_factory=lambda: {k: 1.0 for k in DYNAMICS_SCALES})
+    times_s: dict = field(default_factory=lambda: {"activation_rise_s": 0.03, "activation_fall_s": 0.03,
+                                                   "jaw_rise_s": 0.01, "jaw_fall_s": 0.01})
+    provenance: dict = field(default_factory=lambda: {"command": "hand-set", "data": "none",
+                                                      "objective": "none", "score": None})
+
+
 @dataclass(frozen=True)
 class ModelSpec:
     """The validated contents of a muscle-model YAML file."""
@@ -104,6 +138,8 @@ class ModelSpec:
     oo_marginal_tension_per_mm: float
     oo_marginal_slack_mm: float
     coupling: dict = field(default_factory=dict)
+    #: the scales already applied to the fields above, and the activation time constants
+    dynamics: DynamicsSpec = field(default_factory=DynamicsSpec)
 
 
 def load_muscle_model(path=None) -> ModelSpec:
@@ -130,7 +166,8 @@ def load_muscle_model(path=None) -> ModelSpec:
     c.mapping(("orbicularis_oris",), allowed=("inner_max_contraction", "outer_max_contraction",
                                                     "marginal_tension_per_mm", "marginal_slack_mm"))
     coupling = _read_coupling(doc, c)
-    return ModelSpec(
+    dynamics = read_dynamics(doc, c)
+    spec = ModelSpec(
         source=doc.source,
         rest_width_mm=c.number(("rest_width_mm",), lo=10, hi=200),
         segments=segments,
@@ -156,12 +193,13 @@ def load_muscle_model(path=None) -> ModelSpec:
         oo_marginal_slack_mm=c.number(("orbicularis_oris", "marginal_slack_mm"), lo=1, hi=1e4),
         coupling=coupling,
     )
+    return apply_dynamics(spec, dynamics)
 
 
 def _read_header(doc: YamlDoc, c: Checker) -> int:
     """The top-level keys and the format tag checked; the segments per band (even)."""
     top = c.mapping((), allowed=("format", "version", "rest_width_mm", "segments", "rest_shape", "tissue",
-                                 "damping", "contact", "jaw", "muscles", "orbicularis_oris", "coupling"))
+                                 "damping", "contact", "jaw", "muscles", "orbicularis_oris", "coupling", "dynamics"))
     if top.get("format") != "musclemouth-muscle-model":
         raise doc.error(("format",), f"expected 'musclemouth-muscle-model', got {top.get('format')!r}")
     segments = c.number(("segments",), lo=2, hi=64, integer=True)
@@ -239,3 +277,51 @@ def _read_coupling(doc: YamlDoc, c: Checker) -> dict:
     coupling["chin_jaw_share"] = _read_pairs(doc, c, ("coupling", "chin_jaw_share"), hi=5,
                                              what="|x|/half-width, share")
     return coupling
+
+
+def read_dynamics(doc: YamlDoc, c: Checker) -> DynamicsSpec:
+    """The optional ``dynamics`` section (absent: the hand-set :class:`DynamicsSpec`).
+
+    Every scale within its :data:`DYNAMICS_SCALES` range, every time constant within
+    :data:`DYNAMICS_TIME_RANGE_S`, and the :data:`PROVENANCE_KEYS`; a missing key takes the
+    hand-set value, except that a section must say where it came from (``provenance``).
+    """
+    section = c.mapping(("dynamics",), allowed=tuple(DYNAMICS_SCALES) + DYNAMICS_TIMES + ("provenance",),
+                        default=None)
+    base = DynamicsSpec()
+    if not section:
+        return base
+    scales = {k: c.number(("dynamics", k), lo=lo, hi=hi, default=base.scales[k])
+              for k, (lo, hi) in DYNAMICS_SCALES.items()}
+    lo, hi = DYNAMICS_TIME_RANGE_S
+    times = {k: c.number(("dynamics", k), lo=lo, hi=hi, default=base.times_s[k]) for k in DYNAMICS_TIMES}
+    c.mapping(("dynamics", "provenance"), allowed=PROVENANCE_KEYS)
+    prov = {k: c.string(("dynamics", "provenance", k)) for k in PROVENANCE_KEYS[:3]}
+    score = c.get(("dynamics", "provenance", "score"))
+    prov["score"] = None if score is None else c.number(("dynamics", "provenance", "score"), lo=0)
+    return DynamicsSpec(scales=scales, times_s=times, provenance=prov)
+
+
+def apply_dynamics(spec: ModelSpec, dynamics: DynamicsSpec) -> ModelSpec:
+    """``spec`` with the mechanics scaled by ``dynamics`` in place of ``spec.dynamics``.
+
+    ``mass_scale`` scales the tissue's inertia only (the per-node damping rate is divided by
+    it, so the dashpots' coefficient is set by ``node_damping_scale`` alone); the spring
+    dashpots stay proportional to their springs (``spring_s`` x stiffness); the jaw keeps its
+    mass and damping ratio.  Rescaling twice composes by the ratios of the scales.
+    """
+    new, old = dynamics.scales, spec.dynamics.scales
+    r = {k: float(new[k]) / float(old[k]) for k in DYNAMICS_SCALES}
+    tissue = r["tissue_stiffness_scale"]
+    muscles = tuple(replace(m, stiffness=m.stiffness * r["muscle_stiffness_scale"]) for m in spec.muscles)
+    return replace(
+        spec, dynamics=dynamics, muscles=muscles,
+        density_g_per_mm=spec.density_g_per_mm * r["mass_scale"],
+        node_damping_per_s=spec.node_damping_per_s * r["node_damping_scale"] / r["mass_scale"],
+        spring_damping_s=spec.spring_damping_s * r["spring_damping_scale"],
+        anchor_stiffness_per_mm=spec.anchor_stiffness_per_mm * tissue,
+        row_rigidity=spec.row_rigidity * tissue, rung_rigidity=spec.rung_rigidity * tissue,
+        brace_rigidity=spec.brace_rigidity * tissue,
+        oo_marginal_tension_per_mm=spec.oo_marginal_tension_per_mm * r["muscle_stiffness_scale"],
+        jaw_frequency_rad_s=spec.jaw_frequency_rad_s * r["jaw_frequency_scale"],
+    )

@@ -163,3 +163,25 @@ coupling:
   chin_lateral_rise_mm: 12.0     # the chin ring rises by this much at the corner columns
   chin_jaw_share: [[0.0, 1.0], [1.0, 0.8], [1.6, 0.35]]   # by |x| / half-width
   lower_boundary_below_chin_mm: 26.0   # room for the chin to travel over the neck at full opening
+
+dynamics:
+  # Scales of the hand-set mechanics above and the activation time constants
+  # (synth.model.spec.apply_dynamics; synth.core.controls.activation_rise, rise while the command
+  # is above the activation, fall while below).  `say-fit --identify-dynamics` identifies them on
+  # the GRID fitting set (docs/fitting.md, "Dynamics identified from motion") and writes this
+  # section; the values here are the hand-set ones it was measured against.
+  mass_scale: 1.0
+  node_damping_scale: 1.0
+  spring_damping_scale: 1.0
+  tissue_stiffness_scale: 1.0
+  muscle_stiffness_scale: 1.0
+  jaw_frequency_scale: 1.0
+  activation_rise_s: 0.03
+  activation_fall_s: 0.03
+  jaw_rise_s: 0.01
+  jaw_fall_s: 0.01
+  provenance:
+    command: hand-set
+    data: none
+    objective: none
+    score: null
