@@ -9,7 +9,7 @@ import pytest
 
 from synth.articulation import coarticulation as co
 from synth.articulation.visemes import load_visemes
-from synth.core.controls import JAW, ControlSchedule, activation_rise
+from synth.core.controls import JAW, ControlSchedule, activation_rise, packaged_activation_times
 from synth.core.data import MODEL_PACKAGE, resource_path
 from synth.core.errors import DataFileError
 from synth.core.landmarks import LOWER_OUTER, UPPER_OUTER, Y
@@ -56,12 +56,16 @@ def test_dynamics_section_needs_its_provenance(tmp_path):
         load_muscle_model(path)
 
 
-def test_the_packaged_section_is_what_the_code_runs():
-    """The packaged model's section holds the hand-set mechanics (every scale 1) and the
-    activation time constants that coarticulation.DEFAULT runs."""
+def test_the_model_files_section_is_what_the_code_runs(tmp_path):
+    """coarticulation.DEFAULT runs the packaged section's activation time constants, each
+    in its place; another file's are read as written."""
     d = load_muscle_model().dynamics
-    assert set(d.scales.values()) == {1.0}
     assert params_for(d) == co.DEFAULT
+    assert packaged_activation_times() == d.times_s
+    path = tmp_path / "model.yaml"
+    path.write_text(_model_text().replace("  activation_fall_s: 0.03", "  activation_fall_s: 0.07"))
+    assert packaged_activation_times(path)["activation_fall_s"] == 0.07
+    assert load_muscle_model(path).dynamics.times_s["activation_fall_s"] == 0.07
 
 
 def test_apply_dynamics_scales_the_mechanics_and_composes():

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .boundaries import articulatory_timeline
-from ..core.controls import JAW, ControlSchedule, activation_rise
+from ..core.controls import JAW, ControlSchedule, activation_rise, packaged_activation_times
 from ..core.errors import InputError
 from ..core.timeline import SILENCE, Timeline
 from .visemes import PHONEME_CLASS, VisemeTable, phone_vectors
@@ -66,6 +66,8 @@ GROUPS = {
     "silence": ("sil",),
 }
 _CLASS_GROUP = {c: g for g, classes in GROUPS.items() for c in classes}
+#: The activation time constants of the packaged model file (the :class:`Params` defaults).
+_ACTIVATION_S = packaged_activation_times()
 
 
 def phoneme_group(phoneme: str) -> str:
@@ -132,13 +134,13 @@ class Params:
     #: allowance with neither; muscles 30 ms with the jaw unfiltered 1.29x (P -> UW), muscles
     #: 20 / 50 ms 1.05x / 1.31x; muscles 30 ms and jaw 10 ms 0.90x (AA -> P); jaw 20 ms 1.16x
     #: (the upper lip comes down before the jaw has risen).
-    activation_rise_s: float = 0.03
-    jaw_rise_s: float = 0.01
-    #: the time constants of a falling activation (relaxing muscle, closing jaw); equal to the
-    #: rise's as the packaged model's ``dynamics`` section records (say-fit --identify-dynamics
-    #: measures both on GRID s1: docs/fitting.md)
-    activation_fall_s: float = 0.03
-    jaw_fall_s: float = 0.01
+    #: The values are the packaged model file's ``dynamics`` section (hand-set: 30 / 10 ms);
+    #: the falls are those of a relaxing muscle and a closing jaw (say-fit --identify-dynamics
+    #: measures all four on GRID s1: docs/fitting.md).
+    activation_rise_s: float = _ACTIVATION_S["activation_rise_s"]
+    jaw_rise_s: float = _ACTIVATION_S["jaw_rise_s"]
+    activation_fall_s: float = _ACTIVATION_S["activation_fall_s"]
+    jaw_fall_s: float = _ACTIVATION_S["jaw_fall_s"]
 
 
 DEFAULT = Params()

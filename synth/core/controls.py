@@ -15,6 +15,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .data import MODEL_PACKAGE, Checker, load_yaml, resource_path
 from .errors import InputError
 
 JAW = "jaw_mm"
@@ -28,6 +29,35 @@ MARGINALIS = "orbicularis_marginalis"
 #: sideways by buccinator while its orbicularis section contracts and the jaw is wide open)
 #: fold a surface cell at the corner.  Speech visemes stay well below it (about 1 per side).
 MAX_SIDE_ACTIVATION = 2.0
+
+#: The activation time constants (s) of the model file's ``dynamics`` section, for
+#: :func:`activation_rise`: muscles rising and falling, jaw opening and closing.
+ACTIVATION_KEYS = ("activation_rise_s", "activation_fall_s", "jaw_rise_s", "jaw_fall_s")
+ACTIVATION_RANGE_S = (0.0, 0.5)
+#: The hand-set values, where a section leaves a key out (docs/model.md, "Activation rise").
+HAND_SET_ACTIVATION_S = {"activation_rise_s": 0.03, "activation_fall_s": 0.03, "jaw_rise_s": 0.01,
+                         "jaw_fall_s": 0.01}
+
+
+def read_activation_times(checker: Checker, section: tuple = ("dynamics",)) -> dict[str, float]:
+    """The activation time constants of a model file's ``section`` (each in
+    :data:`ACTIVATION_RANGE_S`, a missing one hand-set); shared by the model's loader
+    (:func:`synth.model.spec.load_muscle_model`) and :func:`packaged_activation_times`."""
+    lo, hi = ACTIVATION_RANGE_S
+    return {k: checker.number(section + (k,), lo=lo, hi=hi, default=HAND_SET_ACTIVATION_S[k])
+            for k in ACTIVATION_KEYS}
+
+
+def packaged_activation_times(path=None) -> dict[str, float]:
+    """The packaged ``muscle_model.yaml``'s (or ``path``'s) activation time constants (s), by
+    key of :data:`ACTIVATION_KEYS`: the coarticulation's defaults, so that the one file records
+    what runs (its other sections are read by :func:`synth.model.spec.load_muscle_model`)."""
+    doc = load_yaml(path if path is not None else resource_path(MODEL_PACKAGE, "muscle_model.yaml"),
+                    source=str(path) if path is not None else "muscle_model.yaml")
+    c = Checker(doc)
+    if not c.mapping(("dynamics",), default=None):
+        return dict(HAND_SET_ACTIVATION_S)
+    return read_activation_times(c)
 
 
 @dataclass(frozen=True)

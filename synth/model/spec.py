@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..core.controls import ACTIVATION_KEYS, ACTIVATION_RANGE_S, HAND_SET_ACTIVATION_S, read_activation_times
 from ..core.data import MODEL_PACKAGE, Checker, YamlDoc, load_yaml, resource_path
 from ..core.errors import InputError
 from ..core.landmarks import CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER, Y
@@ -88,8 +89,8 @@ DYNAMICS_SCALES = {
 }
 #: The ``dynamics`` section's activation time constants (s) and their range
 #: (synth.core.controls.activation_rise).
-DYNAMICS_TIMES = ("activation_rise_s", "activation_fall_s", "jaw_rise_s", "jaw_fall_s")
-DYNAMICS_TIME_RANGE_S = (0.0, 0.5)
+DYNAMICS_TIMES = ACTIVATION_KEYS
+DYNAMICS_TIME_RANGE_S = ACTIVATION_RANGE_S
 #: The ``dynamics`` section's provenance keys (a generated section says which command made it).
 PROVENANCE_KEYS = ("command", "data", "objective", "score")
 
@@ -104,8 +105,7 @@ class DynamicsSpec:
     """
 
     scales: dict = field(default_factory=lambda: {k: 1.0 for k in DYNAMICS_SCALES})
-    times_s: dict = field(default_factory=lambda: {"activation_rise_s": 0.03, "activation_fall_s": 0.03,
-                                                   "jaw_rise_s": 0.01, "jaw_fall_s": 0.01})
+    times_s: dict = field(default_factory=lambda: dict(HAND_SET_ACTIVATION_S))
     provenance: dict = field(default_factory=lambda: {"command": "hand-set", "data": "none",
                                                       "objective": "none", "score": None})
 
@@ -293,8 +293,7 @@ def read_dynamics(doc: YamlDoc, c: Checker) -> DynamicsSpec:
         return base
     scales = {k: c.number(("dynamics", k), lo=lo, hi=hi, default=base.scales[k])
               for k, (lo, hi) in DYNAMICS_SCALES.items()}
-    lo, hi = DYNAMICS_TIME_RANGE_S
-    times = {k: c.number(("dynamics", k), lo=lo, hi=hi, default=base.times_s[k]) for k in DYNAMICS_TIMES}
+    times = read_activation_times(c)
     c.mapping(("dynamics", "provenance"), allowed=PROVENANCE_KEYS)
     prov = {k: c.string(("dynamics", "provenance", k)) for k in PROVENANCE_KEYS[:3]}
     score = c.get(("dynamics", "provenance", "score"))
