@@ -3,6 +3,7 @@ filter, and the identification's search recovering the model's own parameters.""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -26,22 +27,23 @@ def _model_text() -> str:
     return resource_path(MODEL_PACKAGE, "muscle_model.yaml").read_text(encoding="utf-8")
 
 
-@pytest.mark.parametrize("old,new,message", [
-    ("  mass_scale: 1.0", "  mass_scale: 0.0", r"mass_scale.*out of range; expected 0.01 to 100"),
-    ("  node_damping_scale: 1.0", "  node_damping_scale: -2", r"node_damping_scale.*out of range"),
-    ("  jaw_frequency_scale: 1.0", "  jaw_frequency_scale: 20.0", r"jaw_frequency_scale.*expected 0.1 to 10"),
-    ("  activation_fall_s: 0.03", "  activation_fall_s: 0.9", r"activation_fall_s.*expected 0.0 to 0.5"),
-    ("  jaw_rise_s: 0.01", "  jaw_rise_s: fast", r"jaw_rise_s.*expected a finite number"),
-    ("  mass_scale: 1.0", "  mass_scale: 1.0\n  mass_per_mm: 2", r"unknown key 'mass_per_mm'"),
-    ("    score: null", "    score: -1", r"score.*out of range"),
-    ("    command: hand-set", "    commands: hand-set", r"unknown key 'commands'"),
-    ("    data: none", "    data: 3", r"data.*expected a string"),
+@pytest.mark.parametrize("key,new,message", [
+    ("  mass_scale", "  mass_scale: 0.0", r"mass_scale.*out of range; expected 0.01 to 100"),
+    ("  node_damping_scale", "  node_damping_scale: -2", r"node_damping_scale.*out of range"),
+    ("  jaw_frequency_scale", "  jaw_frequency_scale: 20.0", r"jaw_frequency_scale.*expected 0.1 to 10"),
+    ("  activation_fall_s", "  activation_fall_s: 0.9", r"activation_fall_s.*expected 0.0 to 0.5"),
+    ("  jaw_rise_s", "  jaw_rise_s: fast", r"jaw_rise_s.*expected a finite number"),
+    ("  mass_scale", "  mass_scale: 1.0\n  mass_per_mm: 2", r"unknown key 'mass_per_mm'"),
+    ("    score", "    score: -1", r"score.*out of range"),
+    ("    objective", "    objectives: x", r"unknown key 'objectives'"),
+    ("    data", "    data: 3", r"data.*expected a string"),
 ])
-def test_dynamics_section_errors_name_the_value_and_the_range(tmp_path, old, new, message):
-    text = _model_text()
-    assert text.count(old) == 1
+def test_dynamics_section_errors_name_the_value_and_the_range(tmp_path, key, new, message):
+    text = _model_text().split("\ndynamics:")
+    section, n = re.subn(rf"^{key}:.*(\n      .*)*$", new.replace("\\", "\\\\"), text[1], count=1, flags=re.M)
+    assert n == 1
     path = tmp_path / "model.yaml"
-    path.write_text(text.replace(old, new))
+    path.write_text(text[0] + "\ndynamics:" + section)
     with pytest.raises(DataFileError, match=message) as err:
         load_muscle_model(path)
     assert "line" in str(err.value)
@@ -63,13 +65,13 @@ def test_the_model_files_section_is_what_the_code_runs(tmp_path):
     assert params_for(d) == co.DEFAULT
     assert packaged_activation_times() == d.times_s
     path = tmp_path / "model.yaml"
-    path.write_text(_model_text().replace("  activation_fall_s: 0.03", "  activation_fall_s: 0.07"))
+    path.write_text(re.sub(r"^  activation_fall_s: .*$", "  activation_fall_s: 0.07", _model_text(), flags=re.M))
     assert packaged_activation_times(path)["activation_fall_s"] == 0.07
     assert load_muscle_model(path).dynamics.times_s["activation_fall_s"] == 0.07
 
 
 def test_apply_dynamics_scales_the_mechanics_and_composes():
-    base = load_muscle_model()
+    base = apply_dynamics(load_muscle_model(), DynamicsSpec())  # the hand-set mechanics
     twice = with_knobs(base.dynamics, ("mass_scale", "damping_scale", "tissue_stiffness_scale"), (2.0, 3.0, 0.5))
     s = apply_dynamics(base, twice)
     assert s.density_g_per_mm == pytest.approx(2 * base.density_g_per_mm)
@@ -110,7 +112,7 @@ def test_the_search_recovers_the_models_own_dynamics():
     """A trajectory of the model itself (4 segments, 25 fps), with the damping 1.7 times the
     hand-set one and a slow relaxation (activation fall 50 ms), is found again from the
     hand-set start (1, 30 ms), in the identification's log-parameters, within 10 %."""
-    base = load_muscle_model()
+    base = apply_dynamics(load_muscle_model(), DynamicsSpec())  # the hand-set mechanics
     net0 = build_network(base, segments=4)
     table = load_visemes(net0.controls)
     tl = _phrase()
@@ -145,6 +147,7 @@ def test_write_dynamics_replaces_the_section_atomically(tmp_path):
     got = load_muscle_model(path).dynamics
     assert got == new
     assert path.read_text().count("\ndynamics:") == 1
+    assert path.read_text().endswith("score: 3.2\n")
     before = path.read_text()
     bad = DynamicsSpec(scales={**DynamicsSpec().scales, "mass_scale": 500.0}, provenance=new.provenance)
     with pytest.raises(DataFileError, match="mass_scale"):

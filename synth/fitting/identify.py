@@ -408,8 +408,8 @@ def write_dynamics(path, dynamics: DynamicsSpec) -> Path:
     load_muscle_model(path)
     text = path.read_text(encoding="utf-8")
     section = dynamics_yaml(dynamics)
-    new = _SECTION.sub(lambda _: section + "\n", text, count=1) if _SECTION.search(text) else (
-        text.rstrip("\n") + "\n\n" + section)
+    new = _SECTION.sub(lambda m: section + ("\n" if m.end() < len(text) else ""), text, count=1) \
+        if _SECTION.search(text) else text.rstrip("\n") + "\n\n" + section
     try:
         with atomic_output(path) as tmp:
             Path(tmp).write_text(new, encoding="utf-8")
