@@ -169,7 +169,8 @@ dynamics:
   # (synth.model.spec.apply_dynamics; synth.core.controls.activation_rise, rise while the command
   # is above the activation, fall while below).  `say-fit --identify-dynamics` identifies them on
   # the GRID fitting set (docs/fitting.md, "Dynamics identified from motion") and writes this
-  # section; the values here are the hand-set ones it was measured against.
+  # section; the values here are the hand-set ones it was measured against (the identified ones
+  # lose width r and 6 of 54 dev bilabial closures, so they are not the default).
   mass_scale: 1.0
   node_damping_scale: 1.0
   spring_damping_scale: 1.0
