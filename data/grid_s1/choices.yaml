@@ -545,12 +545,16 @@ choices:
   set: hand-set
   where: synth/model_data/muscle_model.yaml (damping); docs/model.md#dynamics
 - id: mechanics
-  choice: Masses and stiffnesses
-  value: per mm of lip, set by hand
-  alternatives: []
-  figure: not fitted to motion
-  set: hand-set
-  where: synth/model_data/muscle_model.yaml
+  choice: Masses, damping and activation time constants
+  value: per mm of lip, set by hand (the model file's dynamics section at scale 1, rise = fall)
+  alternatives:
+  - 'identified by say-fit --identify-dynamics (12 fitting utterances, visemes fixed): mass x2, muscle
+    fall 15 ms, jaw rise 1 ms, jaw fall 20 ms'
+  figure: the identified values lower the fitting-set objective 3.637 to 3.577 mm^2 (all 200) but on dev
+    cost width r 0.516 to 0.493 and 6 of 54 closures (outer 0.851 to 0.853)
+  set: dev
+  where: synth/model_data/muscle_model.yaml (dynamics); docs/fitting.md#dynamics-identified-from-motion
+  note: The objective sees only outer aperture and lower lip; the rejection was made on dev figures.
 - id: jaw-dynamics
   choice: 'Jaw: critically damped second order'
   value: 100 rad/s (90 % of a step in ~55 ms)
