@@ -107,18 +107,21 @@ AGGREGATE_TEXT = {
 def _fit_key(args):
     """One phoneme's key posture (7, 2) fitted statically from rest (inner lips weighted up
     where the key is a contact: :data:`CONTACT_POINT_WEIGHTS`)."""
-    net, target = args
-    return fit_static(net, target[None], options=VISEME_SEARCH, regularisation=VISEME_REGULARISATION_MM,
+    net, target, options = args
+    return fit_static(net, target[None], options=options, regularisation=VISEME_REGULARISATION_MM,
                       point_weights=CONTACT_POINT_WEIGHTS if target[UPPER_INNER, Y] == target[LOWER_INNER, Y] else None)
 
 
-def _fit_keys(net, targets: Sequence[np.ndarray], workers: int | None) -> list:
-    """:func:`_fit_key` of every target posture (7, 2), each from rest (no warm start from the
-    previous phoneme of the list), in ``workers`` processes."""
-    return run_jobs(_fit_key, [(net, t) for t in targets], workers)
+def fit_keys(net, targets: Sequence[np.ndarray], workers: int | None,
+             options: Sequence[SearchOptions] | None = None) -> list:
+    """`_fit_key` of every target posture (7, 2), each from rest (no warm start from the
+    previous phoneme of the list), in ``workers`` processes; ``options`` per target
+    (default :data:`VISEME_SEARCH` for all)."""
+    options = [VISEME_SEARCH] * len(targets) if options is None else list(options)
+    return run_jobs(_fit_key, [(net, t, o) for t, o in zip(targets, options)], workers)
 
 
-def _vector_map(net, phonemes: Sequence[str], fits: list) -> dict:
+def vector_map(net, phonemes: Sequence[str], fits: list) -> dict:
     """Every phoneme's vector for driving the model during the build: the fitted ones, rest
     for the others (GRID s1 has none of the borrowing phonemes)."""
     vectors = {p: net.controls.rest() for p in PHONEMES}
@@ -128,7 +131,8 @@ def _vector_map(net, phonemes: Sequence[str], fits: list) -> dict:
 
 def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list:
     """The build's key fits after one round of analysis by synthesis (:func:`build_visemes`'s
-    ``synthesis_correction``).
+    ``synthesis_correction``): the model driven over the fitting set
+    (:func:`synth.fitting.drive.model_residual`), then :func:`corrected_key_fits`.
 
     On GRID s1 (40 held-out utterances, bench/fidelity.py) one round raised the default
     model's outer-aperture r from 0.832 to 0.839 and its lower lip's from 0.839 to 0.844.  A
@@ -136,10 +140,39 @@ def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list
     utterances: 0.842 after one round, 0.840 after two).
     """
     names = tuple(net.controls.names)
-    vectors = _vector_map(net, phonemes, fits)
+    vectors = vector_map(net, phonemes, fits)
     jobs = [(str(run["grid_dir"]), str(run["phones_dir"]), uid, names, vectors, run["shifts_s"], run["params"],
              run["lagged"], run["spec"]) for uid in run["uids"]]
     residuals = run_jobs(model_residual, jobs, run["workers"], run["progress"])
+    return corrected_key_fits(fits, net, phonemes, residuals, workers=run["workers"])
+
+
+def corrected_key_fits(fits: list, net, phonemes: Sequence[str], residuals: Sequence[tuple], *,
+                       workers: int | None, options: SearchOptions = VISEME_SEARCH) -> list:
+    """Key fits refitted to their postures plus a correction fitted to a forward model's error.
+
+    Parameters
+    ----------
+    fits : list of FitResult
+        One static fit per phoneme of ``phonemes``.
+    net : Network
+        The speaker's model the fits were made on.
+    phonemes : sequence of str
+    residuals : sequence of tuple
+        Per utterance ``(phones, lip weights (F, n_phones), jaw weights (F, n_phones),
+        measured - synthesized points (F, 7, 2))``: the forward model's error and the weights
+        through which it shows a key (:func:`synth.fitting.targets.trajectory_targets`).
+    workers : int or None
+        Processes for the refits.
+    options : SearchOptions
+        The refits' search.
+
+    Returns
+    -------
+    list of FitResult
+        ``fits`` with every phoneme not in :data:`synth.articulation.coarticulation.CRITICAL`
+        refitted to its equilibrium posture plus its correction (zero-prior ridge).
+    """
     corrections = trajectory_targets(residuals, phonemes, np.zeros((len(phonemes), 7, 2)))
     rest_points = net.landmarks(net.rest_positions_mm)
     out = list(fits)
@@ -149,7 +182,7 @@ def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list
     targets = [with_contact(rest_points, net.landmarks(equilibrium(net, fits[j].controls[0], strict=False))
                             - rest_points + corrections[j])
                for j in redo]
-    for j, fit in zip(redo, _fit_keys(net, targets, run["workers"])):
+    for j, fit in zip(redo, fit_keys(net, targets, workers, [options] * len(targets))):
         out[j] = fit
     return out
 
@@ -270,6 +303,35 @@ class _Steps:
 def _speaker_keys(rests: list, tokens: dict, trajectories: list, *, aggregate: str, spec: ModelSpec | None,
                   workers: int | None) -> tuple:
     """Step 3: the speaker's model, the phonemes with tokens, and their key fits."""
+    net, phonemes, targets = speaker_targets(rests, tokens, trajectories, aggregate=aggregate, spec=spec)
+    return net, phonemes, fit_keys(net, targets, workers)
+
+
+def speaker_targets(rests: list, tokens: dict, trajectories: list, *, aggregate: str = "trajectory",
+                    spec: ModelSpec | None = None) -> tuple:
+    """The speaker's model and one target posture per phoneme with tokens (step 3, before the fits).
+
+    Parameters
+    ----------
+    rests : list of ndarray, shape (7, 2)
+        Every fitting utterance's rest points.
+    tokens : dict of str to list of ndarray (7, 2)
+        Per phoneme, its tokens' target-frame motion from rest.
+    trajectories : list of tuple
+        Per utterance ``(phones, lip weights, jaw weights, motion from rest (F, 7, 2))``
+        (:func:`synth.fitting.targets.trajectory_targets`), through the weights the keys
+        will be shown with.
+    aggregate : {"trajectory", "median"}
+    spec : ModelSpec, optional
+
+    Returns
+    -------
+    net : Network
+        The model for the median rest points.
+    phonemes : list of str
+    targets : ndarray, shape (n_phonemes, 7, 2)
+        Target points (rest plus key motion, inner lips in contact where the key is one).
+    """
     # One model for the speaker: rest shape from the median rest points of the fitting set.
     # Each phoneme's target is that rest plus the per-point median of its tokens' motion from
     # their own utterance's rest, fitted once.  (The median of per-token fitted vectors, the
@@ -281,11 +343,9 @@ def _speaker_keys(rests: list, tokens: dict, trajectories: list, *, aggregate: s
     rest_points = net.landmarks(net.rest_positions_mm)
     medians = np.array([median_target(rest_points, np.array(tokens[ph])) for ph in phonemes])
     if aggregate == "median":
-        targets = medians
-    else:
-        keys = trajectory_targets(trajectories, phonemes, medians - rest_points[None])
-        targets = np.array([with_contact(rest_points, k) for k in keys])
-    return net, phonemes, _fit_keys(net, targets, workers)
+        return net, phonemes, medians
+    keys = trajectory_targets(trajectories, phonemes, medians - rest_points[None])
+    return net, phonemes, np.array([with_contact(rest_points, k) for k in keys])
 
 
 def _synthesis_corrections(fits: list, net, phonemes: Sequence[str], shifts_s: dict, run: dict, steps: _Steps, *,
@@ -298,7 +358,7 @@ def _synthesis_corrections(fits: list, net, phonemes: Sequence[str], shifts_s: d
     if keys:
         fits = _corrected_fits(fits, net, phonemes, {**steps.run(run, n), "shifts_s": shifts_s})
     if shifts:
-        shifts_s, shift_corrections = corrected_shifts(shifts_s, _vector_map(net, phonemes, fits),
+        shifts_s, shift_corrections = corrected_shifts(shifts_s, vector_map(net, phonemes, fits),
                                                        tuple(net.controls.names),
                                                        steps.run(run, SHIFT_CORRECTION_ROUNDS * n))
         # the keys once more, on the corrected boundaries (a scratch run with the earlier

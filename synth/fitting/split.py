@@ -60,6 +60,32 @@ def split_ids(ids: Sequence[str], *, every: int = HOLDOUT_EVERY) -> Split:
                  rule=SPLIT_RULE if every == HOLDOUT_EVERY else SPLIT_RULE.replace("6", str(every)))
 
 
+def folds(ids: Sequence[str], k: int) -> list[tuple[tuple[str, ...], tuple[str, ...]]]:
+    """Deterministic K-fold split for cross-validation over a set (the fitting set).
+
+    Fold ``i`` holds out the sorted ids at indices ``i, i + k, i + 2k, ...`` (every id held
+    out exactly once), and fits on the rest.
+
+    Parameters
+    ----------
+    ids : sequence of str
+        Utterance ids (any order; duplicates are an error).
+    k : int
+        Folds, 2 to ``len(ids)``.
+
+    Returns
+    -------
+    list of (fit ids, held ids)
+        ``k`` pairs of sorted tuples.
+    """
+    s = sorted(str(i) for i in ids)
+    if len(set(s)) != len(s):
+        raise InputError(f"utterance ids contain duplicates; expected {len(s)} distinct ids")
+    if not (isinstance(k, int) and 2 <= k <= len(s)):
+        raise InputError(f"k = {k!r}; expected an integer from 2 to the number of ids ({len(s)})")
+    return [(tuple(x for j, x in enumerate(s) if j % k != i), tuple(s[i::k])) for i in range(k)]
+
+
 def grid_ids(grid_dir: str | os.PathLike) -> list[str]:
     """Utterance ids of a GRID folder (``index.csv``'s ``id`` column)."""
     index = Path(grid_dir) / "index.csv"
