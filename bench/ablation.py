@@ -76,9 +76,8 @@ def keys_for(fs: FitSet, arms, cache: Path, refit: bool, stage) -> dict:
     keys = {} if refit else {a: load_keys(cache / f"{a}.npz", ids=fs.uids) for a in arms}
     missing = [a for a in arms if keys.get(a) is None]
     if missing:
-        keys.update(fit_arms(fs, missing, stage=stage))
-        for a in missing:
-            save_keys(cache / f"{a}.npz", keys[a], ids=fs.uids)
+        keys.update(fit_arms(fs, missing, stage=stage,
+                             fitted=lambda k: save_keys(cache / f"{k.arm}.npz", k, ids=fs.uids)))
     return keys
 
 

@@ -11,7 +11,7 @@ from synth.core.landmarks import LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OU
 from synth.core.timeline import Phone, Timeline
 from synth.fitting.ablation import fit_lag
 from synth.fitting.arms import (ArmKeys, Drive, arm_points, blend_postures, first_order_lag, lag_points, load_keys,
-                                response_weights, sample_grid, save_keys, switched_weights)
+                                response_weights, sample_grid, save_keys, score, switched_weights)
 from synth.fitting.drive import RESPONSE_LAG_S
 from synth.fitting.split import folds
 from synth.fitting.targets import trajectory_targets
@@ -145,3 +145,17 @@ def test_folds_hold_out_each_id_once():
         assert not set(fit) & set(h) and len(fit) + len(h) == len(ids)
     with pytest.raises(InputError, match="k = 1"):
         folds(ids, 1)
+
+
+def test_score_pools_frames_and_counts_closures():
+    rng = np.random.default_rng(2)
+    measured = rng.normal(0, 3, (50, 7, 2))
+    drives = [Drive(measured=measured[:20], synthesized=measured[:20] + 1.0, weights=(), closures=[True, False],
+                    grid_s=np.zeros(1), frames=np.zeros(0, int)),
+              Drive(measured=measured[20:], synthesized=measured[20:] + 1.0, weights=(), closures=[True],
+                    grid_s=np.zeros(1), frames=np.zeros(0, int))]
+    out = score(drives)
+    assert out["closures"] == (2, 3)
+    assert out["outer_aperture"][0] == pytest.approx(1.0)  # a constant offset of every point: r 1 ...
+    assert out["outer_aperture"][1] == pytest.approx(0.0, abs=1e-12)  # ... and no aperture error
+    assert out["lower_lip_y"][1] == pytest.approx(1.0)  # the lower lip's height is off by 1 mm

@@ -137,16 +137,25 @@ def read_fit_data(fs: FitSet) -> _Data:
     return _Data(tokens=tokens, rests=rests, utterances=utterances, phonemes=phonemes)
 
 
-def initial_keys(fs: FitSet, data: _Data, arm: str) -> tuple:
-    """Steps 1-2 for ``arm``: ``(net, ArmKeys, fits)`` (fits None for ``postures``)."""
+def initial_keys(fs: FitSet, data: _Data, arm: str, memo: dict | None = None) -> tuple:
+    """Steps 1-2 for ``arm``: ``(net, ArmKeys, fits)`` (fits None for ``postures``).
+
+    ``memo`` (target points' bytes -> fit) skips targets fitted already: P B M F V keep their
+    target-frame medians in every arm (:func:`synth.fitting.targets.trajectory_targets`), so
+    their vectors are fitted once for all the vector arms.
+    """
     trajectories = [response_weights(arm, moved, t, data.phonemes, params=fs.params) + (motion,)
                     for moved, t, motion in data.utterances]
     net, phonemes, targets = speaker_targets(data.rests, data.tokens, trajectories, spec=fs.spec)
     rest_points = net.landmarks(net.rest_positions_mm)
     if arm == "postures":
         return net, ArmKeys(arm=arm, phonemes=tuple(phonemes), postures=targets - rest_points[None]), None
-    options = [VISEME_SEARCH if p in coarticulation.CRITICAL else KEY_SEARCH for p in phonemes]
-    fits = fit_keys(net, list(targets), fs.workers, options)
+    memo = {} if memo is None else memo
+    todo = [j for j, t in enumerate(targets) if t.tobytes() not in memo]
+    options = [VISEME_SEARCH if phonemes[j] in coarticulation.CRITICAL else KEY_SEARCH for j in todo]
+    for j, fit in zip(todo, fit_keys(net, [targets[j] for j in todo], fs.workers, options)):
+        memo[targets[j].tobytes()] = fit
+    fits = [memo[t.tobytes()] for t in targets]
     return net, _vector_keys(arm, net, phonemes, fits), fits
 
 
@@ -172,7 +181,8 @@ def corrected_postures(keys: ArmKeys, net, residuals: Sequence[tuple]) -> ArmKey
     return replace(keys, postures=out)
 
 
-def fit_arms(fs: FitSet, arms: Sequence[str] = ARMS, *, stage: Stage | None = None) -> dict[str, ArmKeys]:
+def fit_arms(fs: FitSet, arms: Sequence[str] = ARMS, *, stage: Stage | None = None,
+             fitted: Callable[[ArmKeys], None] | None = None) -> dict[str, ArmKeys]:
     """Every arm's keys fitted on ``fs.uids`` by the same procedure (module notes).
 
     Parameters
@@ -182,6 +192,8 @@ def fit_arms(fs: FitSet, arms: Sequence[str] = ARMS, *, stage: Stage | None = No
         Arms to fit (:data:`synth.fitting.arms.ARMS`).
     stage : callable, optional
         Called with each stage's name as it starts.
+    fitted : callable, optional
+        Called with each arm's keys as they are fitted (to cache them).
 
     Returns
     -------
@@ -192,12 +204,12 @@ def fit_arms(fs: FitSet, arms: Sequence[str] = ARMS, *, stage: Stage | None = No
         check_arm(arm)
     say("read the fitting set")
     data = read_fit_data(fs)
-    base, eq_drives, out = {}, None, {}
+    base, eq_drives, out, memo = {}, None, {}, {}
     for arm in arms:
         kind = "lagged dominance" if arm in LAGGED_DOMINANCE_ARMS else arm
         if kind not in base:
             say(f"{kind}: key postures and vectors")
-            base[kind] = initial_keys(fs, data, arm)
+            base[kind] = initial_keys(fs, data, arm, memo)
         net, keys, fits = base[kind]
         keys = replace(keys, arm=arm)
         if arm in ("equilibrium", "lagged"):
@@ -214,6 +226,8 @@ def fit_arms(fs: FitSet, arms: Sequence[str] = ARMS, *, stage: Stage | None = No
         say(f"{arm}: correction")
         if arm == "postures":
             out[arm] = corrected_postures(keys, net, _residuals(drives))
+            if fitted is not None:
+                fitted(out[arm])
             continue
         fits_c = corrected_key_fits(fits, net, list(keys.phonemes), _residuals(drives), workers=fs.workers,
                                     options=KEY_SEARCH)
@@ -223,6 +237,8 @@ def fit_arms(fs: FitSet, arms: Sequence[str] = ARMS, *, stage: Stage | None = No
             final = drive_set(fs, "equilibrium", replace(keys, arm="equilibrium"), fs.uids, keep_grid=True)
             keys = replace(keys, lag_s=fit_lag(final))
         out[arm] = keys
+        if fitted is not None:
+            fitted(keys)
     return out
 
 
