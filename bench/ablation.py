@@ -42,7 +42,8 @@ GRID = REPO.parent / "shared" / "data" / "grid_s1"
 PHONES = REPO / "data" / "grid_s1" / "phones"
 SPLIT = REPO / "data" / "grid_s1" / "split.yaml"
 LABELS = {"dynamics": "1 dynamics", "equilibrium": "2 equilibrium", "lagged": "3 eq. + lag",
-          "postures": "4 postures", "inertia": "5 inertia", "packaged": "1 dynamics, packaged table"}
+          "postures": "4 postures", "inertia": "5 inertia", "lagged_postures": "4' postures, blend 41 ms late",
+          "packaged": "1 dynamics, packaged table"}
 
 
 class Stages:
@@ -91,11 +92,11 @@ def packaged_keys() -> tuple[ArmKeys, dict]:
 def row(label: str, res: dict) -> str:
     cells = " ".join(f"{res[m][0]:7.3f} {res[m][1]:5.2f}" for m in MEASURES)
     c, n = res["closures"]
-    return f"{label:27s} {cells}   {c:3d}/{n}"
+    return f"{label:30s} {cells}   {c:3d}/{n}"
 
 
 def header() -> str:
-    return f"{'arm':27s} " + " ".join(f"{m[:13]:>13s}" for m in MEASURES) + "   bilabials"
+    return f"{'arm':30s} " + " ".join(f"{m[:13]:>13s}" for m in MEASURES) + "   bilabials"
 
 
 def main() -> int:
@@ -107,6 +108,7 @@ def main() -> int:
     ap.add_argument("--cache", type=Path, default=REPO / "build" / "ablation", help="folder of the fitted keys")
     ap.add_argument("--refit", action="store_true", help="fit every arm again")
     ap.add_argument("--arms", nargs="+", default=list(ARMS), choices=ARMS)
+    ap.add_argument("--no-packaged", action="store_true", help="leave out the packaged table's row")
     args = ap.parse_args()
     logging.getLogger("synth.model.equilibrium").setLevel(logging.ERROR)
     split = read_split(SPLIT)
@@ -119,7 +121,7 @@ def main() -> int:
     print(f"fitting utterances: {len(fitting)}; dev utterances: {len(dev)}; arms: {' '.join(args.arms)}", flush=True)
     keys = keys_for(fs, args.arms, args.cache / f"fit{len(fitting)}", args.refit, stage)
     results = {}
-    for arm in args.arms + ["packaged"]:
+    for arm in args.arms + ([] if args.no_packaged else ["packaged"]):
         stage(f"dev: {arm}")
         k = packaged if arm == "packaged" else keys[arm]
         results[arm] = score(drive_set(fs, k.arm, k, dev))

@@ -24,8 +24,8 @@ from ..articulation.boundaries import articulatory_timeline
 from ..articulation.visemes import PHONEMES
 from ..core.timeline import SILENCE
 from ..model.spec import ModelSpec
-from .arms import (ARMS, LAG_GRID_S, LAG_GROUPS, LAGGED_DOMINANCE_ARMS, MEASURES, ArmKeys, Drive, check_arm,
-                   drive_utterance, lag_points, response_weights)
+from .arms import (ARMS, LAG_GRID_S, LAG_GROUPS, LAGGED_DOMINANCE_ARMS, MEASURES, POSTURE_ARMS, ArmKeys, Drive,
+                   check_arm, drive_utterance, lag_points, response_weights)
 from .build import VISEME_SEARCH, corrected_key_fits, fit_keys, speaker_targets
 from .drive import lagged_params, run_jobs
 from .search import SearchOptions
@@ -148,7 +148,7 @@ def initial_keys(fs: FitSet, data: _Data, arm: str, memo: dict | None = None) ->
                     for moved, t, motion in data.utterances]
     net, phonemes, targets = speaker_targets(data.rests, data.tokens, trajectories, spec=fs.spec)
     rest_points = net.landmarks(net.rest_positions_mm)
-    if arm == "postures":
+    if arm in POSTURE_ARMS:
         return net, ArmKeys(arm=arm, phonemes=tuple(phonemes), postures=targets - rest_points[None]), None
     memo = {} if memo is None else memo
     todo = [j for j, t in enumerate(targets) if t.tobytes() not in memo]
@@ -224,7 +224,7 @@ def fit_arms(fs: FitSet, arms: Sequence[str] = ARMS, *, stage: Stage | None = No
             say(f"{arm}: drive the fitting set")
             drives = drive_set(fs, arm, keys, fs.uids)
         say(f"{arm}: correction")
-        if arm == "postures":
+        if arm in POSTURE_ARMS:
             out[arm] = corrected_postures(keys, net, _residuals(drives))
             if fitted is not None:
                 fitted(out[arm])

@@ -61,7 +61,11 @@ from .split import load_utterance
 
 log = logging.getLogger(__name__)
 
-ARMS = ("dynamics", "equilibrium", "lagged", "postures", "inertia")
+ARMS = ("dynamics", "equilibrium", "lagged", "postures", "inertia", "lagged_postures")
+#: The arms whose keys are postures (no muscle model): ``lagged_postures`` is ``postures``
+#: with the blend as late as the dominance arms' response (an extra row: the blend that
+#: bench/ceiling.py finds best for the measured lips).
+POSTURE_ARMS = ("postures", "lagged_postures")
 #: The arms whose keys are input vectors of the muscle model.
 VECTOR_ARMS = ("dynamics", "equilibrium", "lagged", "inertia")
 #: The arms whose linear response is the dominance blend lagged by RESPONSE_LAG_S: their
@@ -247,7 +251,7 @@ def response_weights(arm: str, moved: Timeline, times_s: np.ndarray, phonemes: S
     if arm == "inertia":
         lips, jaw = switched_weights(moved, times_s - RESPONSE_LAG_S, phonemes, params=params)
         return tuple(phonemes), lips, jaw
-    p = params if arm == "postures" else lagged_params(params)
+    p = params if arm == "postures" else lagged_params(params)  # lagged_postures: as the dominance arms
     lips, jaw = coarticulation.dominance_weights(moved, times_s, params=p)
     return tuple(ph.phoneme for ph in moved.phones), lips, jaw
 
@@ -285,7 +289,7 @@ def arm_points(arm: str, keys: ArmKeys, net, timeline: Timeline, grid_s: np.ndar
     """The arm's forward model: the model's seven points (G, 7, 2) at ``grid_s`` (uniform,
     from 0), for the acoustic ``timeline`` moved by ``shifts_s``, from ``keys``."""
     check_arm(arm)
-    if arm == "postures":
+    if arm in POSTURE_ARMS:
         moved = articulatory_timeline(timeline, shifts_s)
         phones, lips, jaw = response_weights(arm, moved, grid_s, keys.phonemes, params=params)
         return net.landmarks(net.rest_positions_mm)[None] + blend_postures(phones, lips, jaw, keys.phonemes,
