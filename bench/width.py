@@ -1,0 +1,214 @@
+"""Where the mouth-width error lies: keys, timing or the model's capacity (GRID s1, dev set).
+
+    python bench/width.py              # dev-set statistics, the width ceiling, the capacity probes
+    python bench/width.py --workers 1
+
+bench/fidelity.py's default (dominance) drive over the 40 dev utterances (split.yaml's
+``heldout``), the measured and synthesized points normalised as there (model mm, rest width
+50 mm, the face's fixed asymmetry added to the model's points).  Printed:
+
+* the width's standard deviation, pooled over the dev frames and within utterances (mean of
+  the per-utterance SDs), in mm and in % of the rest width, speaker and model;
+* per phoneme class (rounded UW W OW UH AO, spread IY IH EY, open AA AE AH, others) the mean
+  width, inner aperture and the upper and lower vermilion heights (upper_outer - upper_inner,
+  lower_inner - lower_outer) at the phone's mid frame, speaker and model;
+* the width's Pearson r pooled, within utterances (each utterance's mean removed from both)
+  and across utterances (the per-utterance means);
+* the same three r for the least-squares width ceiling (bench/ceiling.py's ``LS dominance``:
+  one key per phoneme blended by the default dominance weights, phone times moved by the
+  table's boundary shifts, fitted on the 200 fitting utterances), and its inner aperture;
+* the capacity: the static equilibrium (default network, rest width 50 mm) of the rounded
+  vowels' fitted vectors and of the strongest rounding the controls allow, against the
+  speaker's median target-frame motion (synth.fitting.targets.target_frame) over the fitting
+  set's tokens, and the same strongest rounding with one family of springs changed at a time
+  (which springs resist the narrowing).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "bench"))
+
+from ceiling import load, onehot  # noqa: E402
+from fidelity import GRID, MEASURES, PHONES, split_ids, synthesize  # noqa: E402
+from synth.articulation import coarticulation  # noqa: E402
+from synth.articulation.boundaries import articulatory_timeline  # noqa: E402
+from synth.articulation.visemes import load_visemes  # noqa: E402
+from synth.core.landmarks import (  # noqa: E402
+    CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER, X, Y,
+)
+from synth.fitting.drive import lagged_params  # noqa: E402
+from synth.fitting.targets import target_frame  # noqa: E402
+from synth.fitting.tracks import read_track  # noqa: E402
+from synth.formats import read_timing  # noqa: E402
+from synth.model.equilibrium import equilibrium  # noqa: E402
+from synth.model.geometry import build_network  # noqa: E402
+from synth.model.spec import load_muscle_model  # noqa: E402
+
+REST_WIDTH_MM = 50.0
+CLASSES = {"rounded": ("UW", "W", "OW", "UH", "AO"), "spread": ("IY", "IH", "EY"), "open": ("AA", "AE", "AH")}
+SHAPE = ("width", "inner_aperture", "upper_vermilion", "lower_vermilion")
+
+
+def shape(P: np.ndarray) -> dict[str, np.ndarray]:
+    """Width, inner aperture and the two vermilion heights (mm) of points (..., 7, 2)."""
+    return {"width": P[..., CORNER_RIGHT, X] - P[..., CORNER_LEFT, X],
+            "inner_aperture": P[..., UPPER_INNER, Y] - P[..., LOWER_INNER, Y],
+            "upper_vermilion": P[..., UPPER_OUTER, Y] - P[..., UPPER_INNER, Y],
+            "lower_vermilion": P[..., LOWER_INNER, Y] - P[..., LOWER_OUTER, Y]}
+
+
+def phone_class(phoneme: str) -> str:
+    return next((c for c, members in CLASSES.items() if phoneme in members), "other")
+
+
+def one(uid: str):
+    """Valid frames' shape measures (speaker, model) and the mid frames' (class, speaker, model)."""
+    track, P, offset, timeline, times = synthesize(uid, "dominance")
+    ok = track.valid
+    meas, model = shape(track.points_mm), shape(P + offset)
+    mids = []
+    for ph in timeline.phones:
+        if ph.phoneme == "sil":
+            continue
+        k = int(np.argmin(np.abs(times - 0.5 * (ph.start_s + ph.end_s))))
+        if ok[k]:
+            mids.append((phone_class(ph.phoneme), ph.phoneme, {m: meas[m][k] for m in SHAPE},
+                         {m: model[m][k] for m in SHAPE}))
+    return {m: meas[m][ok] for m in SHAPE}, {m: model[m][ok] for m in SHAPE}, mids
+
+
+def r_split(xs: list[np.ndarray], ys: list[np.ndarray]) -> tuple[float, float, float]:
+    """Pearson r pooled, within utterances (each one's mean removed) and across (the means)."""
+    pooled = np.corrcoef(np.concatenate(xs), np.concatenate(ys))[0, 1]
+    within = np.corrcoef(np.concatenate([x - x.mean() for x in xs]), np.concatenate([y - y.mean() for y in ys]))[0, 1]
+    across = np.corrcoef([x.mean() for x in xs], [y.mean() for y in ys])[0, 1]
+    return float(pooled), float(within), float(across)
+
+
+def report_dev(results) -> None:
+    meas = [a["width"] for a, _, _ in results]
+    model = [b["width"] for _, b, _ in results]
+    print("-- width SD over the dev frames (mm, % of the 50 mm rest width)")
+    for name, w in (("speaker", meas), ("model", model)):
+        pooled, within = np.concatenate(w).std(), np.mean([x.std() for x in w])
+        print(f"{name:8s} pooled {pooled:5.2f} mm ({100 * pooled / REST_WIDTH_MM:4.1f} %)  within utterances "
+              f"{within:5.2f} mm ({100 * within / REST_WIDTH_MM:4.1f} %)  mean width {np.concatenate(w).mean():5.2f} mm")
+    rmse = np.sqrt(np.mean((np.concatenate(meas) - np.concatenate(model)) ** 2))
+    bias = np.mean([x.mean() - y.mean() for x, y in zip(meas, model)])
+    print(f"width RMSE {rmse:.2f} mm; mean (speaker - model) per utterance {bias:+.2f} mm, SD "
+          f"{np.std([x.mean() - y.mean() for x, y in zip(meas, model)]):.2f} mm")
+    pooled, within, across = r_split(meas, model)
+    print(f"width r: pooled {pooled:.3f}, within utterances {within:.3f}, across utterances {across:.3f}")
+    print("\n-- mid frame of each phone: mean speaker / model (mm), tokens")
+    print(f"{'class':8s} {'n':>4s} " + " ".join(f"{m:>22s}" for m in SHAPE))
+    mids = [m for _, _, ms in results for m in ms]
+    for cls in (*CLASSES, "other"):
+        rows = [m for m in mids if m[0] == cls]
+        cells = " ".join(f"{np.mean([r[2][m] for r in rows]):10.2f} / {np.mean([r[3][m] for r in rows]):9.2f}" for m in SHAPE)
+        print(f"{cls:8s} {len(rows):4d} {cells}")
+    for ph in ("UW", "W", "OW", "IY"):
+        rows = [m for m in mids if m[1] == ph]
+        if rows:
+            cells = " ".join(f"{np.mean([r[2][m] for r in rows]):10.2f} / {np.mean([r[3][m] for r in rows]):9.2f}" for m in SHAPE)
+            print(f"  {ph:6s} {len(rows):4d} {cells}")
+
+
+def report_ceiling(fitting, held) -> None:
+    """bench/ceiling.py's LS dominance keys for width and inner aperture (phone times moved by
+    the table's boundary shifts), r pooled / within / across utterances on the dev set."""
+    shifts = load_visemes(build_network().controls).boundary_shifts_s
+    lagged = lagged_params(coarticulation.DEFAULT)
+    F = [(t, m, articulatory_timeline(tl, shifts)) for t, m, tl in (load(u) for u in fitting)]
+    H = [(t, m, articulatory_timeline(tl, shifts)) for t, m, tl in (load(u) for u in held)]
+    phonemes = sorted({p.phoneme for _, _, tl in F + H for p in tl.phones})
+    print("\n-- least-squares ceiling (one key per phoneme, dominance blend; fitted on the fitting set, dev r)")
+    for name in ("width", "inner_aperture"):
+        k = MEASURES.index(name)
+        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=lagged)[0] @ onehot(tl, phonemes) for t, _, tl in F])
+        keys = np.linalg.lstsq(A, np.concatenate([m[:, k] for _, m, _ in F]), rcond=None)[0]
+        pred = [coarticulation.dominance_weights(tl, t, params=lagged)[0] @ onehot(tl, phonemes) @ keys for t, _, tl in H]
+        pooled, within, across = r_split([m[:, k] for _, m, _ in H], pred)
+        sd = np.concatenate(pred).std()
+        print(f"{name:15s} r pooled {pooled:.3f}, within {within:.3f}, across {across:.3f}; prediction SD {sd:.2f} mm")
+
+
+def speaker_targets(ids, phonemes=("UW", "W", "OW", "AO", "IY")) -> dict[str, dict[str, float]]:
+    """Median target-frame shape measures (mm) and their change from the utterance's rest, per phoneme."""
+    out = {p: {m: [] for m in SHAPE} for p in phonemes}
+    for uid in ids:
+        track = read_track(GRID / "tracks" / f"{uid}.csv")
+        rest = shape(track.rest_mm)
+        for ph in read_timing(PHONES / f"{uid}.lab").phones:
+            if ph.phoneme in out:
+                k = target_frame(track.points_mm, track.rest_mm, track.times_s, track.valid,
+                                 start_s=ph.start_s, end_s=ph.end_s, phoneme=ph.phoneme)
+                if k is not None:
+                    s = shape(track.points_mm[k])
+                    for m in SHAPE:
+                        out[ph.phoneme][m].append((s[m], s[m] - rest[m]))
+    return {p: {m: tuple(np.median(np.array(v[m]), axis=0)) + (len(v[m]),) for m in SHAPE} for p, v in out.items()}
+
+
+def capacity_row(name: str, net, u_full) -> None:
+    s = shape(net.landmarks(equilibrium(net, u_full=u_full)))
+    rest = shape(net.landmarks(net.rest_positions_mm))
+    print(f"{name:44s} " + " ".join(f"{s[m]:7.2f} ({s[m] - rest[m]:+6.2f})" for m in SHAPE))
+
+
+def report_capacity(fitting) -> None:
+    net = build_network()
+    c = net.controls
+    table = load_visemes(c)
+    print("\n-- capacity: static equilibrium, default network (rest width 50 mm); mm (change from rest)")
+    print(f"{'':44s} " + " ".join(f"{m:>16s}" for m in SHAPE))
+    for ph in ("UW", "W", "OW", "AO", "IY"):
+        capacity_row(f"fitted {ph}", net, c.expand_matrix @ table.vector(ph))
+    rounding = c.expand_matrix @ c.vector(orbicularis_oris=1.0)
+    capacity_row("orbicularis oris 1 (2 per side: the joint limit)", net, rounding)
+    capacity_row("  + jaw 3 mm", net, c.expand_matrix @ c.vector(orbicularis_oris=1.0, jaw_mm=3.0))
+    capacity_row("marginalis 1 alone", net, c.expand_matrix @ c.vector(orbicularis_marginalis=1.0))
+    capacity_row("oo 0.67 + marginalis 0.67 (limit)", net,
+                 c.expand_matrix @ c.vector(orbicularis_oris=2 / 3, orbicularis_marginalis=2 / 3))
+    spec = load_muscle_model()
+    probes = {"  anchors x 0.5": replace(spec, anchor_stiffness_per_mm=0.5 * spec.anchor_stiffness_per_mm),
+              "  row rigidity x 0.5": replace(spec, row_rigidity=0.5 * spec.row_rigidity),
+              "  rungs and braces x 0.5": replace(spec, rung_rigidity=0.5 * spec.rung_rigidity,
+                                                  brace_rigidity=0.5 * spec.brace_rigidity),
+              "  outer/inner max contraction 0.8/0.7": replace(spec, oo_outer_max_contraction=0.8,
+                                                               oo_inner_max_contraction=0.7)}
+    for name, s in probes.items():
+        capacity_row(f"oo 1,{name}", build_network(s), rounding)
+    print("\n-- speaker: median target frame over the fitting set's tokens; mm (change from the utterance's rest)")
+    for ph, v in speaker_targets(fitting).items():
+        print(f"{ph + ' (' + str(v['width'][2]) + ' tokens)':44s} "
+              + " ".join(f"{v[m][0]:7.2f} ({v[m][1]:+6.2f})" for m in SHAPE))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--workers", type=int, default=2, help="processes (utterances run in parallel)")
+    ap.add_argument("--skip-dev", action="store_true", help="only the ceiling and the capacity")
+    args = ap.parse_args()
+    fitting, held = split_ids()
+    if not args.skip_dev:
+        with (ProcessPoolExecutor(args.workers) if args.workers > 1 else nullcontext()) as pool:
+            results = list(pool.map(one, held) if pool is not None else map(one, held))
+        print(f"dev utterances: {len(held)}; default model (dominance), packaged visemes")
+        report_dev(results)
+    report_ceiling(fitting, held)
+    report_capacity(fitting)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
