@@ -38,7 +38,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "bench"))
 
-from ceiling import load, onehot  # noqa: E402
+from ceiling import context_design, context_ridge, load, onehot  # noqa: E402
 from fidelity import GRID, MEASURES, PHONES, split_ids, synthesize  # noqa: E402
 from synth.articulation import coarticulation  # noqa: E402
 from synth.articulation.boundaries import articulatory_timeline  # noqa: E402
@@ -46,6 +46,8 @@ from synth.articulation.visemes import load_visemes  # noqa: E402
 from synth.core.landmarks import (  # noqa: E402
     CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER, X, Y,
 )
+from synth.articulation.boundaries import with_boundaries  # noqa: E402
+from synth.fitting.boundary_shifts import lip_fitted_boundaries, lip_measure_keys  # noqa: E402
 from synth.fitting.drive import lagged_params  # noqa: E402
 from synth.fitting.targets import target_frame  # noqa: E402
 from synth.fitting.tracks import read_track  # noqa: E402
@@ -72,19 +74,22 @@ def phone_class(phoneme: str) -> str:
 
 
 def one(uid: str):
-    """Valid frames' shape measures (speaker, model) and the mid frames' (class, speaker, model)."""
+    """Every frame's shape measures (speaker, model), the valid and the silent frames (F,) and
+    the valid mid frames' (class, phoneme, speaker, model)."""
     track, P, offset, timeline, times = synthesize(uid, "dominance")
     ok = track.valid
     meas, model = shape(track.points_mm), shape(P + offset)
+    silent = np.ones(times.size, bool)
     mids = []
     for ph in timeline.phones:
         if ph.phoneme == "sil":
             continue
+        silent[(times >= ph.start_s) & (times < ph.end_s)] = False
         k = int(np.argmin(np.abs(times - 0.5 * (ph.start_s + ph.end_s))))
         if ok[k]:
             mids.append((phone_class(ph.phoneme), ph.phoneme, {m: meas[m][k] for m in SHAPE},
                          {m: model[m][k] for m in SHAPE}))
-    return {m: meas[m][ok] for m in SHAPE}, {m: model[m][ok] for m in SHAPE}, mids
+    return meas, model, ok, silent, mids
 
 
 def r_split(xs: list[np.ndarray], ys: list[np.ndarray]) -> tuple[float, float, float]:
@@ -96,22 +101,38 @@ def r_split(xs: list[np.ndarray], ys: list[np.ndarray]) -> tuple[float, float, f
 
 
 def report_dev(results) -> None:
-    meas = [a["width"] for a, _, _ in results]
-    model = [b["width"] for _, b, _ in results]
+    meas = [a["width"][ok] for a, _, ok, _, _ in results]
+    model = [b["width"][ok] for _, b, ok, _, _ in results]
     print("-- width SD over the dev frames (mm, % of the 50 mm rest width)")
     for name, w in (("speaker", meas), ("model", model)):
         pooled, within = np.concatenate(w).std(), np.mean([x.std() for x in w])
         print(f"{name:8s} pooled {pooled:5.2f} mm ({100 * pooled / REST_WIDTH_MM:4.1f} %)  within utterances "
               f"{within:5.2f} mm ({100 * within / REST_WIDTH_MM:4.1f} %)  mean width {np.concatenate(w).mean():5.2f} mm")
     rmse = np.sqrt(np.mean((np.concatenate(meas) - np.concatenate(model)) ** 2))
-    bias = np.mean([x.mean() - y.mean() for x, y in zip(meas, model)])
-    print(f"width RMSE {rmse:.2f} mm; mean (speaker - model) per utterance {bias:+.2f} mm, SD "
-          f"{np.std([x.mean() - y.mean() for x, y in zip(meas, model)]):.2f} mm")
+    bias = [x.mean() - y.mean() for x, y in zip(meas, model)]
+    print(f"width RMSE {rmse:.2f} mm; mean (speaker - model) per utterance {np.mean(bias):+.2f} mm, SD {np.std(bias):.2f} mm")
     pooled, within, across = r_split(meas, model)
     print(f"width r: pooled {pooled:.3f}, within utterances {within:.3f}, across utterances {across:.3f}")
+    sil = np.concatenate([s[ok] for _, _, ok, s, _ in results])
+    x, y = np.concatenate(meas), np.concatenate(model)
+    err = (x - y) ** 2
+    for name, mask in (("silence", sil), ("speech", ~sil)):
+        print(f"  {name:8s} {100 * mask.mean():4.1f} % of the frames, {100 * err[mask].sum() / err.sum():4.1f} % of the "
+              f"squared error, r {np.corrcoef(x[mask], y[mask])[0, 1]:.3f}, speaker SD {x[mask].std():.2f} mm, "
+              f"model SD {y[mask].std():.2f} mm")
+    lags = []
+    for shift in (-2, -1, 0, 1, 2):
+        xs, ys = [], []
+        for a, b, ok, _, _ in results:
+            wa, wb = a["width"], np.roll(b["width"], shift)
+            keep = ok & np.roll(ok, shift)
+            keep[:max(shift, 0)] = keep[keep.size + min(shift, 0):] = False
+            xs.append(wa[keep]); ys.append(wb[keep])
+        lags.append(f"{40 * shift:+d} ms {np.corrcoef(np.concatenate(xs), np.concatenate(ys))[0, 1]:.3f}")
+    print("  model delayed by: " + ", ".join(lags))
     print("\n-- mid frame of each phone: mean speaker / model (mm), tokens")
     print(f"{'class':8s} {'n':>4s} " + " ".join(f"{m:>22s}" for m in SHAPE))
-    mids = [m for _, _, ms in results for m in ms]
+    mids = [m for *_, ms in results for m in ms]
     for cls in (*CLASSES, "other"):
         rows = [m for m in mids if m[0] == cls]
         cells = " ".join(f"{np.mean([r[2][m] for r in rows]):10.2f} / {np.mean([r[3][m] for r in rows]):9.2f}" for m in SHAPE)
@@ -125,21 +146,41 @@ def report_dev(results) -> None:
 
 def report_ceiling(fitting, held) -> None:
     """bench/ceiling.py's LS dominance keys for width and inner aperture (phone times moved by
-    the table's boundary shifts), r pooled / within / across utterances on the dev set."""
+    the table's boundary shifts), r pooled / within / across utterances on the dev set; for
+    the width also with context keys (ceiling.context_design) and with each dev utterance's
+    phone boundaries fitted to its own outer aperture and lower lip (uses the answer for the
+    timing, not for the width)."""
     shifts = load_visemes(build_network().controls).boundary_shifts_s
     lagged = lagged_params(coarticulation.DEFAULT)
     F = [(t, m, articulatory_timeline(tl, shifts)) for t, m, tl in (load(u) for u in fitting)]
     H = [(t, m, articulatory_timeline(tl, shifts)) for t, m, tl in (load(u) for u in held)]
     phonemes = sorted({p.phoneme for _, _, tl in F + H for p in tl.phones})
+    col = {p: j for j, p in enumerate(phonemes)}
+
+    def lips(data, design=lambda tl: onehot(tl, phonemes)):
+        return [coarticulation.dominance_weights(tl, t, params=lagged)[0] @ design(tl) for t, _, tl in data]
+
+    def line(name, k, pred):
+        pooled, within, across = r_split([m[:, k] for _, m, _ in H], pred)
+        print(f"{name:30s} r pooled {pooled:.3f}, within {within:.3f}, across {across:.3f}; "
+              f"prediction SD {np.concatenate(pred).std():.2f} mm")
+
     print("\n-- least-squares ceiling (one key per phoneme, dominance blend; fitted on the fitting set, dev r)")
+    kw = MEASURES.index("width")
+    y_fit = {k: np.concatenate([m[:, k] for _, m, _ in F]) for k in range(len(MEASURES))}
+    keys = {}
     for name in ("width", "inner_aperture"):
         k = MEASURES.index(name)
-        A = np.concatenate([coarticulation.dominance_weights(tl, t, params=lagged)[0] @ onehot(tl, phonemes) for t, _, tl in F])
-        keys = np.linalg.lstsq(A, np.concatenate([m[:, k] for _, m, _ in F]), rcond=None)[0]
-        pred = [coarticulation.dominance_weights(tl, t, params=lagged)[0] @ onehot(tl, phonemes) @ keys for t, _, tl in H]
-        pooled, within, across = r_split([m[:, k] for _, m, _ in H], pred)
-        sd = np.concatenate(pred).std()
-        print(f"{name:15s} r pooled {pooled:.3f}, within {within:.3f}, across {across:.3f}; prediction SD {sd:.2f} mm")
+        keys[k] = np.linalg.lstsq(np.concatenate(lips(F)), y_fit[k], rcond=None)[0]
+        line(name, k, [A @ keys[k] for A in lips(H)])
+    A = np.concatenate(lips(F, lambda tl: context_design(tl, phonemes)))
+    ctx = np.linalg.solve(A.T @ A + np.diag(context_ridge(A.shape[1], len(phonemes))), A.T @ y_fit[kw])
+    line("width, + context keys", kw, [B @ ctx for B in lips(H, lambda tl: context_design(tl, phonemes))])
+    ko, kl = MEASURES.index("outer_aperture"), MEASURES.index("lower_lip_y")
+    lip_keys = lip_measure_keys([(t, m[:, [ko, kl]], tl) for t, m, tl in F], col, lagged)
+    moved = [(t, m, with_boundaries(tl, lip_fitted_boundaries(t, m[:, [ko, kl]], tl, lip_keys, col, params=lagged)))
+             for t, m, tl in H]
+    line("width, lip-fitted times", kw, [A @ keys[kw] for A in lips(moved)])
 
 
 def speaker_targets(ids, phonemes=("UW", "W", "OW", "AO", "IY")) -> dict[str, dict[str, float]]:
