@@ -17,6 +17,11 @@ bench/fidelity.py's default (dominance) drive over the 40 dev utterances (split.
 * the same three r for the least-squares width ceiling (bench/ceiling.py's ``LS dominance``:
   one key per phoneme blended by the default dominance weights, phone times moved by the
   table's boundary shifts, fitted on the 200 fitting utterances), and its inner aperture;
+  for the width also with context keys (previous and next phone's viseme class), with each dev
+  utterance's phone boundaries fitted to its own outer aperture and lower lip, and with faster
+  anticipatory rates (13, 26 /s against the default's 6.5 /s; the fitting-set r beside them);
+* the silences' and speech's shares of the squared width error, and r with the model's track
+  delayed by -80 to +80 ms;
 * the capacity: the static equilibrium (default network, rest width 50 mm) of the rounded
   vowels' fitted vectors and of the strongest rounding the controls allow, against the
   speaker's median target-frame motion (synth.fitting.targets.target_frame) over the fitting
@@ -149,7 +154,7 @@ def report_ceiling(fitting, held) -> None:
     the table's boundary shifts), r pooled / within / across utterances on the dev set; for
     the width also with context keys (ceiling.context_design) and with each dev utterance's
     phone boundaries fitted to its own outer aperture and lower lip (uses the answer for the
-    timing, not for the width)."""
+    timing, not for the width), and with faster anticipatory rates of the lip dominance."""
     shifts = load_visemes(build_network().controls).boundary_shifts_s
     lagged = lagged_params(coarticulation.DEFAULT)
     F = [(t, m, articulatory_timeline(tl, shifts)) for t, m, tl in (load(u) for u in fitting)]
@@ -181,6 +186,15 @@ def report_ceiling(fitting, held) -> None:
     moved = [(t, m, with_boundaries(tl, lip_fitted_boundaries(t, m[:, [ko, kl]], tl, lip_keys, col, params=lagged)))
              for t, m, tl in H]
     line("width, lip-fitted times", kw, [A @ keys[kw] for A in lips(moved)])
+    # the lip dominance's anticipatory rate is shared by every lip control; the width's own
+    for rate in (13.0, 26.0):
+        p = replace(lagged, theta_anticipatory_per_s=rate)
+        A = [coarticulation.dominance_weights(tl, t, params=p)[0] @ onehot(tl, phonemes) for t, _, tl in F]
+        w = np.linalg.lstsq(np.concatenate(A), y_fit[kw], rcond=None)[0]
+        held_in = np.corrcoef(np.concatenate(A) @ w, y_fit[kw])[0, 1]
+        line(f"width, anticipation {rate:g}/s", kw,
+             [coarticulation.dominance_weights(tl, t, params=p)[0] @ onehot(tl, phonemes) @ w for t, _, tl in H])
+        print(f"{'':30s} (fitting-set r {held_in:.3f})")
 
 
 def speaker_targets(ids, phonemes=("UW", "W", "OW", "AO", "IY")) -> dict[str, dict[str, float]]:
