@@ -337,8 +337,17 @@ def _build_springs(spec: ModelSpec, lay: _Layout, full_muscles: tuple[str, ...])
 
 
 def _band_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None:
-    """Each band's two rows (contracted by its orbicularis oris section), rungs and braces."""
+    """Each band's two rows (contracted by its orbicularis oris section), rungs and braces.
+
+    Rows are in series, so ``k = rigidity / length`` is already per millimetre.  Rungs and
+    braces are in parallel along the row: each stands for the tissue of one column (rung) or
+    one segment (brace) of width ``h`` (the segments' x spacing), so its axial rigidity is the
+    per-mm rigidity times ``h``.  Given per spring instead, halving ``h`` doubled the bands'
+    transverse stiffness, and with it how far the inner rows follow the jaw and the outer
+    rows (docs/model.md, Resolution).
+    """
     rest, n = lay.rest, lay.s.size - 1
+    h = 2.0 * lay.half_width_mm / n
 
     def section(band: str, xm: float) -> str:
         return f"{band}_{'left' if xm < 0 else 'right'}"
@@ -353,10 +362,10 @@ def _band_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None:
                             contraction={f"orbicularis_oris_{sec}": c_max})
         for j in range(1, n):
             length = np.linalg.norm(rest[inner[j]] - rest[outer[j]])
-            springs.add(inner[j], outer[j], spec.rung_rigidity / length, kind="rung")
+            springs.add(inner[j], outer[j], spec.rung_rigidity_per_mm * h / length, kind="rung")
         for j in range(1, n - 1):
             for p, q in ((inner[j], outer[j + 1]), (outer[j], inner[j + 1])):
-                springs.add(p, q, spec.brace_rigidity / np.linalg.norm(rest[p] - rest[q]), kind="brace")
+                springs.add(p, q, spec.brace_rigidity_per_mm * h / np.linalg.norm(rest[p] - rest[q]), kind="brace")
 
 
 def _marginalis_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None:
@@ -404,43 +413,58 @@ def _anchor_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None
             springs.add(body, jaw, k * share, kind="anchor", ob=tuple(rest[body] - rest[jaw]), linear=True)
 
 
-def _attachment_nodes(m: MuscleSpec, sign: float, lay: _Layout, source: str) -> list[int]:
-    """The nodes muscle ``m`` attaches to on one side (``sign`` -1 left, +1 right)."""
+def _attachment(m: MuscleSpec, sign: float, lay: _Layout, source: str) -> tuple[np.ndarray, np.ndarray]:
+    """The nodes muscle ``m`` attaches to on one side (``sign`` -1 left, +1 right), and each
+    one's share of the muscle (summing to 1): (A,) int and (A,) float.
+
+    The attachment is a uniform line load along the arc ``sign * s`` in ``s_range`` of its
+    row(s), lumped on each node by the length of the arc inside the node's cell (its
+    tributary half-segments), so the muscle's force and its point of action do not depend on
+    the segments.  Attached to the nodes inside the arc instead, with equal shares, the lower
+    lip's depressor moved the inner aperture 0.7 mm at 4 segments and 2.7 mm at 16.
+    A zero-length arc is a point load on the node whose cell holds it (split at a cell edge).
+    """
     corner_l, corner_r = lay.corners
     if m.row == "corner":
-        return [corner_l if sign < 0 else corner_r]
+        return np.array([corner_l if sign < 0 else corner_r]), np.ones(1)
     row_names = ("upper_inner", "lower_inner") if m.row == "corner_band" else (m.row,)
-    nodes = []
+    lo, hi = sorted((sign * m.s_range[0], sign * m.s_range[1]))
+    s, half = lay.s, 1.0 / (lay.s.size - 1)          # the cells are [s_j - half, s_j + half], within [-1, 1]
+    cell_lo, cell_hi = np.maximum(s - half, -1.0), np.minimum(s + half, 1.0)
+    if hi - lo > 1e-9:
+        share = np.clip(np.minimum(cell_hi, hi) - np.maximum(cell_lo, lo), 0.0, None)
+    else:
+        share = ((cell_lo <= lo + 1e-12) & (lo <= cell_hi + 1e-12)).astype(float)
+    weights: dict[int, float] = {}
     for rn in row_names:
-        for j, body in enumerate(lay.rows[rn]):
-            sj = lay.s[j]
-            if sign * sj >= -1e-12 and m.s_range[0] - 1e-9 <= abs(sj) <= m.s_range[1] + 1e-9:
-                if body not in nodes:
-                    nodes.append(body)
-    if not nodes:
+        for body, w in zip(lay.rows[rn], share):
+            if w > 1e-12:
+                weights[int(body)] = weights.get(int(body), 0.0) + float(w)
+    if not weights:
         raise DataFileError(
             f"{source}: muscle {m.name} attaches to no node at segments={lay.s.size - 1} "
-            f"(row {m.row}, |s| in {list(m.s_range)}); widen its arc"
+            f"(row {m.row}, s in {list(m.s_range)}); expected an arc within [-1, 1]"
         )
-    return nodes
+    w = np.array(list(weights.values()))
+    return np.array(list(weights), int), w / w.sum()
 
 
 def _radial_muscle_springs(springs: _SpringList, spec: ModelSpec, lay: _Layout) -> None:
-    """The radial muscles, mirrored: fan springs from the origin to each attachment node."""
+    """The radial muscles, mirrored: fan springs from the origin to each attachment node, the
+    muscle's stiffness shared among them by :func:`_attachment`."""
     rest, jaw = lay.rest, lay.jaw
     for m in spec.muscles:
         for side, sign in (("left", -1.0), ("right", 1.0)):
-            nodes = _attachment_nodes(m, sign, lay, spec.source)
-            centroid = rest[nodes].mean(axis=0)
+            nodes, shares = _attachment(m, sign, lay, spec.source)
+            centroid = shares @ rest[nodes]
             theta = np.deg2rad(m.direction_deg if sign > 0 else 180.0 - m.direction_deg)
             origin = centroid + m.length_mm * np.array([np.cos(theta), np.sin(theta)])
-            k_each = m.stiffness / len(nodes)
-            for body in nodes:
+            for body, share in zip(nodes, shares):
                 kw = dict(kind="muscle", activated_by=f"{m.name}_{side}", rest_factor=1.0 - m.max_contraction)
                 if m.origin == "jaw":
-                    springs.add(body, jaw, k_each, ob=tuple(origin - rest[jaw]), **kw)
+                    springs.add(body, jaw, m.stiffness * share, ob=tuple(origin - rest[jaw]), **kw)
                 else:
-                    springs.add(body, lay.ground, k_each, ob=tuple(origin), **kw)
+                    springs.add(body, lay.ground, m.stiffness * share, ob=tuple(origin), **kw)
 
 
 def _masses(spec: ModelSpec, lay: _Layout) -> tuple[np.ndarray, np.ndarray]:

@@ -90,8 +90,8 @@ class ModelSpec:
     upper_anchor_factor: float
     lower_anchor_jaw_share: tuple[tuple[float, float], ...]
     row_rigidity: float
-    rung_rigidity: float
-    brace_rigidity: float
+    rung_rigidity_per_mm: float
+    brace_rigidity_per_mm: float
     node_damping_per_s: float
     spring_damping_s: float
     contact_stiffness_per_mm: float
@@ -141,8 +141,8 @@ def load_muscle_model(path=None) -> ModelSpec:
         upper_anchor_factor=c.number(("tissue", "upper_anchor_factor"), lo=0.1, hi=100),
         lower_anchor_jaw_share=share_pairs,
         row_rigidity=c.number(("tissue", "row_rigidity"), lo=0, hi=1e10),
-        rung_rigidity=c.number(("tissue", "rung_rigidity"), lo=0, hi=1e10),
-        brace_rigidity=c.number(("tissue", "brace_rigidity"), lo=0, hi=1e10),
+        rung_rigidity_per_mm=c.number(("tissue", "rung_rigidity_per_mm"), lo=0, hi=1e10),
+        brace_rigidity_per_mm=c.number(("tissue", "brace_rigidity_per_mm"), lo=0, hi=1e10),
         node_damping_per_s=c.number(("damping", "node_per_s"), lo=0, hi=1e5),
         spring_damping_s=c.number(("damping", "spring_s"), lo=0, hi=10),
         contact_stiffness_per_mm=c.number(("contact", "stiffness_per_mm"), lo=0, hi=1e9),
@@ -193,7 +193,7 @@ def _read_pairs(doc: YamlDoc, c: Checker, path: tuple, *, hi: float, what: str) 
 def _read_tissue_share(doc: YamlDoc, c: Checker) -> tuple[tuple[float, float], ...]:
     """The ``tissue`` section's keys checked; its ``lower_anchor_jaw_share`` pairs."""
     c.mapping(("tissue",), allowed=("density_g_per_mm", "anchor_stiffness_per_mm", "upper_anchor_factor", "lower_anchor_jaw_share",
-                                    "row_rigidity", "rung_rigidity", "brace_rigidity"))
+                                    "row_rigidity", "rung_rigidity_per_mm", "brace_rigidity_per_mm"))
     return _read_pairs(doc, c, ("tissue", "lower_anchor_jaw_share"), hi=1, what="|s|, share")
 
 
@@ -216,7 +216,8 @@ def _read_muscles(doc: YamlDoc, c: Checker) -> tuple[MuscleSpec, ...]:
         row = c.string(p + ("attach", "row"), choices=MUSCLE_ROWS)
         s_range = (0.0, 1.0)
         if row not in ("corner",):
-            s_range = tuple(c.numbers(p + ("attach", "s"), length=2, lo=0, hi=1))
+            # signed s of the image-right muscle: an arc may cross the midline (s < 0)
+            s_range = tuple(c.numbers(p + ("attach", "s"), length=2, lo=-1, hi=1))
             if s_range[0] > s_range[1]:
                 raise doc.error(p + ("attach", "s"), f"expected low <= high, got {list(s_range)}")
         muscles.append(MuscleSpec(

@@ -32,10 +32,12 @@ tissue:
   # Fraction of a lower-band node's anchor that rides on the jaw, by |s| (0 at the midline, 1 at the
   # corner), linearly interpolated.  The lower lip follows the jaw; the corners mostly stay on the skull.
   lower_anchor_jaw_share: [[0.0, 1.0], [0.75, 0.85], [1.0, 0.35]]
-  # Axial rigidity (stiffness x length) of the band springs: rows, rungs and diagonal braces.
+  # Axial rigidity (stiffness x length) of the band springs.  Rows are in series along the lip,
+  # so their rigidity is per spring; rungs and diagonal braces are in parallel along it, so
+  # theirs is per mm of lip (a rung or brace gets this times its segment width, 50/segments mm).
   row_rigidity: 60000.0
-  rung_rigidity: 60000.0
-  brace_rigidity: 30000.0
+  rung_rigidity_per_mm: 9600.0   # 60000 per rung at 8 segments
+  brace_rigidity_per_mm: 4800.0  # 30000 per brace at 8 segments
 
 damping:
   # Rayleigh damping, tuned so every mode of the rest network has damping ratio >= 1 (section 4:
@@ -64,13 +66,17 @@ muscles:
   # direction).  Given for the image-right muscle; the image-left one is its mirror image.
   # direction_deg is counter-clockwise from +x (y up).  The origin is the arc's rest centroid plus
   # length * direction; it sits on the skull, or on the jaw for muscles of the lower half.
+  # attach.s is the arc (signed s of the image-right muscle, -1 left corner .. 1 right corner; an
+  # arc may cross the midline), a uniform line load lumped on each node by the arc's length
+  # inside the node's cell, so the force and its point of action do not change with `segments`.
+  # The arcs are the cells of the nodes the muscles were set on at 8 segments.
   # Each muscle is a fan of springs from the origin to its attachment nodes with rest length
   # (1 - max_contraction) * L and stiffness u * stiffness (shared among the nodes): relaxed, it
   # exerts nothing; contracted by u it pulls with u * stiffness * max_contraction * L at rest.
   # Stiffnesses were set so that a full contraction moves its attachment by 3-6 mm, the range of
   # the GRID speaker's lip excursions.
   levator_labii_superioris:
-    attach: {row: upper_outer, s: [0.15, 0.55]}
+    attach: {row: upper_outer, s: [0.125, 0.625]}
     length_mm: 24.0
     direction_deg: 95.0
     origin: skull
@@ -98,7 +104,7 @@ muscles:
     stiffness: 14000.0
     max_contraction: 0.3
   buccinator:
-    attach: {row: corner_band, s: [0.75, 1.0]}
+    attach: {row: corner_band, s: [0.625, 1.0]}
     length_mm: 30.0
     direction_deg: 2.0
     origin: skull
@@ -112,7 +118,7 @@ muscles:
     stiffness: 6000.0
     max_contraction: 0.3
   depressor_labii_inferioris:
-    attach: {row: lower_outer, s: [0.1, 0.6]}
+    attach: {row: lower_outer, s: [0.125, 0.625]}
     length_mm: 22.0
     direction_deg: -80.0
     origin: jaw
@@ -121,7 +127,7 @@ muscles:
   mentalis:
     # In 2-D the mentalis' net action is to lift (and evert) the lower lip by bunching the chin
     # skin; its line of action on the lower band therefore points up, with the origin on the jaw.
-    attach: {row: lower_outer, s: [0.0, 0.35]}
+    attach: {row: lower_outer, s: [-0.125, 0.375]}
     length_mm: 16.0
     direction_deg: 90.0
     origin: jaw
