@@ -65,7 +65,7 @@ def split_ids() -> tuple[list[str], list[str]]:
 
 
 def synthesize(uid: str, model: str, params=coarticulation.DEFAULT, *, fps: float | None = None,
-               visemes: str | None = None):
+               visemes: str | None = None, segments: int | None = None):
     """(track, synthesized points (F, 7, 2), the face's rest offset (7, 2), timeline, times (F,)).
 
     The model is symmetric and the face is not: measured points are compared with the
@@ -73,7 +73,7 @@ def synthesize(uid: str, model: str, params=coarticulation.DEFAULT, *, fps: floa
     """
     track = read_track(GRID / "tracks" / f"{uid}.csv")
     timeline = read_timing(PHONES / f"{uid}.lab")
-    net = network_for_track(track.rest_mm)
+    net = network_for_track(track.rest_mm, segments=segments)
     table = load_visemes(net.controls, visemes)
     times = track.times_s if fps is None else np.arange(0.0, timeline.duration_s, 1.0 / fps)
     if model == "keyframe":
@@ -85,13 +85,13 @@ def synthesize(uid: str, model: str, params=coarticulation.DEFAULT, *, fps: floa
     return track, net.landmarks(X), rest_offset_mm(net, track.rest_mm), timeline, times
 
 
-def _one(uid, model, params, visemes):
+def _one(uid, model, params, visemes, segments=None):
     """Measured and synthesized measures of one utterance, and its bilabial closures."""
-    track, P, offset, timeline, _ = synthesize(uid, model, params, visemes=visemes)
+    track, P, offset, timeline, _ = synthesize(uid, model, params, visemes=visemes, segments=segments)
     ok = track.valid
     closures = []
     if any(p.phoneme in BILABIALS for p in timeline.phones):
-        _, P100, _, _, t100 = synthesize(uid, model, params, fps=100.0, visemes=visemes)
+        _, P100, _, _, t100 = synthesize(uid, model, params, fps=100.0, visemes=visemes, segments=segments)
         ap = measures(P100)["inner_aperture"]
         for ph in timeline.phones:
             if ph.phoneme in BILABIALS:
@@ -100,10 +100,10 @@ def _one(uid, model, params, visemes):
     return measures(track.points_mm[ok]), measures(P[ok] + offset), closures
 
 
-def evaluate(ids, model, params=coarticulation.DEFAULT, *, visemes=None, pool=None):
+def evaluate(ids, model, params=coarticulation.DEFAULT, *, visemes=None, pool=None, segments=None):
     meas, synth = {m: [] for m in MEASURES}, {m: [] for m in MEASURES}
     closures = []
-    run = functools.partial(_one, model=model, params=params, visemes=visemes)
+    run = functools.partial(_one, model=model, params=params, visemes=visemes, segments=segments)
     for a, b, c in (pool.map(run, ids) if pool is not None else map(run, ids)):
         for m in MEASURES:
             meas[m].append(a[m]); synth[m].append(b[m])

@@ -182,7 +182,7 @@ def build_scene(options: Options = Options()) -> Scene:
     face = load_face(options.face_image, options.face_points)
     points = np.array([face.points_mm()[n] for n in POINT_NAMES])
     net = build_network(rest_shape=RestShape.from_points_mm(points), segments=options.segments)
-    table = load_visemes(net.controls, options.visemes)
+    table = load_visemes(net.controls, options.visemes, segments=net.segments, model_segments=net.spec.segments)
     lattice = net.lattice
     renderer = FaceRenderer(face, lattice.points(net.rest_positions_mm), lattice.quads, lattice.quad_set,
                             output_size=options.size)

@@ -5,6 +5,7 @@ version: 2
 generated_by: say-fit --build-visemes ../shared/data/grid_s1 --out visemes/ --workers 2 && say-fit --refine-visemes visemes/visemes.yaml
   --out visemes/ --workers 2
 generated_on: '2026-12-18'
+segments: 8
 split:
   rule: ids sorted; index i (0-based) held out when i % 6 == 0, fitted otherwise
   n_fitting: 200

@@ -7,6 +7,7 @@ dynamics' inertia then does the coarticulation (the design card's model).
 """
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -39,6 +40,8 @@ VISEME_CLASSES: dict[str, tuple[str, ...]] = {
 PHONEME_CLASS = {p: c for c, members in VISEME_CLASSES.items() for p in members}
 PHONEMES = ARPABET + (SILENCE,)
 
+log = logging.getLogger(__name__)
+
 
 @dataclass(frozen=True)
 class VisemeTable:
@@ -56,6 +59,10 @@ class VisemeTable:
         Where the lips' phone boundary lies after the acoustic one (seconds, negative: before),
         per (left phone's class, right phone's class) (:mod:`synth.articulation.boundaries`); empty for a
         table without articulatory timing.
+    segments : int or None
+        The orbicularis resolution (segments per band) the vectors were fitted at: the table's
+        ``segments``, else the model file's default as given to :func:`load_visemes`; None if
+        neither is known.
     """
 
     names: tuple[str, ...]
@@ -63,6 +70,7 @@ class VisemeTable:
     meta: dict = field(default_factory=dict, repr=False)
     source: str = ""
     boundary_shifts_s: dict = field(default_factory=dict, repr=False)
+    segments: int | None = None
 
     def vector(self, phoneme: str) -> np.ndarray:
         try:
@@ -71,15 +79,45 @@ class VisemeTable:
             raise DataFileError(f"viseme table {self.source} has no vector for phoneme {phoneme!r}") from None
 
 
-def load_visemes(controls: ControlSpace, path: str | Path | None = None) -> VisemeTable:
-    """Read and validate a viseme YAML against a model's controls (default: packaged table)."""
+def load_visemes(controls: ControlSpace, path: str | Path | None = None, *, segments: int | None = None,
+                 model_segments: int | None = None) -> VisemeTable:
+    """Read and validate a viseme YAML against a model's controls (default: packaged table).
+
+    Parameters
+    ----------
+    controls : ControlSpace
+        The model's controls; every vector is checked against their names and bounds.
+    path : path, optional
+        The table (default: the packaged ``visemes/visemes.yaml``).
+    segments : int, optional
+        The resolution (orbicularis segments per band) the table is to drive.  A table fitted
+        at another resolution is allowed (the mechanics do not depend on it, docs/model.md,
+        Resolution); the mismatch is logged at INFO.
+    model_segments : int, optional
+        The model file's default resolution (:attr:`synth.model.spec.ModelSpec.segments`),
+        taken as the fitting resolution of a table without ``segments``.
+
+    Returns
+    -------
+    VisemeTable
+        With :attr:`VisemeTable.segments` the fitting resolution (None if neither the table
+        nor ``model_segments`` gives it).
+
+    Raises
+    ------
+    DataFileError
+        A key missing, unknown or out of range (``segments``: an even integer from 2 to 64).
+    """
     res = path if path is not None else resource_path(VISEME_PACKAGE, "visemes.yaml")
     doc = load_yaml(res, source=str(path) if path is not None else "visemes/visemes.yaml")
     c = Checker(doc)
-    c.mapping((), allowed=("format", "version", "generated_by", "generated_on", "visemes", "notes", "split",
-                           "alignments", "fit", "boundary_shifts"))
+    c.mapping((), allowed=("format", "version", "generated_by", "generated_on", "segments", "visemes", "notes",
+                           "split", "alignments", "fit", "boundary_shifts"))
     if c.get(("format",), default=None) != "musclemouth-visemes":
         raise doc.error(("format",), "expected format: musclemouth-visemes")
+    fitted_at = _fitting_segments(doc, c, model_segments)
+    if segments is not None and fitted_at is not None and segments != fitted_at:
+        log.info("viseme table %s was fitted at %d segments; driving %d", doc.source, fitted_at, segments)
     entries = c.mapping(("visemes",))
     vectors, meta = {}, {}
     for ph, entry in entries.items():
@@ -103,7 +141,17 @@ def load_visemes(controls: ControlSpace, path: str | Path | None = None) -> Vise
     if missing:
         raise doc.error(("visemes",), f"missing phonemes {', '.join(missing)}; every ARPAbet phoneme and sil is required")
     return VisemeTable(names=tuple(controls.names), vectors=vectors, meta=meta, source=doc.source,
-                       boundary_shifts_s=_boundary_shifts(doc, c))
+                       boundary_shifts_s=_boundary_shifts(doc, c), segments=fitted_at)
+
+
+def _fitting_segments(doc, c: Checker, model_segments: int | None) -> int | None:
+    """The table's ``segments`` (an even integer from 2 to 64), else ``model_segments``."""
+    if c.get(("segments",), default=None) is None:
+        return model_segments
+    n = c.number(("segments",), lo=2, hi=64, integer=True)
+    if n % 2:
+        raise doc.error(("segments",), f"segments = {n}; expected an even number (a node sits on the midline)")
+    return int(n)
 
 
 #: The classes a boundary shift may name (synth.articulation.boundaries.boundary_class).

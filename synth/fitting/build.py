@@ -228,7 +228,7 @@ def build_visemes(grid_dir: str | os.PathLike, out_path: str | os.PathLike, *, s
     shift_record = _shift_record(shifts_s, shift_tokens, shift_corrections, correct_shifts) if boundary_shifts else None
     doc = _table_document(_viseme_entries(net.controls, fitted_phonemes, fits, tokens), command=command, split=split,
                           phones_dir=phones_dir, fit=_fit_record(aggregate, params, correct, max_tokens),
-                          boundary_shifts=shift_record)
+                          boundary_shifts=shift_record, segments=net.segments)
     write_table(out, doc)
     log.info("visemes: %d phonemes fitted from %d utterances", len(tokens), len(uids))
     return doc
@@ -403,10 +403,11 @@ def _shift_record(shifts_s: dict, shift_tokens: dict, shift_corrections: dict, c
 
 
 def _table_document(visemes: dict, *, command: str, split: Split, phones_dir: Path, fit: dict,
-                    boundary_shifts: dict | None) -> dict:
-    """The table's YAML document (``boundary_shifts`` None: the table has none)."""
+                    boundary_shifts: dict | None, segments: int) -> dict:
+    """The table's YAML document (``boundary_shifts`` None: the table has none; ``segments``:
+    the model resolution it was fitted at)."""
     return {"format": "musclemouth-visemes", "version": 2, "generated_by": command,
-            "generated_on": _dt.date.today().isoformat(),
+            "generated_on": _dt.date.today().isoformat(), "segments": int(segments),
             "split": {"rule": split.rule, "n_fitting": len(split.fitting), "n_heldout": len(split.heldout)},
             "alignments": _display_path(phones_dir),
             "fit": fit,

@@ -461,7 +461,8 @@ class Animator:
 
     def _convert(self, phones: list[Phone]) -> ControlSchedule:
         if self._table is None:
-            self._table = load_visemes(self.net.controls, getattr(self._options, "visemes", None))
+            self._table = load_visemes(self.net.controls, getattr(self._options, "visemes", None),
+                                       segments=self.net.segments, model_segments=self.net.spec.segments)
         return stream_schedule(phones, self._table, press=self._press, lead_s=self._lead_s)
 
     def _sync(self) -> None:
