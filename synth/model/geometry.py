@@ -37,6 +37,14 @@ REST_WIDTH_MM = 50.0
 
 OO_SECTIONS = ("upper_left", "upper_right", "lower_left", "lower_right")
 
+#: What a node outside a muscle's arc takes of the arc's length inside its cell
+#: (:func:`_attachment`).  Lumping on every cell the arc reaches (1) and on the nodes inside
+#: the arc only (0) both converge with the segments, and at 4 segments they err on opposite
+#: sides of 8 segments (the fitted AA's inner aperture +2.9 % and -9.6 %, IY's upper lip 2.0
+#: and 1.1 mm off); chosen against 8 segments on the fitted table at 4 and 6: with 0.5, AA is
+#: within 2 % and every fitted posture's seven points within 1.2 mm (docs/model.md, Resolution).
+OUTSIDE_SHARE = 0.5
+
 
 # --------------------------------------------------------------------------------------------
 # The built network
@@ -418,10 +426,11 @@ def _attachment(m: MuscleSpec, sign: float, lay: _Layout, source: str) -> tuple[
     one's share of the muscle (summing to 1): (A,) int and (A,) float.
 
     The attachment is a uniform line load along the arc ``sign * s`` in ``s_range`` of its
-    row(s), lumped on each node by the length of the arc inside the node's cell (its
-    tributary half-segments), so the muscle's force and its point of action do not depend on
-    the segments.  Attached to the nodes inside the arc instead, with equal shares, the lower
-    lip's depressor moved the inner aperture 0.7 mm at 4 segments and 2.7 mm at 16.
+    row(s), lumped on the nodes by the arc's length inside each node's cell (its tributary
+    half-segments), so the muscle's force and its point of action do not depend on the
+    segments.  A node outside the arc whose cell the arc reaches takes half of that length
+    (:data:`OUTSIDE_SHARE`).  Attached with equal shares to the nodes inside the arc, as
+    before, the lower lip's depressor opened the lips 0.7 mm at 4 segments and 2.7 mm at 16.
     A zero-length arc is a point load on the node whose cell holds it (split at a cell edge).
     """
     corner_l, corner_r = lay.corners
@@ -433,6 +442,7 @@ def _attachment(m: MuscleSpec, sign: float, lay: _Layout, source: str) -> tuple[
     cell_lo, cell_hi = np.maximum(s - half, -1.0), np.minimum(s + half, 1.0)
     if hi - lo > 1e-9:
         share = np.clip(np.minimum(cell_hi, hi) - np.maximum(cell_lo, lo), 0.0, None)
+        share[(s < lo - 1e-9) | (s > hi + 1e-9)] *= OUTSIDE_SHARE
     else:
         share = ((cell_lo <= lo + 1e-12) & (lo <= cell_hi + 1e-12)).astype(float)
     weights: dict[int, float] = {}
