@@ -139,10 +139,9 @@ def test_geometry_is_resolution_independent(segments, which, request):
 
     On the hand-set table every vector is taken as it is.  On the fitted default, P is taken
     as the schedules drive it (``target_vectors``: with the bilabial press): the fitted P
-    alone sits at the edge of contact at the fitting resolution (inner aperture 0.26 mm at 8
-    segments), and on which side of that edge it falls depends on the resolution (0.0 / 1.4 /
-    2.0 mm at 4 / 12 / 16): closure is a threshold, which the press clears at every
-    resolution (0.0 mm at 4-24).
+    alone sits at the edge of contact at the fitting resolution (inner aperture 0.22 mm at 8
+    segments, 0.0-0.48 mm at 4-16): closure is a threshold, which the press clears at every
+    resolution (tests/test_resolution.py).
     """
     table = request.getfixturevalue(which)
     ref = build_network(segments=8)
