@@ -68,8 +68,9 @@ muscles:
   # length * direction; it sits on the skull, or on the jaw for muscles of the lower half.
   # attach.s is the arc (signed s of the image-right muscle, -1 left corner .. 1 right corner; an
   # arc may cross the midline), a uniform line load lumped on each node by the arc's length
-  # inside the node's cell, so the force and its point of action do not change with `segments`.
-  # The arcs are the cells of the nodes the muscles were set on at 8 segments.
+  # inside the node's cell (half of it for a node outside the arc), so the force and its point
+  # of action do not change with `segments` (docs/model.md, Resolution).  The arcs are the
+  # cells of the nodes the muscles were set on at 8 segments, which they load as before.
   # Each muscle is a fan of springs from the origin to its attachment nodes with rest length
   # (1 - max_contraction) * L and stiffness u * stiffness (shared among the nodes): relaxed, it
   # exerts nothing; contracted by u it pulls with u * stiffness * max_contraction * L at rest.
