@@ -3,6 +3,7 @@
     python bench/segments.py                   # 4, 6, 8, 12, 16 segments, the dev set
     python bench/segments.py --segments 4 8    # other resolutions
     python bench/segments.py --cost-only       # the cost column alone (seconds, not minutes)
+    python bench/segments.py --dev-subset 10   # the fidelity on the first 10 dev utterances
 
 The paper's network has O(n) nodes and O(n^2) stiffness-matrix entries for n segments per band;
 its implicit integrator forms and inverts that matrix whenever the lip contact set changes and
@@ -72,6 +73,7 @@ def main() -> None:
     ap.add_argument("--segments", type=int, nargs="+", default=list(RESOLUTIONS))
     ap.add_argument("--cost-utterances", type=int, default=5, help="dev utterances timed per resolution")
     ap.add_argument("--cost-only", action="store_true", help="skip the dev fidelity")
+    ap.add_argument("--dev-subset", type=int, default=None, help="fidelity on the first N dev utterances only")
     ap.add_argument("--workers", type=int, default=2, help="processes for the fidelity runs")
     args = ap.parse_args()
     resolutions = sorted(set(args.segments) | {REFERENCE})
@@ -80,26 +82,24 @@ def main() -> None:
     dynamics_cost(dev[:1], resolutions[0])
     cost = {n: dynamics_cost(dev[: args.cost_utterances], n) for n in resolutions}
     ref_cpu, ref_wall, _ = cost[REFERENCE]
-    fidelity = {}
-    if not args.cost_only:
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(args.workers) as pool:
-            for n in resolutions:
-                fidelity[n] = evaluate(dev, coarticulation.DEFAULT_MODEL, pool=pool, segments=n)
-    print(f"dev utterances: {len(dev)}; cost on the first {args.cost_utterances} at {FPS:g} fps; "
+    ids = dev[: args.dev_subset] if args.dev_subset else dev
+    print(f"dev utterances: {len(ids)} of {len(dev)}; cost on the first {args.cost_utterances} at {FPS:g} fps; "
           f"BLAS threads {os.environ['OPENBLAS_NUM_THREADS']}; model {coarticulation.DEFAULT_MODEL}")
     head = f"{'segments':>8s} {'ms/frame':>9s} {'cpu x8':>7s} {'wall x8':>7s}"
-    if fidelity:
+    if not args.cost_only:
         head += " " + " ".join(f"{m + ' r':>17s} {'RMSE':>5s}" for m in MEASURES) + "  closed"
-    print(head)
-    for n in resolutions:
-        cpu, wall, frames = cost[n]
-        row = f"{n:8d} {1e3 * cpu / frames:9.1f} {cpu / ref_cpu:7.2f} {wall / ref_wall:7.2f}"
-        if fidelity:
-            res = fidelity[n]
-            row += " " + " ".join(f"{res[m][0]:17.3f} {res[m][1]:5.2f}" for m in MEASURES)
-            row += f"  {res['closures'][0]}/{res['closures'][1]}"
-        print(row, flush=True)
+    print(head, flush=True)
+    from concurrent.futures import ProcessPoolExecutor
+    from contextlib import nullcontext
+    with ProcessPoolExecutor(args.workers) if not args.cost_only else nullcontext() as pool:
+        for n in resolutions:
+            cpu, wall, frames = cost[n]
+            row = f"{n:8d} {1e3 * cpu / frames:9.1f} {cpu / ref_cpu:7.2f} {wall / ref_wall:7.2f}"
+            if not args.cost_only:
+                res = evaluate(ids, coarticulation.DEFAULT_MODEL, pool=pool, segments=n)
+                row += " " + " ".join(f"{res[m][0]:17.3f} {res[m][1]:5.2f}" for m in MEASURES)
+                row += f"  {res['closures'][0]}/{res['closures'][1]}"
+            print(row, flush=True)
 
 
 if __name__ == "__main__":
