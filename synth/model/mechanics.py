@@ -65,7 +65,8 @@ class Mechanics:
         (:meth:`synth.core.controls.ControlSpace.limit_full`) are enforced."""
         u_full = self.net.controls.limit_full(u_full)
         return sp.spring_constants(self.net, u_full[:-1], float(u_full[-1]),
-                                   damping_s=self.net.spec.spring_damping_s)
+                                   damping_s=self.net.spec.spring_damping_s,
+                                   transverse_fraction=self.net.spec.spring_damping_transverse)
 
     def _consts(self, u_or_consts) -> sp.SpringConstants:
         return u_or_consts if isinstance(u_or_consts, sp.SpringConstants) else self.constants(u_or_consts)

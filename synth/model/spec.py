@@ -94,6 +94,7 @@ class ModelSpec:
     brace_rigidity: float
     node_damping_per_s: float
     spring_damping_s: float
+    spring_damping_transverse: float
     contact_stiffness_per_mm: float
     jaw_mass_g: float
     jaw_frequency_rad_s: float
@@ -123,7 +124,7 @@ def load_muscle_model(path=None) -> ModelSpec:
     segments = _read_header(doc, c)
     rest = _read_rest_shape(c)
     share_pairs = _read_tissue_share(doc, c)
-    c.mapping(("damping",), allowed=("node_per_s", "spring_s"))
+    c.mapping(("damping",), allowed=("node_per_s", "spring_s", "transverse_fraction"))
     c.mapping(("contact",), allowed=("stiffness_per_mm",))
     jaw_range = _read_jaw_range(doc, c)
     muscles = _read_muscles(doc, c)
@@ -145,6 +146,7 @@ def load_muscle_model(path=None) -> ModelSpec:
         brace_rigidity=c.number(("tissue", "brace_rigidity"), lo=0, hi=1e10),
         node_damping_per_s=c.number(("damping", "node_per_s"), lo=0, hi=1e5),
         spring_damping_s=c.number(("damping", "spring_s"), lo=0, hi=10),
+        spring_damping_transverse=c.number(("damping", "transverse_fraction"), lo=0, hi=1),
         contact_stiffness_per_mm=c.number(("contact", "stiffness_per_mm"), lo=0, hi=1e9),
         jaw_mass_g=c.number(("jaw", "mass_g"), lo=1e-3, hi=1e5),
         jaw_frequency_rad_s=c.number(("jaw", "natural_frequency_rad_s"), lo=1, hi=1e4),

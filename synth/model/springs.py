@@ -6,8 +6,13 @@ ends at ``p_a`` and ``p_b`` pulls end ``a`` with
     f_a = -k (|p_a - p_b| - l0) e,   e = (p_a - p_b) / |p_a - p_b|,
 
 and end ``b`` with ``-f_a`` (so an extended spring contracts and a compressed one expands).
-Eq. (2) sums these per node.  A dashpot adds ``-c_axial (e . (v_a - v_b)) e`` (along the
-spring) or, for zero-rest-length springs, ``-c (v_a - v_b)``.
+Eq. (2) sums these per node.  Its tangent stiffness is ``k e e^T`` along the spring plus the
+transverse (geometric, prestress) stiffness ``w (I - e e^T)``, ``w = k (1 - l0/l)``.  The
+dashpot damps both: ``-c_axial (e . dv) e - c_t (dv - (e . dv) e)`` with ``dv = v_a - v_b``
+and ``c_t = c_transverse max(1 - l0/l, 0)``; with ``c_transverse = c_axial = beta k`` the
+dashpot's matrix is ``beta`` times the spring's tangent stiffness, its geometric term dropped
+where the spring is compressed (there it is negative, and a dashpot cannot be).  Zero-rest-length
+springs (``w = k``) take ``-c (v_a - v_b)``, which is the same thing.
 
 The spring vector ``d = p_a - p_b`` is linear in the body positions: ``d = G X + d0`` with
 the signed incidence matrix ``G`` (S, B) (``+1`` at end a, ``-1`` at a body end b; the
@@ -40,22 +45,27 @@ class SpringConstants:
     """Per-spring constants under one control vector (each array has S rows).
 
     ``stiffness`` k, ``rest_length_mm`` l0 (0 for zero-length springs), ``damping_axial`` and
-    ``damping_isotropic`` dashpot coefficients, and ``d0`` (S, 2): the constant part of the
-    spring vector (end offsets, and the ground end's jaw displacement).
+    ``damping_isotropic`` dashpot coefficients, ``damping_transverse`` (the transverse dashpot
+    per unit of ``max(1 - l0/l, 0)``), and ``d0`` (S, 2): the constant part of the spring
+    vector (end offsets, and the ground end's jaw displacement).
     """
 
     stiffness: np.ndarray
     rest_length_mm: np.ndarray
     damping_axial: np.ndarray
     damping_isotropic: np.ndarray
+    damping_transverse: np.ndarray
     d0: np.ndarray
 
 
-def spring_constants(net: Network, activation: np.ndarray, jaw_mm: float, *, damping_s: float) -> SpringConstants:
+def spring_constants(net: Network, activation: np.ndarray, jaw_mm: float, *, damping_s: float,
+                     transverse_fraction: float = 1.0) -> SpringConstants:
     """Spring constants under muscle activations (n_full_muscles,) in [0, 1] and a jaw opening.
 
     Orbicularis contraction shortens rest lengths; radial muscle springs gain stiffness in
-    proportion to their activation (and damping ``damping_s * k`` like every spring).
+    proportion to their activation (and damping ``damping_s * k`` like every spring).  The
+    transverse dashpot is ``transverse_fraction`` times the axial one (1: the dashpot matrix is
+    ``damping_s`` times the tangent stiffness; 0: an axial dashpot only).
     """
     sp = net.springs
     a = np.asarray(activation, float)
@@ -65,8 +75,10 @@ def spring_constants(net: Network, activation: np.ndarray, jaw_mm: float, *, dam
     k = sp.stiffness + k_act
     c = sp.damping + damping_s * k_act
     d0 = sp.offset_a - sp.offset_b - sp.jaw_gain_b * float(jaw_mm)
-    return SpringConstants(stiffness=k, rest_length_mm=l0, damping_axial=np.where(sp.linear, 0.0, c),
-                           damping_isotropic=np.where(sp.linear, c, 0.0), d0=d0)
+    axial = np.where(sp.linear, 0.0, c)
+    return SpringConstants(stiffness=k, rest_length_mm=l0, damping_axial=axial,
+                           damping_isotropic=np.where(sp.linear, c, 0.0),
+                           damping_transverse=float(transverse_fraction) * axial, d0=d0)
 
 
 def spring_vectors(G: np.ndarray, X: np.ndarray, c: SpringConstants):
@@ -90,9 +102,11 @@ def spring_forces(G: np.ndarray, X: np.ndarray, V: np.ndarray | None, c: SpringC
     d += c.d0
     length = np.sqrt(np.einsum("ij,ij->i", d, d))
     length[length < 1e-12] = 1.0
-    # axial dashpot: c (e . dv) e = (c / l^2) (d . dv) d
-    w = c.stiffness - c.stiffness * c.rest_length_mm / length + c.damping_axial * np.einsum("ij,ij->i", d, dv) / length**2
-    f = w[:, None] * d + c.damping_isotropic[:, None] * dv
+    stretch = 1.0 - c.rest_length_mm / length
+    # the dashpot c_a (e . dv) e + c_t (dv - (e . dv) e) = (c_a - c_t) (d . dv) d / l^2 + c_t dv
+    ct = c.damping_transverse * np.maximum(stretch, 0.0)
+    w = c.stiffness * stretch + (c.damping_axial - ct) * np.einsum("ij,ij->i", d, dv) / length**2
+    f = w[:, None] * d + (c.damping_isotropic + ct)[:, None] * dv
     return -(G.T @ f)
 
 
@@ -119,7 +133,10 @@ def spring_matrices(G: np.ndarray, X: np.ndarray, c: SpringConstants, *, project
 
     Per spring, ``K_s = k e e^T + k (1 - l0/l) (I - e e^T)``.  With ``projected=True`` the
     geometric term of compressed springs is dropped, making K positive semi-definite (the
-    equilibrium solver's Newton matrix).
+    equilibrium solver's Newton matrix).  Per spring ``C_s = c_a e e^T + c_t (I - e e^T)``
+    (plus ``c_iso I``), exactly ``-dF/dV``.  K is exact at rest velocities: the dashpots'
+    dependence on X (through e and c_t), proportional to the velocity, is left out, as a
+    W-method allows (:meth:`synth.model.dynamics.Simulator._ros2`).
     """
     _, length, e = spring_vectors(G, X, c)
     k = c.stiffness
@@ -131,7 +148,8 @@ def spring_matrices(G: np.ndarray, X: np.ndarray, c: SpringConstants, *, project
     K = _gram(G, w + a * e[:, 0] ** 2, a * e[:, 0] * e[:, 1], w + a * e[:, 1] ** 2, np.empty((n, n)))
     if not with_damping:
         return K, None
-    ca, ci = c.damping_axial, c.damping_isotropic
+    ct = c.damping_transverse * np.clip(1.0 - c.rest_length_mm / length, 0.0, None)
+    ca, ci = c.damping_axial - ct, c.damping_isotropic + ct
     C = _gram(G, ci + ca * e[:, 0] ** 2, ca * e[:, 0] * e[:, 1], ci + ca * e[:, 1] ** 2, np.empty((n, n)))
     return K, C
 

@@ -38,13 +38,18 @@ tissue:
   brace_rigidity: 30000.0
 
 damping:
-  # Rayleigh damping, tuned so every mode of the rest network has damping ratio >= 1 (section 4:
-  # the skin neither oscillates nor overshoots).  Per-node damping (eq. 3) alone, gamma = alpha*m,
-  # gives ratio alpha/(2*omega), which falls below 1 for the stiff modes; axial dashpots on every
-  # spring, c = beta*k, add beta*omega/2, which rises with omega.  With alpha*beta >= 1 no mode is
-  # underdamped; see synth.model.dynamics.modal_damping_ratios.
+  # Rayleigh damping, so every mode has damping ratio >= 1 at every posture (section 4: the skin
+  # neither oscillates nor overshoots).  Per-node damping (eq. 3) alone, gamma = alpha*m, gives
+  # ratio alpha/(2*omega), which falls below 1 for the stiff modes; dashpots on every spring,
+  # beta times its tangent stiffness, add beta*omega/2, which rises with omega.  With
+  # alpha*beta >= 1 no mode is underdamped: the smallest ratio is sqrt(alpha*beta) = 1.10.
+  # See synth.model.dynamics.posture_damping_ratios and docs/model.md (Dynamics).
   node_per_s: 110.0              # alpha
   spring_s: 0.011                # beta
+  # The transverse dashpot, as a fraction of beta: 1 damps the prestress (geometric) stiffness
+  # k (1 - l0/l) of stretched springs too; 0 (an axial dashpot only) leaves modes at the fitted
+  # visemes at ratios down to 0.81 (B, EY, TH, P), since muscle tension stiffens them.
+  transverse_fraction: 1.0
 
 contact:
   # Penalty spring per mm of lip length that stops the inner upper and inner lower rows crossing.
