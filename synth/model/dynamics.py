@@ -115,7 +115,8 @@ def euler_stability_bound_s(mech: Mechanics) -> float:
 
 
 def modal_damping_ratios(mech: Mechanics) -> np.ndarray:
-    """Damping ratio of every mode of the linearised rest network, sorted by frequency.
+    """Damping ratio of every mode of the linearised rest network, sorted by frequency
+    (:func:`synth.model.modes.posture_damping_ratios`: at any posture, held lips joined).
 
     Each eigenpair ``(lambda, [phi, lambda phi])`` of the state matrix satisfies
     ``(lambda^2 M + lambda C + K) phi = 0``, so with the quotients ``m = phi^H M phi`` (and
@@ -362,6 +363,8 @@ class Simulator:
         contact for the Jacobian, so a contact that begins inside a step is treated
         implicitly; without this the one-sided penalty, met explicitly, pumps energy into a
         closure and the lips chatter.  Opening lips are left out, so a release is not slowed.
+        C is the exact ``-dF/dV`` (axial and transverse dashpots); K is ``-dF/dX`` at zero
+        velocity, the dashpots' velocity-proportional dependence on X left out.
         """
         mech = self.mech
         m = mech.mass_dof

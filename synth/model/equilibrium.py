@@ -112,19 +112,11 @@ def _hold_contacts(mech, X: np.ndarray, consts, tol: float, max_iter: int) -> _H
     active = sp.contact_gaps(mech.Gc, X) < 0
     if not active.any():
         return _Held(X, True, 0.0, 0, 0, ())
-    n = 2 * net.n_bodies
     m = net.masses_g
     rounds = pairs.shape[0] + 2
     for r in range(rounds):
         # reduction X_flat = T q: each held pair's lower node takes its upper node's coordinates
-        keep = np.ones(n, bool)
-        lower_dofs = np.concatenate([2 * pairs[active, 1], 2 * pairs[active, 1] + 1])
-        upper_dofs = np.concatenate([2 * pairs[active, 0], 2 * pairs[active, 0] + 1])
-        keep[lower_dofs] = False
-        cols = np.cumsum(keep) - 1
-        T = np.zeros((n, int(keep.sum())))
-        T[np.flatnonzero(keep), cols[keep]] = 1.0
-        T[lower_dofs, cols[upper_dofs]] = 1.0
+        T = mech.held_basis(active)
         X = X.copy()
         wu = (m[pairs[active, 0]] / (m[pairs[active, 0]] + m[pairs[active, 1]]))[:, None]
         mean = wu * X[pairs[active, 0]] + (1 - wu) * X[pairs[active, 1]]

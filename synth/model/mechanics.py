@@ -108,6 +108,22 @@ class Mechanics:
             C[np.diag_indices_from(C)] += self.node_damping_dof
         return K, C
 
+    def held_basis(self, held: np.ndarray) -> np.ndarray:
+        """Basis T (2B, r) of the motions that keep each held lip pair (bool (P,)) together:
+        ``x = T q``, each held pair's lower node taking its upper node's coordinates, every other
+        coordinate its own (the contact constraint's reduced coordinates)."""
+        pairs = self.net.contact_pairs[np.asarray(held, bool)]
+        n = 2 * self.net.n_bodies
+        lower = np.concatenate([2 * pairs[:, 1], 2 * pairs[:, 1] + 1])
+        upper = np.concatenate([2 * pairs[:, 0], 2 * pairs[:, 0] + 1])
+        keep = np.ones(n, bool)
+        keep[lower] = False
+        cols = np.cumsum(keep) - 1
+        T = np.zeros((n, int(keep.sum())))
+        T[np.flatnonzero(keep), cols[keep]] = 1.0
+        T[lower, cols[upper]] = 1.0
+        return T
+
     def contact_closing(self, X: np.ndarray, V: np.ndarray, margin_mm: float) -> np.ndarray:
         """Pairs overlapping, or closing (gap shrinking) and within ``margin_mm``: (P,) bool."""
         g = sp.contact_gaps(self.Gc, X)

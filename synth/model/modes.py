@@ -33,25 +33,6 @@ def held_pairs(mech: Mechanics, X: np.ndarray, *, gap_mm: float = HELD_GAP_MM) -
     return sp.contact_gaps(mech.Gc, X) <= gap_mm
 
 
-def held_basis(mech: Mechanics, held: np.ndarray) -> np.ndarray:
-    """Basis T (2B, r) of the motions that keep each held pair's two nodes together.
-
-    ``x = T q``: each held pair's lower node takes its upper node's coordinates (as in the
-    equilibrium solver's held-contact re-solve), every other coordinate is its own.
-    """
-    pairs = mech.net.contact_pairs[np.asarray(held, bool)]
-    n = 2 * mech.net.n_bodies
-    lower = np.concatenate([2 * pairs[:, 1], 2 * pairs[:, 1] + 1])
-    upper = np.concatenate([2 * pairs[:, 0], 2 * pairs[:, 0] + 1])
-    keep = np.ones(n, bool)
-    keep[lower] = False
-    cols = np.cumsum(keep) - 1
-    T = np.zeros((n, int(keep.sum())))
-    T[np.flatnonzero(keep), cols[keep]] = 1.0
-    T[lower, cols[upper]] = 1.0
-    return T
-
-
 def posture_damping_ratios(mech: Mechanics, X: np.ndarray, u_full, *, held: np.ndarray | None = None) -> np.ndarray:
     """Damping ratio of every mode of the network linearised at ``X`` under ``u_full``.
 
@@ -76,7 +57,7 @@ def posture_damping_ratios(mech: Mechanics, X: np.ndarray, u_full, *, held: np.n
     held = held_pairs(mech, X) if held is None else np.asarray(held, bool)
     overlapping = (sp.contact_gaps(mech.Gc, X) < 0) & ~held
     K, C = mech.matrices(X, u_full, contact_pairs=overlapping)
-    T = held_basis(mech, held)
+    T = mech.held_basis(held)
     # T^T M T is diagonal: a held pair's coordinate carries both nodes' masses
     m = T.T @ mech.mass_dof
     return damping_ratios(T.T @ K @ T, T.T @ C @ T, m)

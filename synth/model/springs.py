@@ -100,12 +100,12 @@ def spring_forces(G: np.ndarray, X: np.ndarray, V: np.ndarray | None, c: SpringC
     dd = G @ np.hstack([X, V])          # spring vectors and their rates in one product
     d, dv = dd[:, :2], dd[:, 2:]
     d += c.d0
-    length = np.sqrt(np.einsum("ij,ij->i", d, d))
-    length[length < 1e-12] = 1.0
-    stretch = 1.0 - c.rest_length_mm / length
+    sq = np.einsum("ij,ij->i", d, d)
+    sq[sq < 1e-24] = 1.0
+    stretch = 1.0 - c.rest_length_mm / np.sqrt(sq)
     # the dashpot c_a (e . dv) e + c_t (dv - (e . dv) e) = (c_a - c_t) (d . dv) d / l^2 + c_t dv
     ct = c.damping_transverse * np.maximum(stretch, 0.0)
-    w = c.stiffness * stretch + (c.damping_axial - ct) * np.einsum("ij,ij->i", d, dv) / length**2
+    w = c.stiffness * stretch + (c.damping_axial - ct) * np.einsum("ij,ij->i", d, dv) / sq
     f = w[:, None] * d + (c.damping_isotropic + ct)[:, None] * dv
     return -(G.T @ f)
 
@@ -140,7 +140,8 @@ def spring_matrices(G: np.ndarray, X: np.ndarray, c: SpringConstants, *, project
     """
     _, length, e = spring_vectors(G, X, c)
     k = c.stiffness
-    w = k * (1.0 - c.rest_length_mm / length)  # the transverse (geometric) stiffness
+    stretch = 1.0 - c.rest_length_mm / length
+    w = k * stretch  # the transverse (geometric) stiffness
     if projected:
         w = np.clip(w, 0.0, None)
     a = k - w
@@ -148,7 +149,7 @@ def spring_matrices(G: np.ndarray, X: np.ndarray, c: SpringConstants, *, project
     K = _gram(G, w + a * e[:, 0] ** 2, a * e[:, 0] * e[:, 1], w + a * e[:, 1] ** 2, np.empty((n, n)))
     if not with_damping:
         return K, None
-    ct = c.damping_transverse * np.clip(1.0 - c.rest_length_mm / length, 0.0, None)
+    ct = c.damping_transverse * np.maximum(stretch, 0.0)
     ca, ci = c.damping_axial - ct, c.damping_isotropic + ct
     C = _gram(G, ci + ca * e[:, 0] ** 2, ca * e[:, 0] * e[:, 1], ci + ca * e[:, 1] ** 2, np.empty((n, n)))
     return K, C
