@@ -42,13 +42,13 @@ damping:
   # neither oscillates nor overshoots).  Per-node damping (eq. 3) alone, gamma = alpha*m, gives
   # ratio alpha/(2*omega), which falls below 1 for the stiff modes; dashpots on every spring,
   # beta times its tangent stiffness, add beta*omega/2, which rises with omega.  With
-  # alpha*beta >= 1 no mode is underdamped: the smallest ratio is sqrt(alpha*beta) = 1.10.
-  # See synth.model.dynamics.posture_damping_ratios and docs/model.md (Dynamics).
+  # alpha*beta >= 1 no mode is underdamped: every ratio is at least sqrt(alpha*beta) = 1.10.
+  # See synth.model.modes.posture_damping_ratios and docs/model.md (Dynamics).
   node_per_s: 110.0              # alpha
   spring_s: 0.011                # beta
   # The transverse dashpot, as a fraction of beta: 1 damps the prestress (geometric) stiffness
   # k (1 - l0/l) of stretched springs too; 0 (an axial dashpot only) leaves modes at the fitted
-  # visemes at ratios down to 0.81 (B, EY, TH, P), since muscle tension stiffens them.
+  # visemes at ratios 0.81-0.99 (B 0.81; EY, TH, P 0.82-0.83), as muscle tension stretches springs.
   transverse_fraction: 1.0
 
 contact:
