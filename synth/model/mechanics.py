@@ -65,7 +65,8 @@ class Mechanics:
         (:meth:`synth.core.controls.ControlSpace.limit_full`) are enforced."""
         u_full = self.net.controls.limit_full(u_full)
         return sp.spring_constants(self.net, u_full[:-1], float(u_full[-1]),
-                                   damping_s=self.net.spec.spring_damping_s)
+                                   damping_s=self.net.spec.spring_damping_s,
+                                   transverse_fraction=self.net.spec.spring_damping_transverse)
 
     def _consts(self, u_or_consts) -> sp.SpringConstants:
         return u_or_consts if isinstance(u_or_consts, sp.SpringConstants) else self.constants(u_or_consts)
@@ -106,6 +107,22 @@ class Mechanics:
             C[1::2, 1::2] += self.contact_damping_s * Kc
             C[np.diag_indices_from(C)] += self.node_damping_dof
         return K, C
+
+    def held_basis(self, held: np.ndarray) -> np.ndarray:
+        """Basis T (2B, r) of the motions that keep each held lip pair (bool (P,)) together:
+        ``x = T q``, each held pair's lower node taking its upper node's coordinates, every other
+        coordinate its own (the contact constraint's reduced coordinates)."""
+        pairs = self.net.contact_pairs[np.asarray(held, bool)]
+        n = 2 * self.net.n_bodies
+        lower = np.concatenate([2 * pairs[:, 1], 2 * pairs[:, 1] + 1])
+        upper = np.concatenate([2 * pairs[:, 0], 2 * pairs[:, 0] + 1])
+        keep = np.ones(n, bool)
+        keep[lower] = False
+        cols = np.cumsum(keep) - 1
+        T = np.zeros((n, int(keep.sum())))
+        T[np.flatnonzero(keep), cols[keep]] = 1.0
+        T[lower, cols[upper]] = 1.0
+        return T
 
     def contact_closing(self, X: np.ndarray, V: np.ndarray, margin_mm: float) -> np.ndarray:
         """Pairs overlapping, or closing (gap shrinking) and within ``margin_mm``: (P,) bool."""
