@@ -237,8 +237,8 @@ def report_capacity(fitting) -> None:
     spec = load_muscle_model()
     probes = {"  anchors x 0.5": replace(spec, anchor_stiffness_per_mm=0.5 * spec.anchor_stiffness_per_mm),
               "  row rigidity x 0.5": replace(spec, row_rigidity=0.5 * spec.row_rigidity),
-              "  rungs and braces x 0.5": replace(spec, rung_rigidity=0.5 * spec.rung_rigidity,
-                                                  brace_rigidity=0.5 * spec.brace_rigidity),
+              "  rungs and braces x 0.5": replace(spec, rung_rigidity_per_mm=0.5 * spec.rung_rigidity_per_mm,
+                                                  brace_rigidity_per_mm=0.5 * spec.brace_rigidity_per_mm),
               "  outer/inner max contraction 0.8/0.7": replace(spec, oo_outer_max_contraction=0.8,
                                                                oo_inner_max_contraction=0.7)}
     for name, s in probes.items():

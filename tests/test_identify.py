@@ -79,6 +79,12 @@ def test_apply_dynamics_scales_the_mechanics_and_composes():
     assert s.node_damping_per_s * s.density_g_per_mm == pytest.approx(3 * base.node_damping_per_s * base.density_g_per_mm)
     assert s.spring_damping_s == pytest.approx(3 * base.spring_damping_s)
     assert s.row_rigidity == pytest.approx(0.5 * base.row_rigidity)
+    assert s.rung_rigidity_per_mm == pytest.approx(0.5 * base.rung_rigidity_per_mm)
+    assert s.brace_rigidity_per_mm == pytest.approx(0.5 * base.brace_rigidity_per_mm)
+    # every tissue spring of the network built from it is half as stiff (the muscles' are not)
+    k0, k1 = (build_network(spec=x).springs.stiffness for x in (base, s))
+    tissue = np.isin(build_network(spec=base).springs.kind, ("row", "rung", "brace", "anchor"))
+    assert np.allclose(k1[tissue], 0.5 * k0[tissue])
     assert s.muscles[0].stiffness == base.muscles[0].stiffness
     back = apply_dynamics(s, base.dynamics)
     assert back.density_g_per_mm == pytest.approx(base.density_g_per_mm)
