@@ -16,7 +16,8 @@ from synth.core.errors import DataFileError
 from synth.core.landmarks import LOWER_OUTER, UPPER_OUTER, Y
 from synth.core.timeline import Phone, Timeline
 from synth.fitting.identify import (
-    coordinate_search, knob_bounds, knob_values, params_for, with_knobs, write_dynamics,
+    MIN_DAMPING_RATIO, Objective, coordinate_search, knob_bounds, knob_values, params_for, rest_damping_ratio,
+    with_knobs, write_dynamics,
 )
 from synth.model.dynamics import simulate
 from synth.model.geometry import build_network
@@ -145,7 +146,8 @@ def test_the_search_recovers_the_models_own_dynamics():
 def test_write_dynamics_replaces_the_section_atomically(tmp_path):
     path = tmp_path / "model.yaml"
     path.write_text(_model_text())
-    new = DynamicsSpec(scales={**DynamicsSpec().scales, "mass_scale": 2.5},
+    # a heavier network needs more damping to stay overdamped: ratio ~ sqrt(damping / mass)
+    new = DynamicsSpec(scales={**DynamicsSpec().scales, "mass_scale": 2.5, "node_damping_scale": 3.0},
                        times_s={**DynamicsSpec().times_s, "activation_fall_s": 0.07},
                        provenance={"command": "say-fit --identify-dynamics G --out model.yaml", "data": "d",
                                    "objective": "o", "score": 3.2})
@@ -160,3 +162,18 @@ def test_write_dynamics_replaces_the_section_atomically(tmp_path):
         write_dynamics(path, bad)
     assert path.read_text() == before
     assert [p.name for p in tmp_path.iterdir()] == ["model.yaml"]
+    heavy = DynamicsSpec(scales={**DynamicsSpec().scales, "mass_scale": 4.0}, provenance=new.provenance)
+    with pytest.raises(DataFileError, match="underdamped"):
+        write_dynamics(path, heavy)
+    assert path.read_text() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["model.yaml"]
+
+
+def test_the_search_treats_underdamped_dynamics_as_infeasible():
+    base = apply_dynamics(load_muscle_model(), DynamicsSpec())  # the hand-set mechanics
+    assert rest_damping_ratio(base) >= MIN_DAMPING_RATIO
+    obj = Objective("unused", "unused", (), base, ("mass_scale",))
+    assert obj.feasible(np.log([1.0]))
+    # the same dashpots on four times the mass: damping ratio about half
+    assert not obj.feasible(np.log([4.0]))
+    assert obj(np.log([4.0])) == math.inf

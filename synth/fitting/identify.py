@@ -34,6 +34,7 @@ from ..core.errors import DataFileError, InputError, OutputError
 from ..core.fileio import atomic_output
 from ..core.landmarks import LOWER_OUTER, UPPER_OUTER, Y
 from ..model.geometry import build_network
+from ..model.modes import equilibrium_damping_ratios
 from ..model.spec import (
     DYNAMICS_SCALES, DYNAMICS_TIME_RANGE_S, DYNAMICS_TIMES, DynamicsSpec, ModelSpec, apply_dynamics,
     load_muscle_model,
@@ -56,6 +57,18 @@ DEFAULT_KNOBS = ("damping_scale", "mass_scale", "activation_rise_s", "activation
                  "jaw_fall_s", "jaw_frequency_scale")
 #: Shortest time constant searched (s): log-parameters need a floor above 0.
 MIN_TIME_S = 0.001
+
+#: The smallest modal damping ratio a candidate may have at rest (docs/model.md, section 4
+#: of the paper: the skin neither oscillates nor overshoots).  A heavier network with the same
+#: dashpots, or a faster jaw, can fall below it; the search treats such a candidate as
+#: infeasible, and :func:`write_dynamics` refuses to write one.
+MIN_DAMPING_RATIO = 1.0
+
+
+def rest_damping_ratio(spec: ModelSpec) -> float:
+    """The smallest modal damping ratio of the network built from ``spec``, at rest."""
+    net = build_network(spec)
+    return float(np.min(equilibrium_damping_ratios(net, net.controls.rest())))
 #: Log-step of the curvature (central differences, a factor 1.28) and the profile's points
 #: (wider ones cost 2 evaluations per knob each).
 CURVATURE_STEP = 0.25
@@ -163,7 +176,19 @@ class Objective:
                      float(np.mean(np.concatenate(parts) ** 2)))
         return self.cache[key]
 
+    def feasible(self, x: np.ndarray) -> bool:
+        """Whether the dynamics at log-parameters ``x`` keep every rest mode damped at least
+        :data:`MIN_DAMPING_RATIO`."""
+        ratio = rest_damping_ratio(apply_dynamics(self.base, self.dynamics(np.asarray(x, float))))
+        if ratio < MIN_DAMPING_RATIO:
+            log.info("identify: %s underdamped at rest (ratio %.3f < %g): infeasible",
+                     dict(zip(self.knobs, np.exp(x).round(4))), ratio, MIN_DAMPING_RATIO)
+        return ratio >= MIN_DAMPING_RATIO
+
     def __call__(self, x: np.ndarray) -> float:
+        """The mean squared error (mm²), or infinity where the dynamics are underdamped."""
+        if not self.feasible(x):
+            return math.inf
         return float(np.mean(self.residuals(x) ** 2))
 
 
@@ -400,7 +425,8 @@ def write_dynamics(path, dynamics: DynamicsSpec) -> Path:
     Raises
     ------
     DataFileError
-        ``path`` is not a valid muscle-model file, or the new section does not validate.
+        ``path`` is not a valid muscle-model file, the new section does not validate, or it
+        leaves a rest mode underdamped (:data:`MIN_DAMPING_RATIO`).
     OutputError
         It cannot be written.
     """
@@ -413,7 +439,11 @@ def write_dynamics(path, dynamics: DynamicsSpec) -> Path:
     try:
         with atomic_output(path) as tmp:
             Path(tmp).write_text(new, encoding="utf-8")
-            load_muscle_model(tmp)
+            ratio = rest_damping_ratio(load_muscle_model(tmp))
+            if ratio < MIN_DAMPING_RATIO:
+                raise DataFileError(f"dynamics {dict(dynamics.scales)} leave a rest mode underdamped (damping "
+                                    f"ratio {ratio:.3f}); expected every ratio >= {MIN_DAMPING_RATIO:g}; "
+                                    f"{str(path)!r} not written")
     except DataFileError:
         raise
     except OSError as exc:
