@@ -86,3 +86,10 @@ def test_a_bad_file_is_an_error(tmp_path, doc, expected):
     with pytest.raises(DataFileError) as err:
         load_choices(_write(tmp_path, doc))
     assert expected in str(err.value)
+
+
+def test_the_docs_table_is_the_record():
+    """docs/fidelity.md shows choices_by_set of the packaged record, not a stale copy."""
+    from pathlib import Path
+    docs = (Path(__file__).resolve().parents[1] / "docs" / "fidelity.md").read_text(encoding="utf-8")
+    assert choices_by_set(load_choices()) in docs

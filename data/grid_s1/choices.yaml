@@ -462,7 +462,7 @@ choices:
   where: synth.articulation.coarticulation.Params.lips_lead_s
 - id: activation-rise
   choice: Activation rise of the muscles and the jaw
-  value: 30 ms and 10 ms
+  value: 30 ms and 10 ms, the fall equal to the rise (the model file's dynamics section)
   alternatives:
   - none
   - muscles 30 ms with the jaw unfiltered
@@ -537,11 +537,14 @@ choices:
   set: fitting
   where: synth/model_data/muscle_model.yaml (orbicularis_oris.marginal_tension_per_mm)
 - id: damping
-  choice: Rayleigh-like damping (per node plus a dashpot on every spring)
-  value: every rest mode overdamped
+  choice: Rayleigh-like damping (per node plus a dashpot on every spring, across it as well as along)
+  value: every mode overdamped at every posture (ratio >= sqrt(alpha beta) = 1.10; damping.transverse_fraction
+    1)
   alternatives:
   - per-node damping alone
-  figure: damping ratio >= 1 at rest
+  - axial dashpots only (transverse_fraction 0)
+  figure: with axial dashpots only 38 of 40 phonemes' equilibria have a mode below ratio 1 (B 0.81); with
+    the transverse dashpot every one is >= 1.10, dev width r 0.5163 to 0.5148, other measures within 0.0001
   set: hand-set
   where: synth/model_data/muscle_model.yaml (damping); docs/model.md#dynamics
 - id: mechanics
@@ -593,7 +596,8 @@ choices:
   - '6'
   - '12'
   - '16'
-  figure: not chosen by a figure; the fitted bilabials do not close at 12 and 16 (issue 20)
+  figure: not chosen by a figure; with rungs, braces and muscle loads per mm of lip every fitted P B M
+    closes at 4-16 segments and AA stays within 2 % of 8 (tests/test_resolution.py)
   set: hand-set
   where: --segments
 - id: pause-durations
@@ -612,3 +616,56 @@ choices:
   figure: espeak-ng 1.52 en-us durations at 175 wpm
   set: hand-set
   where: synth.speech.tts.R_VOWEL_FRACTION, LIQUID_FRACTION
+- id: outside-share
+  choice: Share of a radial muscle's load on a node just outside its arc
+  value: '0.5 (synth.model.geometry OUTSIDE_SHARE)'
+  alternatives:
+  - '0'
+  - '1'
+  figure: 'against 8 segments on the fitted table: with 1 the IY upper lip at 4 segments is 2.0 mm off; with
+    0 the AA aperture at 4 segments is 9.6 % low'
+  set: hand-set
+  where: synth/model/geometry.py; docs/model.md#resolution
+- id: band-rigidity-per-mm
+  choice: Rung and brace rigidity per mm of lip (was per spring)
+  value: 9600 and 4800 per mm, times the segment width
+  alternatives:
+  - per spring (the bands' transverse stiffness doubled as the segments halved)
+  figure: identical network at 8 segments; unpressed P at 16 segments 2.01 mm open per spring, 0.33 mm per
+    mm (with the muscle loads)
+  set: hand-set
+  where: synth/model_data/muscle_model.yaml (tissue); docs/model.md#resolution
+- id: ablation-budget
+  choice: The ablation's key-fitting budget, the same for every arm
+  value: ridge least squares through the arm's own weights, vectors fitted to the postures, one
+    correction round through the arm's own model; 100 of the 200 fitting utterances
+  alternatives:
+  - the packaged table's full build (reported as an extra row)
+  figure: not chosen by a figure; the 100 for compute
+  set: fitting-subset
+  where: synth.fitting.ablation.fit_arms; docs/fidelity.md#what-the-physics-adds-the-ablation
+- id: ablation-lag
+  choice: The equilibrium-plus-lag arm's time constants
+  value: one per point group, 0-200 ms in 5 ms steps, symmetric (lower lip and chin 45, upper outer 20,
+    inner 40, corners 35 ms)
+  alternatives:
+  - separate rise and fall (not tried)
+  figure: least squared error of each group's measure on the fitting subset
+  set: fitting-subset
+  where: synth.fitting.ablation.fit_lag
+- id: ablation-lagged-postures
+  choice: "The postures arm with the blend 41 ms late (4')"
+  value: added beside arm 4 (the plain blend)
+  alternatives:
+  - arm 4 alone
+  figure: arm 4 was 0.07 r behind on the dev table
+  set: dev
+  where: synth.fitting.arms (lagged_postures); docs/fidelity.md#what-the-physics-adds-the-ablation
+- id: identify-budget
+  choice: The dynamics identification's search
+  value: coordinate search, 26 evaluations on 12 fitting utterances (every 16th), confirmed on all 200
+  alternatives:
+  - 40 evaluations on 24 (the command's default)
+  figure: not chosen by a figure; cut for compute
+  set: fitting-subset
+  where: synth.fitting.identify; docs/fitting.md#dynamics-identified-from-motion
