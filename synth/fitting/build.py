@@ -134,7 +134,7 @@ def _corrected_fits(fits: list, net, phonemes: Sequence[str], run: dict) -> list
     ``synthesis_correction``): the model driven over the fitting set
     (:func:`synth.fitting.drive.model_residual`), then :func:`corrected_key_fits`.
 
-    On GRID s1 (40 held-out utterances, bench/fidelity.py) one round raised the default
+    On GRID s1 (the 40 dev utterances, bench/fidelity.py) one round raised the default
     model's outer-aperture r from 0.832 to 0.839 and its lower lip's from 0.839 to 0.844.  A
     second round gained nothing (scratch runs with corrections from 100 of the fitting
     utterances: 0.842 after one round, 0.840 after two).
@@ -362,7 +362,7 @@ def _synthesis_corrections(fits: list, net, phonemes: Sequence[str], shifts_s: d
                                                        tuple(net.controls.names),
                                                        steps.run(run, SHIFT_CORRECTION_ROUNDS * n))
         # the keys once more, on the corrected boundaries (a scratch run with the earlier
-        # centre-to-centre probe windows, held out: outer-aperture r 0.845 with the shifts
+        # centre-to-centre probe windows, dev set: outer-aperture r 0.845 with the shifts
         # corrected, 0.846 with the keys then corrected again; the built table scores 0.849)
         fits = _corrected_fits(fits, net, phonemes, {**steps.run(run, n), "shifts_s": shifts_s})
     return fits, shifts_s, shift_corrections
