@@ -322,8 +322,8 @@ def apply_dynamics(spec: ModelSpec, dynamics: DynamicsSpec) -> ModelSpec:
         node_damping_per_s=spec.node_damping_per_s * r["node_damping_scale"] / r["mass_scale"],
         spring_damping_s=spec.spring_damping_s * r["spring_damping_scale"],
         anchor_stiffness_per_mm=spec.anchor_stiffness_per_mm * tissue,
-        row_rigidity=spec.row_rigidity * tissue, rung_rigidity=spec.rung_rigidity * tissue,
-        brace_rigidity=spec.brace_rigidity * tissue,
+        row_rigidity=spec.row_rigidity * tissue, rung_rigidity_per_mm=spec.rung_rigidity_per_mm * tissue,
+        brace_rigidity_per_mm=spec.brace_rigidity_per_mm * tissue,
         oo_marginal_tension_per_mm=spec.oo_marginal_tension_per_mm * r["muscle_stiffness_scale"],
         jaw_frequency_rad_s=spec.jaw_frequency_rad_s * r["jaw_frequency_scale"],
     )
