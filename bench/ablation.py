@@ -41,7 +41,7 @@ from synth.model.geometry import build_network  # noqa: E402
 GRID = REPO.parent / "shared" / "data" / "grid_s1"
 PHONES = REPO / "data" / "grid_s1" / "phones"
 SPLIT = REPO / "data" / "grid_s1" / "split.yaml"
-LABELS = {"dynamics": "1 dynamics", "equilibrium": "2 equilibrium", "lagged": "3 eq. + lag",
+LABELS = {"keyframe": "6 keyframe (no dynamics)", "dynamics": "1 dynamics", "equilibrium": "2 equilibrium", "lagged": "3 eq. + lag",
           "postures": "4 postures", "inertia": "5 inertia", "lagged_postures": "4' postures, blend 41 ms late",
           "packaged": "1 dynamics, packaged table"}
 

@@ -1,17 +1,20 @@
 """The ablation's arms (synth.fitting.arms) and their fit (synth.fitting.ablation): small and fast."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from synth.articulation import coarticulation as co
+from synth.articulation.boundaries import articulatory_timeline
 from synth.articulation.visemes import load_visemes
 from synth.core.errors import InputError
 from synth.core.landmarks import LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER, Y
 from synth.core.timeline import Phone, Timeline
 from synth.fitting.ablation import fit_lag
-from synth.fitting.arms import (ArmKeys, Drive, arm_points, blend_postures, first_order_lag, lag_points, load_keys,
-                                response_weights, sample_grid, save_keys, score, switched_weights)
+from synth.fitting.arms import (ArmKeys, Drive, arm_points, arm_timeline, blend_postures, first_order_lag,
+                                lag_points, load_keys, response_weights, sample_grid, save_keys, score, switched_weights)
 from synth.fitting.drive import RESPONSE_LAG_S
 from synth.fitting.split import folds
 from synth.fitting.targets import trajectory_targets
@@ -41,6 +44,33 @@ def test_postures_lsq_recovers_known_keys():
         trajectories.append((phones, lips, jaw, blend_postures(phones, lips, jaw, phonemes, keys)))
     got = trajectory_targets(trajectories, phonemes, np.zeros_like(keys), ridge=1e-9)
     np.testing.assert_allclose(got, keys, atol=1e-6)
+
+
+def test_keyframe_weights_reproduce_keyframe_positions():
+    """The keyframe arm's linear weights, blended with known postures, are keyframe_positions
+    of those postures (rest 0 at both ends, HH taking the next vowel's key), and its least
+    squares recovers the postures; the arm runs on the acoustic timeline."""
+    rng = np.random.default_rng(3)
+    phonemes = ["AA", "IY", "UW", "S"]
+    keys = rng.normal(0, 3, (4, 7, 2))
+    col = {p: j for j, p in enumerate(phonemes)}
+    trajectories = []
+    for k in range(5):
+        order = list(rng.permutation(phonemes))
+        tl = timeline(("sil", 0.15), ("HH", 0.07), *((p, 0.08 + 0.03 * ((k + j) % 3)) for j, p in enumerate(order)),
+                      ("sil", 0.2))
+        t = np.arange(0.0, tl.duration_s, 0.01)
+        phones, lips, jaw = response_weights("keyframe", tl, t, phonemes)
+        assert phones[1] == (order[0] if order[0] in ("AA", "IY", "UW") else "HH")
+        per_phone = np.array([keys[col[p]] if p in col else np.zeros((7, 2)) for p in phones])
+        want = co.keyframe_positions(tl, per_phone, t, np.zeros((7, 2)))
+        got = blend_postures(phones, lips, jaw, phonemes, keys)
+        np.testing.assert_allclose(got, want, atol=1e-12)
+        trajectories.append((phones, lips, jaw, got))
+    np.testing.assert_allclose(trajectory_targets(trajectories, phonemes, np.zeros_like(keys), ridge=1e-9), keys,
+                               atol=1e-6)
+    assert arm_timeline("keyframe", tl, {"AA": 0.05}) is tl
+    assert arm_timeline("dynamics", tl, {"AA": 0.05}) is not tl
 
 
 def test_first_order_lag_is_exact():
@@ -124,6 +154,14 @@ def test_each_arm_on_two_phones(two_phones):
     pts = arm_points("postures", postures, net, tl, grid, shifts_s={})
     k_p = np.flatnonzero(grid >= 0.7)[0]  # P owns the lips (a critical hold)
     np.testing.assert_allclose(pts[k_p], eq[-1], atol=1e-9)
+    shifts = two_phones[1].boundary_shifts_s  # the packaged timing: keyframe ignores it
+    assert abs(articulatory_timeline(tl, shifts).phones[1].end_s - tl.phones[1].end_s) > 0.01
+    kf = arm_points("keyframe", replace(keys, arm="keyframe"), net, tl, grid, shifts_s=shifts)
+    k_mid = np.flatnonzero(grid >= 0.35)[0]  # AA's midpoint: its equilibrium, half-way to P's after
+    np.testing.assert_allclose(kf[k_mid], net.landmarks(equilibrium(net, keys.vectors[0])), atol=1e-3)
+    k_q = np.flatnonzero(grid >= 0.5 - 1e-9)[0]
+    np.testing.assert_allclose(kf[k_q], 0.5 * (kf[k_mid] + net.landmarks(equilibrium(net, keys.vectors[1]))),
+                               atol=1e-3)
 
 
 def test_keys_round_trip(tmp_path):

@@ -20,12 +20,11 @@ from pathlib import Path
 import numpy as np
 
 from ..articulation import coarticulation
-from ..articulation.boundaries import articulatory_timeline
 from ..articulation.visemes import PHONEMES
 from ..core.timeline import SILENCE
 from ..model.spec import ModelSpec
 from .arms import (ARMS, LAG_GRID_S, LAG_GROUPS, LAGGED_DOMINANCE_ARMS, MEASURES, POSTURE_ARMS, ArmKeys, Drive,
-                   check_arm, drive_utterance, lag_points, response_weights)
+                   arm_timeline, check_arm, drive_utterance, lag_points, response_weights)
 from .build import VISEME_SEARCH, corrected_key_fits, fit_keys, speaker_targets
 from .drive import lagged_params, run_jobs
 from .search import SearchOptions
@@ -112,7 +111,7 @@ def lagged_drives(drives: Sequence[Drive], lag_s: dict) -> list[Drive]:
 
 @dataclass
 class _Data:
-    """The fitting set read once: tokens, rests and per utterance (moved timeline, valid
+    """The fitting set read once: tokens, rests and per utterance (acoustic timeline, valid
     frame times, motion from rest)."""
 
     tokens: dict
@@ -131,7 +130,7 @@ def read_fit_data(fs: FitSet) -> _Data:
     for uid in uids:
         track, timeline = load_utterance(fs.grid_dir, fs.phones_dir, uid)
         ok = track.valid
-        utterances.append((articulatory_timeline(timeline, fs.shifts_s), track.times_s[ok],
+        utterances.append((timeline, track.times_s[ok],
                            track.points_mm[ok] - track.rest_mm))
     phonemes = [ph for ph in PHONEMES if ph != SILENCE and ph in tokens]
     return _Data(tokens=tokens, rests=rests, utterances=utterances, phonemes=phonemes)
@@ -144,8 +143,9 @@ def initial_keys(fs: FitSet, data: _Data, arm: str, memo: dict | None = None) ->
     target-frame medians in every arm (:func:`synth.fitting.targets.trajectory_targets`), so
     their vectors are fitted once for all the vector arms.
     """
-    trajectories = [response_weights(arm, moved, t, data.phonemes, params=fs.params) + (motion,)
-                    for moved, t, motion in data.utterances]
+    trajectories = [response_weights(arm, arm_timeline(arm, timeline, fs.shifts_s), t, data.phonemes,
+                                     params=fs.params) + (motion,)
+                    for timeline, t, motion in data.utterances]
     net, phonemes, targets = speaker_targets(data.rests, data.tokens, trajectories, spec=fs.spec)
     rest_points = net.landmarks(net.rest_positions_mm)
     if arm in POSTURE_ARMS:

@@ -1,4 +1,4 @@
-"""The ablation's arms: five ways of turning one key per phoneme into lip motion, each fitted alike.
+"""The ablation's arms: six ways of turning one key per phoneme into lip motion, each fitted alike.
 
 Every arm drives an utterance from the same timeline and the same articulatory timing (the
 boundary shifts of a viseme table, :func:`synth.articulation.boundaries.articulatory_timeline`):
@@ -16,15 +16,22 @@ boundary shifts of a viseme table, :func:`synth.articulation.boundaries.articula
     the dominance blend of key postures, no muscle model: ``rest + sum_k w_k(t) key_k``;
 ``inertia``
     the vectors switched at the onsets (``control_schedule(model="inertia")``), the dynamics
-    doing the rest.
+    doing the rest;
+``keyframe``
+    the key-frame baseline of bench/experiment.py (c): each phone's vector's equilibrium at its
+    midpoint, linearly interpolated, no dynamics
+    (:func:`synth.articulation.coarticulation.keyframe_positions`), on the *acoustic* timeline
+    as bench/fidelity.py's ``keyframe`` runs it (:func:`arm_timeline`).
 
 Each arm's keys are fitted on the fitting set by the same procedure (:func:`fit_arms`):
 
 1. key postures by ridge least squares through the arm's own linear response
    (:func:`response_weights`; :func:`synth.fitting.build.speaker_targets`): the dominance
    weights lagged by :data:`synth.fitting.drive.RESPONSE_LAG_S` for the three arms driven by
-   the dominance schedule, the plain dominance weights for ``postures``, and the inertia
-   schedule's switched indicators lagged by the same delay for ``inertia``;
+   the dominance schedule, the plain dominance weights for ``postures``, the inertia
+   schedule's switched indicators lagged by the same delay for ``inertia``, and the
+   interpolation's hat weights between the phone midpoints for ``keyframe``
+   (:func:`keyframe_weights`);
 2. for the vector arms one vector per key posture, fitted statically through the equilibrium
    (:func:`synth.fitting.build.fit_keys`, P B M F V as in the build);
 3. ``lagged`` only: its lag fitted to the fitting set (:func:`fit_lag`);
@@ -47,12 +54,12 @@ from scipy.signal import lfilter, lfilter_zi
 
 from ..articulation import coarticulation
 from ..articulation.boundaries import articulatory_timeline
-from ..articulation.visemes import PHONEMES, VisemeTable
+from ..articulation.visemes import PHONEMES, VisemeTable, phone_vectors
 from ..core.errors import DataFileError, InputError, OutputError
 from ..core.fileio import atomic_output
 from ..core.landmarks import (CHIN, CORNER_LEFT, CORNER_RIGHT, LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER,
                               inner_aperture_mm, lower_lip_y_mm, outer_aperture_mm, width_mm)
-from ..core.timeline import Timeline
+from ..core.timeline import VOWELS, Timeline
 from ..model.dynamics import simulate
 from ..model.equilibrium import equilibrium
 from .drive import RESPONSE_LAG_S, lagged_params
@@ -61,13 +68,13 @@ from .split import load_utterance
 
 log = logging.getLogger(__name__)
 
-ARMS = ("dynamics", "equilibrium", "lagged", "postures", "inertia", "lagged_postures")
+ARMS = ("dynamics", "equilibrium", "lagged", "postures", "inertia", "lagged_postures", "keyframe")
 #: The arms whose keys are postures (no muscle model): ``lagged_postures`` is ``postures``
 #: with the blend as late as the dominance arms' response (an extra row: the blend that
 #: bench/ceiling.py finds best for the measured lips).
 POSTURE_ARMS = ("postures", "lagged_postures")
 #: The arms whose keys are input vectors of the muscle model.
-VECTOR_ARMS = ("dynamics", "equilibrium", "lagged", "inertia")
+VECTOR_ARMS = ("dynamics", "equilibrium", "lagged", "inertia", "keyframe")
 #: The arms whose linear response is the dominance blend lagged by RESPONSE_LAG_S: their
 #: first two steps are the same fit, made once.
 LAGGED_DOMINANCE_ARMS = ("dynamics", "equilibrium", "lagged")
@@ -237,20 +244,46 @@ def switched_weights(moved: Timeline, times_s: np.ndarray, phonemes: Sequence[st
     return out[0], out[1]
 
 
+def arm_timeline(arm: str, timeline: Timeline, shifts_s: dict) -> Timeline:
+    """The timeline ``arm`` is driven on: the acoustic one for ``keyframe`` (as
+    bench/fidelity.py's keyframe runs, :func:`synth.articulation.coarticulation.keyframe_positions`),
+    the acoustic one moved by ``shifts_s`` for the others."""
+    return timeline if check_arm(arm) == "keyframe" else articulatory_timeline(timeline, shifts_s)
+
+
+def keyframe_weights(timeline: Timeline, times_s: np.ndarray) -> tuple[tuple, np.ndarray]:
+    """The key-frame interpolation's linear weights: ``(columns' phonemes, W (F, n_phones))`` with
+    ``keyframe_positions(timeline, K, times_s, 0) == W @ K`` for any per-phone keys ``K``
+    (hat weights between the phone midpoints; rest, 0, before the first and after the last).
+    An HH column carries the next vowel's phoneme, as :func:`synth.articulation.visemes.phone_vectors`
+    gives it that vowel's vector."""
+    n = len(timeline.phones)
+    W = coarticulation.keyframe_positions(timeline, np.eye(n)[:, :, None], np.asarray(times_s, float),
+                                          np.zeros((n, 1)))[:, :, 0]
+    phones = [ph.phoneme for ph in timeline.phones]
+    for i, p in enumerate(phones):
+        if p == "HH" and i + 1 < n and phones[i + 1] in VOWELS:
+            phones[i] = phones[i + 1]
+    return tuple(phones), W
+
+
 def response_weights(arm: str, moved: Timeline, times_s: np.ndarray, phonemes: Sequence[str], *,
                      params: coarticulation.Params = coarticulation.DEFAULT) -> tuple[tuple, np.ndarray, np.ndarray]:
     """The arm's linear response: ``(columns' phonemes, lip weights (F, n), jaw weights (F, n))``
-    through which a key shows in its lips at ``times_s`` (the moved timeline).
+    through which a key shows in its lips at ``times_s`` (on the arm's timeline, :func:`arm_timeline`).
 
     The dominance arms see the blend :data:`RESPONSE_LAG_S` late (the model's step response
     reaches half its change then), ``postures`` the plain blend, ``inertia`` its switched
-    indicators the same delay late.
+    indicators the same delay late, ``keyframe`` its interpolation (lips and jaw alike).
     """
     check_arm(arm)
     times_s = np.asarray(times_s, float)
     if arm == "inertia":
         lips, jaw = switched_weights(moved, times_s - RESPONSE_LAG_S, phonemes, params=params)
         return tuple(phonemes), lips, jaw
+    if arm == "keyframe":
+        phones, W = keyframe_weights(moved, times_s)
+        return phones, W, W
     p = params if arm == "postures" else lagged_params(params)  # lagged_postures: as the dominance arms
     lips, jaw = coarticulation.dominance_weights(moved, times_s, params=p)
     return tuple(ph.phoneme for ph in moved.phones), lips, jaw
@@ -284,17 +317,31 @@ def equilibrium_track(net, schedule, times_s: np.ndarray) -> np.ndarray:
     return out
 
 
+def keyframe_track(net, timeline: Timeline, table: VisemeTable, times_s: np.ndarray) -> np.ndarray:
+    """Body positions (G, n_bodies, 2) of the key-frame baseline: each phone's vector's
+    equilibrium (once per distinct vector) at its midpoint, interpolated."""
+    cache: dict[bytes, np.ndarray] = {}
+    targets = []
+    for v in phone_vectors(timeline, table):
+        b = np.asarray(v).tobytes()
+        if b not in cache:
+            cache[b] = equilibrium(net, v)
+        targets.append(cache[b])
+    return coarticulation.keyframe_positions(timeline, np.array(targets), times_s, net.rest_positions_mm)
+
+
 def arm_points(arm: str, keys: ArmKeys, net, timeline: Timeline, grid_s: np.ndarray, *, shifts_s: dict,
                params: coarticulation.Params = coarticulation.DEFAULT) -> np.ndarray:
     """The arm's forward model: the model's seven points (G, 7, 2) at ``grid_s`` (uniform,
     from 0), for the acoustic ``timeline`` moved by ``shifts_s``, from ``keys``."""
-    check_arm(arm)
     if arm in POSTURE_ARMS:
-        moved = articulatory_timeline(timeline, shifts_s)
+        moved = arm_timeline(arm, timeline, shifts_s)
         phones, lips, jaw = response_weights(arm, moved, grid_s, keys.phonemes, params=params)
         return net.landmarks(net.rest_positions_mm)[None] + blend_postures(phones, lips, jaw, keys.phonemes,
                                                                             keys.postures)
     table = keys.table(net.controls, shifts_s)
+    if check_arm(arm) == "keyframe":
+        return net.landmarks(keyframe_track(net, timeline, table, grid_s))
     model = "inertia" if arm == "inertia" else "dominance"
     schedule = coarticulation.control_schedule(timeline, table, model=model, params=params)
     if arm in ("dynamics", "inertia"):
@@ -342,7 +389,7 @@ def drive_utterance(args) -> Drive:
     grid, frames = sample_grid(timeline.duration_s, track.times_s[ok])
     P = arm_points(arm, keys, net, timeline, grid, shifts_s=shifts_s, params=params)
     offset = rest_offset_mm(net, track.rest_mm)
-    moved = articulatory_timeline(timeline, shifts_s)
+    moved = arm_timeline(arm, timeline, shifts_s)
     weights = response_weights(arm, moved, track.times_s[ok], keys.phonemes, params=params)
     ap = inner_aperture_mm(P)
     closures = []
