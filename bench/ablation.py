@@ -4,6 +4,7 @@
     python bench/ablation.py --subset 20      # develop: 20 fitting and 20 dev utterances
     python bench/ablation.py --folds 5        # also 5-fold cross-validation over the fitting set
     python bench/ablation.py --refit          # ignore the cached keys
+    python bench/ablation.py --experiment-rmse   # also bench/experiment.py's measure for (b) (c) (d)
 
 The arms (synth/fitting/arms.py): 1 ``dynamics`` (the dominance schedule through the model's
 dynamics, as ``say`` runs it), 2 ``equilibrium`` (the quasi-static equilibrium of the same
@@ -15,7 +16,11 @@ procedure and budget (synth/fitting/ablation.py); the extra row ``dynamics, pack
 with the packaged table (visemes/visemes.yaml, which had a bigger budget).  Scored on the dev
 set (the split's ``heldout``) as bench/fidelity.py scores: r and RMSE (mm) per measure over
 the valid 25 fps frames, and the bilabials closed (inner aperture <= 0.3 mm on some 100 fps
-sample inside every P B M).  Each stage prints its CPU (this process and its workers) and
+sample inside every P B M).  Arm 6 ``keyframe`` is bench/experiment.py's key-frame baseline
+(c) with keys of its own.  ``--experiment-rmse`` also prints, on the dev set, the section-6
+experiment's measure (synth.fitting.experiment.rmse_mm: the seven points' RMSE in mm) of its
+drives (b) ``inertia``, (c) ``keyframe`` and (d) ``dynamics``, each with its own keys and with
+the packaged table.  Each stage prints its CPU (this process and its workers) and
 wall time.
 """
 from __future__ import annotations
@@ -25,6 +30,7 @@ import logging
 import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -35,12 +41,16 @@ sys.path.insert(0, str(REPO))
 from synth.articulation.visemes import PHONEMES, load_visemes  # noqa: E402
 from synth.fitting.ablation import FitSet, cross_validated, drive_set, fit_arms  # noqa: E402
 from synth.fitting.arms import ARMS, MEASURES, ArmKeys, load_keys, save_keys, score  # noqa: E402
+from synth.fitting.experiment import rmse_mm  # noqa: E402
 from synth.fitting.split import read_split  # noqa: E402
 from synth.model.geometry import build_network  # noqa: E402
 
 GRID = REPO.parent / "shared" / "data" / "grid_s1"
 PHONES = REPO / "data" / "grid_s1" / "phones"
 SPLIT = REPO / "data" / "grid_s1" / "split.yaml"
+#: bench/experiment.py's drives (b), (c), (d) as ablation arms.
+EXPERIMENT_ARMS = {"inertia": "(b) switched visemes, dynamics", "keyframe": "(c) key-frame baseline",
+                   "dynamics": "(d) dominance blend, dynamics"}
 LABELS = {"keyframe": "6 keyframe (no dynamics)", "dynamics": "1 dynamics", "equilibrium": "2 equilibrium", "lagged": "3 eq. + lag",
           "postures": "4 postures", "inertia": "5 inertia", "lagged_postures": "4' postures, blend 41 ms late",
           "packaged": "1 dynamics, packaged table"}
@@ -109,7 +119,11 @@ def main() -> int:
     ap.add_argument("--refit", action="store_true", help="fit every arm again")
     ap.add_argument("--arms", nargs="+", default=list(ARMS), choices=ARMS)
     ap.add_argument("--no-packaged", action="store_true", help="leave out the packaged table's row")
+    ap.add_argument("--experiment-rmse", action="store_true",
+                    help="also the seven-point RMSE (mm) of bench/experiment.py's (b) (c) (d), own keys and packaged")
     args = ap.parse_args()
+    if args.experiment_rmse:
+        args.arms = list(dict.fromkeys(args.arms + list(EXPERIMENT_ARMS)))
     logging.getLogger("synth.model.equilibrium").setLevel(logging.ERROR)
     split = read_split(SPLIT)
     fitting = subset(split.fitting, args.fit_subset or args.subset)
@@ -120,12 +134,22 @@ def main() -> int:
     t_all = time.perf_counter()
     print(f"fitting utterances: {len(fitting)}; dev utterances: {len(dev)}; arms: {' '.join(args.arms)}", flush=True)
     keys = keys_for(fs, args.arms, args.cache / f"fit{len(fitting)}", args.refit, stage)
-    results = {}
+    results, drives = {}, {}
     for arm in args.arms + ([] if args.no_packaged else ["packaged"]):
         stage(f"dev: {arm}")
         k = packaged if arm == "packaged" else keys[arm]
-        results[arm] = score(drive_set(fs, k.arm, k, dev))
+        drives[arm] = drive_set(fs, k.arm, k, dev)
+        results[arm] = score(drives[arm])
         print("  " + row(LABELS[arm], results[arm]), flush=True)
+    rmse = {}
+    if args.experiment_rmse:
+        for arm in EXPERIMENT_ARMS:
+            stage(f"dev: {arm}, packaged table")
+            own = drives[arm]
+            pack = drives["packaged"] if arm == "dynamics" and "packaged" in drives else \
+                drive_set(fs, arm, replace(packaged, arm=arm), dev)
+            rmse[arm] = tuple(rmse_mm(np.concatenate([d.synthesized for d in ds]),
+                                      np.concatenate([d.measured for d in ds]))[1] for ds in (own, pack))
     cv = {}
     if args.folds:
         drives = cross_validated(fs, args.folds, args.arms, stage=stage)
@@ -143,6 +167,11 @@ def main() -> int:
         print(header())
         for arm, res in cv.items():
             print(row(LABELS[arm], res))
+    if rmse:
+        print(f"\nbench/experiment.py's measure on the dev set: seven-point RMSE (mm), own keys (fitted on "
+              f"{len(fitting)}) / packaged table")
+        for arm, label in EXPERIMENT_ARMS.items():
+            print(f"{label:34s} {rmse[arm][0]:6.3f} {rmse[arm][1]:6.3f}")
     print(f"\ntotal wall time {time.perf_counter() - t_all:.0f} s")
     return 0
 
