@@ -1,4 +1,4 @@
-"""What the physics adds: five arms driven from the same timelines, each with its own fitted keys.
+"""What the physics adds: the ablation's arms driven from the same timelines, each with its own fitted keys.
 
     python bench/ablation.py                  # fit (or read the cached keys), print the dev table
     python bench/ablation.py --subset 20      # develop: 20 fitting and 20 dev utterances
