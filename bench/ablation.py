@@ -4,6 +4,8 @@
     python bench/ablation.py --subset 20      # develop: 20 fitting and 20 dev utterances
     python bench/ablation.py --folds 5        # also 5-fold cross-validation over the fitting set
     python bench/ablation.py --refit          # ignore the cached keys
+    python bench/ablation.py --no-dev --fold-from-cache build/ablation/fit100
+                                              # 2 folds: the cached keys' ids, and the rest
 
 The arms (synth/fitting/arms.py): 1 ``dynamics`` (the dominance schedule through the model's
 dynamics, as ``say`` runs it), 2 ``equilibrium`` (the quasi-static equilibrium of the same
@@ -17,6 +19,10 @@ set (the split's ``heldout``) as bench/fidelity.py scores: r and RMSE (mm) per m
 the valid 25 fps frames, and the bilabials closed (inner aperture <= 0.3 mm on some 100 fps
 sample inside every P B M).  Each stage prints its CPU (this process and its workers) and
 wall time.
+
+``--fold-from-cache DIR`` makes the cross-validation two folds of the fitting set: the ids
+the keys in DIR were fitted on (read, not refitted) and the other fitting ids (keys fitted by
+the same procedure and cached in ``--fold-cache``).
 """
 from __future__ import annotations
 
@@ -34,8 +40,8 @@ sys.path.insert(0, str(REPO))
 
 from synth.articulation.visemes import PHONEMES, load_visemes  # noqa: E402
 from synth.fitting.ablation import FitSet, cross_validated, drive_set, fit_arms  # noqa: E402
-from synth.fitting.arms import ARMS, MEASURES, ArmKeys, load_keys, save_keys, score  # noqa: E402
-from synth.fitting.split import read_split  # noqa: E402
+from synth.fitting.arms import ARMS, MEASURES, ArmKeys, keys_ids, load_keys, save_keys, score  # noqa: E402
+from synth.fitting.split import partition_folds, read_split  # noqa: E402
 from synth.model.geometry import build_network  # noqa: E402
 
 GRID = REPO.parent / "shared" / "data" / "grid_s1"
@@ -82,6 +88,21 @@ def keys_for(fs: FitSet, arms, cache: Path, refit: bool, stage) -> dict:
     return keys
 
 
+def cached_folds(fitting, arms, cached: Path, other: Path, refit: bool):
+    """Two folds of ``fitting``: the ids the keys in ``cached`` were fitted on, and the rest
+    (keys in ``other``); ``(fold ids, fit)`` for :func:`cross_validated`."""
+    recorded = {keys_ids(p) for p in (cached / f"{a}.npz" for a in arms) if p.is_file()}
+    if len(recorded) != 1:
+        raise SystemExit(f"{cached}: {len(recorded)} different fitting sets among the arms' keys; expected one")
+    first = recorded.pop()
+    rest = tuple(u for u in fitting if u not in set(first))
+
+    def fit(sub, arms, *, stage):
+        return keys_for(sub, arms, cached if set(sub.uids) == set(first) else other, refit, stage)
+
+    return partition_folds(fitting, [rest, first]), fit
+
+
 def packaged_keys() -> tuple[ArmKeys, dict]:
     table = load_visemes(build_network().controls)
     phonemes = tuple(p for p in PHONEMES if p in table.vectors)
@@ -106,6 +127,11 @@ def main() -> int:
     ap.add_argument("--folds", type=int, default=0, help="K-fold cross-validation over the fitting set (0: off)")
     ap.add_argument("--workers", type=int, default=2, help="processes")
     ap.add_argument("--cache", type=Path, default=REPO / "build" / "ablation", help="folder of the fitted keys")
+    ap.add_argument("--fold-from-cache", type=Path, default=None,
+                    help="2-fold cross-validation: the ids of the keys in this folder, and the rest")
+    ap.add_argument("--fold-cache", type=Path, default=REPO / "build" / "ablation" / "fitB",
+                    help="folder of the other fold's keys (with --fold-from-cache)")
+    ap.add_argument("--no-dev", action="store_true", help="leave out the dev table")
     ap.add_argument("--refit", action="store_true", help="fit every arm again")
     ap.add_argument("--arms", nargs="+", default=list(ARMS), choices=ARMS)
     ap.add_argument("--no-packaged", action="store_true", help="leave out the packaged table's row")
@@ -119,25 +145,31 @@ def main() -> int:
     stage = Stages()
     t_all = time.perf_counter()
     print(f"fitting utterances: {len(fitting)}; dev utterances: {len(dev)}; arms: {' '.join(args.arms)}", flush=True)
-    keys = keys_for(fs, args.arms, args.cache / f"fit{len(fitting)}", args.refit, stage)
+    keys = {} if args.no_dev else keys_for(fs, args.arms, args.cache / f"fit{len(fitting)}", args.refit, stage)
     results = {}
-    for arm in args.arms + ([] if args.no_packaged else ["packaged"]):
+    for arm in [] if args.no_dev else args.arms + ([] if args.no_packaged else ["packaged"]):
         stage(f"dev: {arm}")
         k = packaged if arm == "packaged" else keys[arm]
         results[arm] = score(drive_set(fs, k.arm, k, dev))
         print("  " + row(LABELS[arm], results[arm]), flush=True)
     cv = {}
-    if args.folds:
+    if args.fold_from_cache is not None:
+        fold_ids, fit = cached_folds(fitting, args.arms, args.fold_from_cache, args.fold_cache, args.refit)
+        args.folds = len(fold_ids)
+        drives = cross_validated(fs, args.folds, args.arms, stage=stage, fold_ids=fold_ids, fit=fit)
+        cv = {arm: score(d) for arm, d in drives.items()}
+    elif args.folds:
         drives = cross_validated(fs, args.folds, args.arms, stage=stage)
         cv = {arm: score(d) for arm, d in drives.items()}
     stage(None)
     lag = keys.get("lagged")
     if lag is not None:
         print("lag time constants (fitted): " + ", ".join(f"{g} {1000 * v:.0f} ms" for g, v in lag.lag_s.items()))
-    print(f"\ndev set ({len(dev)} utterances; keys fitted on {len(fitting)}): r and RMSE (mm)")
-    print(header())
-    for arm, res in results.items():
-        print(row(LABELS[arm], res))
+    if results:
+        print(f"\ndev set ({len(dev)} utterances; keys fitted on {len(fitting)}): r and RMSE (mm)")
+        print(header())
+        for arm, res in results.items():
+            print(row(LABELS[arm], res))
     if cv:
         print(f"\n{args.folds}-fold cross-validation over the {len(fitting)} fitting utterances (pooled held folds)")
         print(header())

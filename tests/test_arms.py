@@ -9,11 +9,12 @@ from synth.articulation.visemes import load_visemes
 from synth.core.errors import InputError
 from synth.core.landmarks import LOWER_INNER, LOWER_OUTER, UPPER_INNER, UPPER_OUTER, Y
 from synth.core.timeline import Phone, Timeline
-from synth.fitting.ablation import fit_lag
+from synth.fitting import ablation
+from synth.fitting.ablation import FitSet, cross_validated, fit_lag
 from synth.fitting.arms import (ArmKeys, Drive, arm_points, blend_postures, first_order_lag, lag_points, load_keys,
                                 response_weights, sample_grid, save_keys, score, switched_weights)
 from synth.fitting.drive import RESPONSE_LAG_S
-from synth.fitting.split import folds
+from synth.fitting.split import folds, partition_folds
 from synth.fitting.targets import trajectory_targets
 from synth.model.equilibrium import equilibrium
 from synth.model.geometry import build_network
@@ -145,6 +146,35 @@ def test_folds_hold_out_each_id_once():
         assert not set(fit) & set(h) and len(fit) + len(h) == len(ids)
     with pytest.raises(InputError, match="k = 1"):
         folds(ids, 1)
+
+
+
+def test_partition_folds_reuse_a_given_fold():
+    ids = [f"u{i:02d}" for i in range(9)]
+    first = ids[::3]  # a fold fitted before, on these ids
+    rest = [u for u in ids if u not in first]
+    out = partition_folds(ids, [rest, first])
+    assert out == [(tuple(first), tuple(rest)), (tuple(rest), tuple(first))]
+    with pytest.raises(InputError, match="held out in folds 1 and 2"):
+        partition_folds(ids, [rest, first + [rest[0]]])
+    with pytest.raises(InputError, match="miss 1 of its ids"):
+        partition_folds(ids, [rest[1:], first])
+    with pytest.raises(InputError, match="1 ids outside"):
+        partition_folds(ids, [rest, first + ["zz"]])
+
+
+def test_cross_validated_drives_each_held_fold_with_the_other_folds_keys(monkeypatch):
+    driven = []
+    monkeypatch.setattr(ablation, "drive_set", lambda fs, arm, keys, uids: driven.extend(
+        (arm, keys, u) for u in uids) or list(uids))
+    fs = FitSet(grid_dir="", phones_dir="", uids=tuple(f"u{i}" for i in range(6)), shifts_s={})
+    fold_ids = partition_folds(fs.uids, [("u0", "u1"), ("u2", "u3", "u4", "u5")])
+    out = cross_validated(fs, 0, ("dynamics", "inertia"), fold_ids=fold_ids,
+                          fit=lambda sub, arms, stage: {a: frozenset(sub.uids) for a in arms})
+    assert out["dynamics"] == out["inertia"] == ["u0", "u1", "u2", "u3", "u4", "u5"]
+    for arm, keys, u in driven:
+        assert u not in keys and keys | {u} <= set(fs.uids)  # fitted on the rest, never on u
+    assert len(driven) == 12
 
 
 def test_score_pools_frames_and_counts_closures():

@@ -242,10 +242,26 @@ def fit_arms(fs: FitSet, arms: Sequence[str] = ARMS, *, stage: Stage | None = No
     return out
 
 
-def cross_validated(fs: FitSet, k: int, arms: Sequence[str] = ARMS, *,
-                    stage: Stage | None = None) -> dict[str, list[Drive]]:
+def cross_validated(fs: FitSet, k: int, arms: Sequence[str] = ARMS, *, stage: Stage | None = None,
+                    fold_ids: Sequence[tuple] | None = None,
+                    fit: Callable[..., dict[str, ArmKeys]] | None = None) -> dict[str, list[Drive]]:
     """K-fold cross-validation over ``fs.uids`` (:func:`synth.fitting.split.folds`): per fold
     every arm fitted on the other folds (:func:`fit_arms`) and driven over the held fold.
+
+    Parameters
+    ----------
+    fs : FitSet
+    k : int
+        Folds (ignored when ``fold_ids`` is given).
+    arms : sequence of str
+    stage : callable, optional
+        Called with each stage's name as it starts.
+    fold_ids : sequence of (fit ids, held ids), optional
+        The folds, in place of ``folds(fs.uids, k)`` (for example
+        :func:`synth.fitting.split.partition_folds` of a fold fitted before).
+    fit : callable, optional
+        ``fit(fitset, arms, stage=...)`` -> keys per arm, in place of :func:`fit_arms` (for
+        example one that reads keys cached for the fold's fitting ids).
 
     Returns
     -------
@@ -253,11 +269,14 @@ def cross_validated(fs: FitSet, k: int, arms: Sequence[str] = ARMS, *,
         Per arm, the held folds' drives, pooled (score with :func:`synth.fitting.arms.score`).
     """
     say = stage or (lambda name: None)
+    fit = fit or fit_arms
+    fold_ids = list(folds(fs.uids, k) if fold_ids is None else fold_ids)
+    n = len(fold_ids)
     out: dict[str, list[Drive]] = {a: [] for a in arms}
-    for i, (fit_ids, held_ids) in enumerate(folds(fs.uids, k)):
+    for i, (fit_ids, held_ids) in enumerate(fold_ids):
         sub = replace(fs, uids=tuple(fit_ids))
-        keys = fit_arms(sub, arms, stage=lambda name, i=i: say(f"fold {i + 1}/{k}: {name}"))
+        keys = fit(sub, arms, stage=lambda name, i=i: say(f"fold {i + 1}/{n}: {name}"))
         for arm in arms:
-            say(f"fold {i + 1}/{k}: {arm}: drive the held fold")
+            say(f"fold {i + 1}/{n}: {arm}: drive the held fold")
             out[arm] += drive_set(sub, arm, keys[arm], held_ids)
     return out

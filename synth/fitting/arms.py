@@ -159,6 +159,15 @@ def load_keys(path: str | os.PathLike, *, ids: Sequence[str] | None = None) -> A
         raise DataFileError(f"cannot read arm keys {str(path)!r}: {exc}; expected a file of save_keys") from exc
 
 
+def keys_ids(path: str | os.PathLike) -> tuple[str, ...]:
+    """The fitting ids recorded in :func:`save_keys`'s file."""
+    try:
+        with np.load(Path(path)) as z:
+            return tuple(str(u) for u in z["ids"])
+    except (OSError, KeyError, ValueError) as exc:
+        raise DataFileError(f"cannot read the ids of arm keys {str(path)!r}: {exc}; expected a file of save_keys") from exc
+
+
 def check_arm(arm: str) -> str:
     """``arm`` if it is one of :data:`ARMS`, else InputError."""
     if arm not in ARMS:

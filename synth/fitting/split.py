@@ -86,6 +86,41 @@ def folds(ids: Sequence[str], k: int) -> list[tuple[tuple[str, ...], tuple[str, 
     return [(tuple(x for j, x in enumerate(s) if j % k != i), tuple(s[i::k])) for i in range(k)]
 
 
+def partition_folds(ids: Sequence[str], held: Sequence[Sequence[str]]) -> list[tuple[tuple[str, ...], tuple[str, ...]]]:
+    """Cross-validation folds from a given partition: fold ``i`` holds out ``held[i]`` and
+    fits on the rest (a fold fitted before, as its ids record, is then reused as it is).
+
+    Parameters
+    ----------
+    ids : sequence of str
+        Utterance ids (any order; duplicates are an error).
+    held : sequence of sequence of str
+        The held ids per fold: 2 or more nonempty, disjoint sets whose union is ``ids``.
+
+    Returns
+    -------
+    list of (fit ids, held ids)
+        One pair of sorted tuples per element of ``held``, as :func:`folds` returns them.
+    """
+    s = sorted(str(i) for i in ids)
+    if len(set(s)) != len(s):
+        raise InputError(f"utterance ids contain duplicates; expected {len(s)} distinct ids")
+    groups = [sorted(str(i) for i in g) for g in held]
+    if len(groups) < 2 or not all(groups):
+        raise InputError(f"{len(groups)} held sets of sizes {[len(g) for g in groups]}; expected 2 or more nonempty")
+    seen: dict[str, int] = {}
+    for j, g in enumerate(groups):
+        for x in g:
+            if x in seen:
+                raise InputError(f"id {x!r} is held out in folds {seen[x] + 1} and {j + 1}; expected disjoint folds")
+            seen[x] = j
+    stray, missing = sorted(set(seen) - set(s)), sorted(set(s) - set(seen))
+    if stray or missing:
+        raise InputError(f"held sets have {len(stray)} ids outside the set (e.g. {stray[:3]}) and miss "
+                         f"{len(missing)} of its ids (e.g. {missing[:3]}); expected a partition of the set")
+    return [(tuple(x for x in s if seen[x] != j), tuple(g)) for j, g in enumerate(groups)]
+
+
 def grid_ids(grid_dir: str | os.PathLike) -> list[str]:
     """Utterance ids of a GRID folder (``index.csv``'s ``id`` column)."""
     index = Path(grid_dir) / "index.csv"
