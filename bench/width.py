@@ -215,7 +215,7 @@ def speaker_targets(ids, phonemes=("UW", "W", "OW", "AO", "IY")) -> dict[str, di
 
 
 def capacity_row(name: str, net, u_full) -> None:
-    s = shape(net.landmarks(equilibrium(net, u_full=u_full)))
+    s = shape(net.landmarks(equilibrium(net, u_full=u_full, strict=False)))
     rest = shape(net.landmarks(net.rest_positions_mm))
     print(f"{name:44s} " + " ".join(f"{s[m]:7.2f} ({s[m] - rest[m]:+6.2f})" for m in SHAPE))
 

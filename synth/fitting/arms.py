@@ -321,7 +321,8 @@ def equilibrium_track(net, schedule, times_s: np.ndarray) -> np.ndarray:
     out = np.empty((len(times_s), net.n_bodies, 2))
     pos = None
     for k, i in enumerate(idx):
-        pos = equilibrium(net, schedule.values[i], start=pos)
+        # best effort, as the keyframe baseline: a loosely converged sample is logged and kept
+        pos = equilibrium(net, schedule.values[i], start=pos, strict=False)
         out[k] = pos
     return out
 
@@ -334,7 +335,7 @@ def keyframe_track(net, timeline: Timeline, table: VisemeTable, times_s: np.ndar
     for v in phone_vectors(timeline, table):
         b = np.asarray(v).tobytes()
         if b not in cache:
-            cache[b] = equilibrium(net, v)
+            cache[b] = equilibrium(net, v, strict=False)
         targets.append(cache[b])
     return coarticulation.keyframe_positions(timeline, np.array(targets), times_s, net.rest_positions_mm)
 
