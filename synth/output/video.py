@@ -2,7 +2,9 @@
 
 :func:`write_video`
     Streams RGB frames to H.264 (libx264, yuv420p, BT.709 tagged) with optional
-    AAC audio at 48 kHz in an MP4, MOV or MKV container.
+    AAC audio in an MP4, MOV or MKV container: a mono array (TTS speech) at 48 kHz, or an
+    audio file (a recording) streamed from the file with its channels, at its rate where AAC
+    allows it (:func:`aac_sample_rate_hz`).
 :func:`write_png_frames`
     One PNG per frame (``frame_000000.png``, ...), for inspection or external tools.
 :func:`video_frame_count`
@@ -28,13 +30,15 @@ An explicit ``size`` (both even) scales frames of another size with :func:`cv2.r
 Timing
 ------
 Video frame ``k`` is shown at ``k / fps`` s for ``1 / fps`` s, and audio sample ``i``
-plays at ``i / AUDIO_RATE_HZ`` s; both streams start at t = 0.  The soundtrack is never
+plays at ``i / rate`` s (``rate``: :data:`AUDIO_RATE_HZ` for an array, the file's AAC rate
+for a file); both streams start at t = 0.  The soundtrack is never
 trimmed.  If it is shorter than the video it is padded with silence to the video's length;
 making the video at least as long as the sound is the caller's job (pass
 ``video_frame_count(len(audio) / sample_rate_hz, fps=fps)`` frames).  Then the two stream
 durations differ by less than one AAC frame plus one video frame.  A soundtrack longer
 than the video by more than one frame is kept whole and logged as a warning (players hold
-the last picture).  The soundtrack is resampled to 48 kHz as it is fed to the encoder
+the last picture).  The soundtrack is resampled (an array to 48 kHz, a file only when its
+rate is not an AAC rate) and, for a file, decoded as it is fed to the encoder
 (:class:`synth.output.audio._Soundtrack`), so memory stays flat however long the video is.
 
 Error policy: a bad argument value (fps, size, frame shape, file extension, audio) raises
@@ -62,15 +66,19 @@ from av.video.reformatter import ColorPrimaries, ColorRange, Colorspace, ColorTr
 
 from ..core.errors import InputError, OutputError
 from ..core.fileio import atomic_output
-from .audio import _as_mono_audio, _as_sample_rate, _Soundtrack
+from .aac import (AAC_FRAME_SAMPLES, AAC_LAYOUTS, AAC_MAX_CHANNELS, AAC_RATES_HZ, AUDIO_RATE_HZ, AudioFeeder,
+                  aac_sample_rate_hz, samples_at_frame, soundtrack_of)
+from .audio import _Soundtrack
 
 __all__ = [
     "AUDIO_RATE_HZ",
     "AAC_FRAME_SAMPLES",
+    "AAC_RATES_HZ",
     "MAX_FPS",
     "MIN_FPS",
     "VIDEO_EXTENSIONS",
     "X264_PRESETS",
+    "aac_sample_rate_hz",
     "video_frame_count",
     "write_png_frames",
     "write_video",
@@ -78,12 +86,6 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-#: Sample rate of the AAC track.  48 kHz rather than the TTS rate (22.05 kHz for
-#: espeak-ng): AAC's 1024-sample frame and 1024-sample encoder priming are then
-#: only 21.3 ms each, which bounds the audio/video duration mismatch tightly.
-AUDIO_RATE_HZ = 48_000
-#: Samples per AAC frame (the encoder's fixed ``frame_size``).
-AAC_FRAME_SAMPLES = 1024
 #: Accepted frame-rate range in frames per second (inclusive).
 MIN_FPS = 1
 MAX_FPS = 240
@@ -174,6 +176,7 @@ def video_frame_count(duration_s: float, *, fps: float | Fraction) -> int:
     return max(1, math.ceil(duration_s * float(rate) - 1e-9))
 
 
+
 # --------------------------------------------------------------------------- #
 # Video
 # --------------------------------------------------------------------------- #
@@ -185,12 +188,13 @@ def write_video(
     n_frames: int | None = None,
     audio: np.ndarray | None = None,
     sample_rate_hz: int | None = None,
+    audio_file: str | os.PathLike | None = None,
     size: tuple[int, int] | None = None,
     preset: str = "veryfast",
     crf: float = 20,
     progress: Progress | None = None,
 ) -> Path:
-    """Encode RGB frames (and optional mono audio) to an H.264/AAC video file.
+    """Encode RGB frames (and optional mono audio, or an audio file) to an H.264/AAC video file.
 
     Frames are pulled from ``frames`` one at a time and encoded at once, so
     memory does not grow with the number of frames: pass a generator.  Each
@@ -212,11 +216,11 @@ def write_video(
         The number of frames ``frames`` will yield.  Used as the ``total`` of
         ``progress``, and checked: yielding fewer or more is an InputError.
     audio : ndarray of float, shape (n_samples,), optional
-        Mono soundtrack in [-1, 1] (values outside are clipped) at
-        ``sample_rate_hz``.  Resampled to 48 kHz and encoded as AAC.
-    sample_rate_hz : int, optional
-        Sample rate of ``audio`` in Hz (any rate, e.g. espeak-ng's 22050);
-        required with ``audio``.
+        Mono soundtrack in [-1, 1] (clipped) at ``sample_rate_hz`` (required with it; any
+        rate, e.g. espeak-ng's 22050), encoded as AAC at 48 kHz.
+    audio_file : str or os.PathLike, optional
+        Instead: an audio file (:func:`~synth.output.audio.iter_audio`) decoded as it is
+        encoded, its channels (at most 8) at :func:`aac_sample_rate_hz` of its rate.
     size : (int, int), optional
         Output ``(width, height)`` in pixels, both even; frames of another size
         are scaled.  Default: the frames' size, an odd side cropped by one pixel.
@@ -248,13 +252,13 @@ def write_video(
     rate = _as_fps(fps)
     out_size = None if size is None else _check_size(size)
     _check_encoder_options(preset=preset, crf=crf, n_frames=n_frames)
-    soundtrack = _soundtrack_of(audio, sample_rate_hz=sample_rate_hz)
+    soundtrack = soundtrack_of(audio, sample_rate_hz=sample_rate_hz, audio_file=audio_file)
     with atomic_output(target) as tmp:
         done, width, height = _encode_file(
             tmp, target, container_format, frames, rate=rate, out_size=out_size, soundtrack=soundtrack,
             preset=preset, crf=crf, n_frames=n_frames, progress=progress,
         )
-    audio_note = "" if soundtrack is None else f", {soundtrack.size / AUDIO_RATE_HZ:.3f} s of audio"
+    audio_note = "" if soundtrack is None else f", {soundtrack.size / soundtrack.rate_hz:.3f} s of audio"
     logger.debug("wrote %s: %d frames of %dx%d at %s fps%s", target, done, width, height, rate, audio_note)
     return target
 
@@ -268,16 +272,6 @@ def _check_encoder_options(*, preset: str, crf: float, n_frames: int | None) -> 
         isinstance(n_frames, bool) or not isinstance(n_frames, numbers.Integral) or n_frames < 1
     ):
         raise InputError(f"n_frames {n_frames!r} is not usable; expected a whole number >= 1 or None")
-
-
-def _soundtrack_of(audio: np.ndarray | None, *, sample_rate_hz: int | None) -> _Soundtrack | None:
-    """The checked soundtrack, to be resampled to :data:`AUDIO_RATE_HZ` as it is encoded; None without audio."""
-    if audio is None:
-        return None
-    if sample_rate_hz is None:
-        raise InputError("audio was given without sample_rate_hz; expected its sample rate in Hz")
-    src_hz = _as_sample_rate(sample_rate_hz, "sample_rate_hz")
-    return _Soundtrack(_as_mono_audio(audio), from_hz=src_hz, to_hz=AUDIO_RATE_HZ)
 
 
 def _encode_file(
@@ -376,7 +370,7 @@ def _add_streams(
     preset: str,
     crf: float,
     soundtrack: _Soundtrack | None,
-) -> tuple[av.VideoStream, _AudioFeeder | None]:
+) -> tuple[av.VideoStream, AudioFeeder | None]:
     """The H.264 stream, tagged BT.709, and the AAC stream's feeder (None without a soundtrack)."""
     try:
         video = container.add_stream("libx264", rate=rate)
@@ -394,10 +388,10 @@ def _add_streams(
         cc.color_trc = ColorTrc.BT709
         feeder = None
         if soundtrack is not None:
-            audio_stream = container.add_stream("aac", rate=AUDIO_RATE_HZ)
-            audio_stream.layout = "mono"
+            audio_stream = container.add_stream("aac", rate=soundtrack.rate_hz)
+            audio_stream.layout = AAC_LAYOUTS[soundtrack.channels]
             audio_stream.format = "fltp"
-            feeder = _AudioFeeder(container, audio_stream, soundtrack)
+            feeder = AudioFeeder(container, audio_stream, soundtrack)
     except (av.error.FFmpegError, OSError, ValueError) as exc:
         raise OutputError(f"cannot set up the H.264/AAC encoders: {exc}") from exc
     return video, feeder
@@ -406,7 +400,7 @@ def _add_streams(
 def _encode_frames(
     container: av.container.OutputContainer,
     video: av.VideoStream,
-    feeder: _AudioFeeder | None,
+    feeder: AudioFeeder | None,
     frames: Iterator[np.ndarray],
     *,
     rate: Fraction,
@@ -431,7 +425,7 @@ def _encode_frames(
         try:
             container.mux(video.encode(vframe))
             if feeder is not None:
-                feeder.feed_until(_samples_at_frame(index + 1, rate))
+                feeder.feed_until(samples_at_frame(index + 1, rate, feeder.soundtrack.rate_hz))
         except (av.error.FFmpegError, OSError) as exc:
             raise OutputError(f"encoding frame {index} failed: {exc}") from exc
         done = index + 1
@@ -440,66 +434,23 @@ def _encode_frames(
     return done
 
 
-def _flush_streams(container: av.container.OutputContainer, video: av.VideoStream, feeder: _AudioFeeder | None,
+def _flush_streams(container: av.container.OutputContainer, video: av.VideoStream, feeder: AudioFeeder | None,
                    *, done: int, rate: Fraction) -> None:
     """Flush the video encoder, then the soundtrack (padded to the video's length, never trimmed)."""
     try:
         container.mux(video.encode(None))
         if feeder is not None:
             soundtrack = feeder.soundtrack
-            video_samples = _samples_at_frame(done, rate)
-            if soundtrack.size > video_samples + AUDIO_RATE_HZ / rate:
+            video_samples = samples_at_frame(done, rate, soundtrack.rate_hz)
+            if soundtrack.size > video_samples + soundtrack.rate_hz / rate:
                 logger.warning(
                     "audio lasts %.3f s but the video only %.3f s (%d frames at %s fps); "
                     "the audio is kept whole, so the picture freezes at the end",
-                    soundtrack.size / AUDIO_RATE_HZ, done / rate, done, rate,
+                    soundtrack.size / soundtrack.rate_hz, done / rate, done, rate,
                 )
             feeder.finish(max(video_samples, soundtrack.size))
     except (av.error.FFmpegError, OSError) as exc:
         raise OutputError(f"flushing the encoders failed: {exc}") from exc
-
-
-class _AudioFeeder:
-    """Feeds the soundtrack (a :class:`_Soundtrack`) to the AAC encoder in step with the video.
-
-    Samples past the end of the soundtrack are silence, which pads it to the video's length.
-    Feeding in step keeps the muxer's interleaving queue short, and the soundtrack is
-    resampled as it is fed, so memory stays flat however long the video is.
-    """
-
-    def __init__(self, container: av.container.OutputContainer, stream: av.AudioStream, soundtrack: _Soundtrack):
-        self.container = container
-        self.stream = stream
-        self.soundtrack = soundtrack
-        self.written = 0
-
-    def _chunk(self, n: int) -> np.ndarray:
-        return self.soundtrack.take(self.written, self.written + n)
-
-    def _send(self, chunk: np.ndarray) -> None:
-        frame = av.AudioFrame.from_ndarray(chunk[np.newaxis, :], format="fltp", layout="mono")
-        frame.sample_rate = AUDIO_RATE_HZ
-        frame.time_base = Fraction(1, AUDIO_RATE_HZ)
-        frame.pts = self.written  # sample 0 is t = 0, like video frame 0
-        self.container.mux(self.stream.encode(frame))
-        self.written += chunk.size
-
-    def feed_until(self, n_samples: int) -> None:
-        """Encode whole AAC frames while they end at or before sample ``n_samples``."""
-        while self.written + AAC_FRAME_SAMPLES <= n_samples:
-            self._send(self._chunk(AAC_FRAME_SAMPLES))
-
-    def finish(self, n_samples: int) -> None:
-        """Encode everything up to ``n_samples`` (last frame may be short) and flush."""
-        self.feed_until(n_samples)
-        if self.written < n_samples:
-            self._send(self._chunk(n_samples - self.written))
-        self.container.mux(self.stream.encode(None))
-
-
-def _samples_at_frame(k: int, rate: Fraction) -> int:
-    """The 48 kHz sample index at the start of video frame ``k`` (rounded)."""
-    return round(k * AUDIO_RATE_HZ / rate)
 
 
 def _fit_frame(frame: np.ndarray, width: int, height: int, *, scale: bool) -> np.ndarray:
