@@ -33,3 +33,7 @@ class OutputError(SynthError, OSError):
 
 class ModelError(SynthError):
     """The muscle model failed numerically (no convergence, NaN)."""
+
+
+class AlignmentError(InputError):
+    """A recording cannot be aligned or recognised: no speech, or a transcript that does not fit."""
