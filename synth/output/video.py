@@ -231,8 +231,7 @@ def write_video(
         inside x264's usual near-transparent range (about 18-23); a 15 s
         512x600 synthetic talking face came out at about 150 kB.
     progress : callable, optional
-        Called as ``progress(done, total)`` after each frame is encoded, with
-        ``total`` = ``n_frames`` (None if not given).
+        ``progress(done, n_frames)`` after each frame is encoded (n_frames may be None).
 
     Returns
     -------
