@@ -2,7 +2,10 @@
 
 :func:`say` is what the ``say`` command runs; :func:`animate` does everything after the
 phoneme timeline, so timelines from other sources (imported timing files, a TTS engine of
-the caller's) drive the same path.  Every stage is a function of the previous stage's frozen
+the caller's, a recording aligned to its words) drive the same path.  A recording
+(:func:`say_recording`, ``say --audio REC``) is aligned by :func:`align_file` and muxed as
+it is, streamed from its file; :func:`write_alignment` writes an alignment for other tools
+(``say-align``).  Every stage is a function of the previous stage's frozen
 output; this module only wires them together.
 """
 from __future__ import annotations
@@ -18,9 +21,9 @@ import numpy as np
 
 from .articulation import coarticulation
 from .output import cues, video, viseme_weights
-from .output.audio import read_audio, write_wav
+from .output.audio import audio_info, iter_audio, read_audio, write_wav
 from . import formats
-from .speech import espeak, tts
+from .speech import espeak, recognize, tts
 from .core.controls import ControlSchedule
 from .model.dynamics import Simulator
 from .core.errors import InputError, OutputError
@@ -44,6 +47,8 @@ Progress = Callable[[int, int], None]
 QUALITY = {"draft": ("ultrafast", 28), "default": ("veryfast", 20), "high": ("slow", 17)}
 VIDEO_SUFFIXES = tuple(video.VIDEO_EXTENSIONS)
 AUDIO_SUFFIXES = (".wav",)
+#: What :func:`write_alignment` writes (lower case), each readable again by ``say --timing``.
+ALIGNMENT_SUFFIXES = (".textgrid", ".lab", ".json")
 
 
 @dataclass(frozen=True)
@@ -240,18 +245,28 @@ def render_posture(scene: Scene, X: np.ndarray) -> np.ndarray:
 
 
 def animate(timeline: Timeline, output: str | Path, *, options: Options = Options(),
-            scene: Scene | None = None, progress: Progress | None = None) -> Result:
+            scene: Scene | None = None, progress: Progress | None = None,
+            recording: str | Path | None = None) -> Result:
     """Animate a phoneme timeline and write the video (or, for ``.wav``, only the audio).
 
     Every output of the run (the video or audio, and the extras of ``options``) is staged
     under a temporary name beside its target and moved into place together at the end
     (:class:`synth.core.fileio.StagedOutputs`): on an error or Ctrl-C no new file is left, and a
-    file that was already there keeps its old content.
+    file that was already there keeps its old content.  With ``recording`` (an audio file)
+    the video lasts as long as it and carries it (unless ``options.audio`` is off), streamed
+    from the file with its channels and rate (:func:`synth.output.video.write_video`).
     """
-    output = check_outputs(output, options, has_audio=timeline.audio is not None)
+    if recording is not None:
+        check_recording_outputs(output, options, recording)
+    output = check_outputs(output, options, has_audio=timeline.audio is not None or recording is not None)
     extra = _extra_paths(options)
     # the video lasts as long as the audio when there is audio (imported timelines may differ)
-    duration_s = (timeline.audio.size / timeline.sample_rate_hz) if timeline.audio is not None else timeline.duration_s
+    if recording is not None:
+        duration_s = audio_info(recording).duration_s
+    elif timeline.audio is not None:
+        duration_s = timeline.audio.size / timeline.sample_rate_hz
+    else:
+        duration_s = timeline.duration_s
     with StagedOutputs() as staged:
         if options.wav:
             write_wav(staged.file(options.wav), timeline.audio, timeline.sample_rate_hz)
@@ -262,13 +277,13 @@ def animate(timeline: Timeline, output: str | Path, *, options: Options = Option
             n_frames = 0
         else:
             n_frames = _write_video(staged, output, timeline, duration_s, scene or build_scene(options), options,
-                                    progress)
+                                    progress, recording)
     log.info("wrote %s: %d frames, %.2f s", output, n_frames, duration_s)
     return Result(output, duration_s, n_frames, timeline, extra)
 
 
 def _write_video(staged: StagedOutputs, output: Path, timeline: Timeline, duration_s: float, scene: Scene,
-                 options: Options, progress: Progress | None) -> int:
+                 options: Options, progress: Progress | None, recording: str | Path | None = None) -> int:
     """Render and encode the video, and the per-frame extras, into ``staged``; the frame count."""
     preset, crf = parse_quality(options.quality)
     schedule = control_schedule(scene, timeline, options)
@@ -280,10 +295,10 @@ def _write_video(staged: StagedOutputs, output: Path, timeline: Timeline, durati
                 if wants_points else None)
     frames_dir = staged.folder(options.frames_dir, replace=options.force) if options.frames_dir else None
     frames = _frames(scene, timeline, schedule, times, options, recorder, frames_dir)
-    audio = timeline.audio if options.audio else None
+    audio = timeline.audio if options.audio and recording is None else None
     video.write_video(staged.file(output), frames, fps=options.fps, n_frames=times.size, audio=audio,
                       sample_rate_hz=timeline.sample_rate_hz, size=options.size, preset=preset, crf=crf,
-                      progress=progress)
+                      audio_file=recording if options.audio else None, progress=progress)
     if options.track:
         recorder.write(staged.file(options.track))
     if options.export_cues or options.export_visemes:
@@ -349,6 +364,105 @@ def say(text: str | None = None, *, phonemes: str | None = None, output: str | P
     scene = _scene_for(output, options)
     timeline = tts.synthesize(text, phonemes=phonemes, voice=options.voice, rate_wpm=options.rate_wpm)
     return animate(timeline, output, options=options, scene=scene, progress=progress)
+
+
+def align_file(audio_path: str | Path, *, text: str | None = None, allow_partial: bool = False,
+               progress: Progress | None = None) -> Timeline:
+    """Align ``text`` to a recording, or recognise its phones without text; memory flat in its length.
+
+    The file (anything :func:`synth.output.audio.iter_audio` reads, any rate and channels) is
+    decoded to 16 kHz mono a block at a time for :func:`synth.speech.recognize.align_stream`,
+    which documents the alignment, its chunking and its failure thresholds.
+
+    Returns
+    -------
+    Timeline
+        ARPAbet phones (with words and stress when ``text`` is given) and ``'sil'``, from 0 to
+        the recording's end; no audio attached.
+
+    Raises
+    ------
+    InputError
+        The file cannot be read.
+    AlignmentError
+        No speech, a transcript that does not fit, or a partial alignment without
+        ``allow_partial`` (:class:`synth.core.errors.AlignmentError`, an InputError).
+    """
+    info = audio_info(audio_path)   # an unreadable file fails here, before the decoder is loaded
+    rate = recognize.RECOGNITION_RATE_HZ
+    return recognize.align_stream(lambda: iter_audio(audio_path, sample_rate_hz=rate, mono=True),
+                                  duration_s=info.duration_s, text=text, allow_partial=allow_partial,
+                                  progress=progress)
+
+
+def say_recording(audio_path: str | Path, *, text: str | None = None, output: str | Path | None = None,
+                  allow_partial: bool = False, options: Options = Options(), progress: Progress | None = None,
+                  align_progress: Progress | None = None) -> Result:
+    """Lip-sync a recording (``say --audio REC [TEXT]``): align ``text`` to it, or recognise its
+    phones without text (rougher), then animate with the recording itself as the soundtrack.
+
+    The output defaults to the text's name, else the recording's (``take.wav`` -> ``take.mp4``).
+    Every output is checked before the alignment, and nothing is written on a failure.
+    ``progress`` follows the rendering (frames), ``align_progress`` the alignment
+    (milliseconds of audio).  ``options.voice`` and ``options.rate_wpm`` play no part.
+
+    Raises
+    ------
+    InputError
+        An audio-only output (``.wav`` or ``options.wav``: the recording is the audio), an
+        output that is the recording, an unreadable recording, or an alignment failure
+        (:class:`synth.core.errors.AlignmentError`).
+    """
+    if output is None:
+        output = default_output_name(text) if text else Path(audio_path).with_suffix(".mp4").name
+    check_recording_outputs(output, options, audio_path)
+    output = check_outputs(output, options, has_audio=True)
+    scene = build_scene(options)
+    timeline = align_file(audio_path, text=text, allow_partial=allow_partial, progress=align_progress)
+    return animate(timeline, output, options=options, scene=scene, progress=progress, recording=audio_path)
+
+
+def check_recording_outputs(output: str | Path, options: Options, recording: str | Path) -> None:
+    """Refuse the outputs that mean nothing with a recording: the audio alone (``.wav``,
+    ``--wav``; the recording is the audio) and an output that would replace the recording."""
+    wavs = [str(p) for p in (output, options.wav) if p and Path(p).suffix.lower() in AUDIO_SUFFIXES]
+    if wavs:
+        raise InputError(f"{', '.join(repr(w) for w in wavs)}: the audio alone means nothing with a recording "
+                         f"(the recording {str(recording)!r} is the audio); expected a video output "
+                         f"({', '.join(VIDEO_SUFFIXES)})")
+    if Path(recording).exists() and os.path.realpath(output) == os.path.realpath(recording):
+        raise InputError(f"output {str(output)!r} is the recording itself; expected another name (-o OUT)")
+    audio_info(recording)   # an unreadable recording fails before any work
+
+
+def write_alignment(timeline: Timeline, path: str | Path) -> Path:
+    """Write an alignment for other tools (``say-align``), by extension, atomically.
+
+    ``.TextGrid``: a ``words`` tier (when the phones have words) and a ``phones`` tier;
+    ``.lab``: one ``start end PHONE`` line per phone, in seconds; ``.json``: this project's
+    timeline format.  ``say --timing`` reads each back (:func:`synth.formats.read_timing`).
+
+    Raises
+    ------
+    InputError
+        Another extension.
+    OutputError
+        The folder does not exist or is not writable.
+    """
+    target = check_output_path(path, allowed=ALIGNMENT_SUFFIXES, what="alignment file")
+    writer = {".textgrid": formats.write_textgrid, ".lab": formats.write_lab,
+              ".json": formats.write_timeline_json}[target.suffix.lower()]
+    writer(target, timeline)
+    return target
+
+
+def align_to_file(audio_path: str | Path, output: str | Path, *, text: str | None = None,
+                  allow_partial: bool = False, progress: Progress | None = None) -> Path:
+    """``say-align``: check ``output``, align the recording (:func:`align_file`), write the
+    alignment (:func:`write_alignment`); nothing is written on a failure."""
+    check_output_path(output, allowed=ALIGNMENT_SUFFIXES, what="alignment file")
+    timeline = align_file(audio_path, text=text, allow_partial=allow_partial, progress=progress)
+    return write_alignment(timeline, output)
 
 
 def _scene_for(output: Path, options: Options) -> Scene | None:
