@@ -6,6 +6,8 @@ cheap and loads neither OpenCV, PyAV nor espeak-ng::
     import synth
     synth.say("what's up doc", output="doc.mp4")                 # text -> video with speech
     synth.say_timing("speech.TextGrid", audio_path="speech.wav", output="lips.mp4")
+    synth.say_recording("take.wav", text="the words", output="take.mp4")  # lip-sync a recording
+    timeline = synth.align_file("take.wav", text="the words")  # or align_recording(audio, sample_rate_hz=...)
     timeline = synth.read_timing("speech.TextGrid")              # any supported timing file
     synth.animate(timeline, "lips.mp4", options=synth.Options(fps=25, audio=False))
     face = synth.Animator(grid_hz=30)                            # stream postures live
@@ -23,6 +25,10 @@ import importlib
 _EXPORTS = {
     "say": "synth.pipeline",
     "say_timing": "synth.pipeline",
+    "say_recording": "synth.pipeline",
+    "align_file": "synth.pipeline",
+    "write_alignment": "synth.pipeline",
+    "align_recording": "synth.speech.recognize",
     "animate": "synth.pipeline",
     "Options": "synth.pipeline",
     "Result": "synth.pipeline",

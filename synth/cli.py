@@ -1,4 +1,4 @@
-"""Command-line entry points: ``say``, ``say-fit``, ``say-plot`` and ``say-stimuli``.
+"""Command-line entry points: ``say``, ``say-align``, ``say-fit``, ``say-plot`` and ``say-stimuli``.
 
 Thin by design: parse the arguments, make one library call, report, and exit with a
 meaningful code (0 success, 2 bad input or unwritable output, 130 interrupted).  Every command
@@ -98,12 +98,16 @@ def say_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="say",
         description="Write a video of a face speaking TEXT: espeak-ng speech drives a 2-D mass-spring "
-                    "muscle model of the mouth (Waters & Frisbie 1995), texture-mapped onto a portrait.",
+                    "muscle model of the mouth (Waters & Frisbie 1995), texture-mapped onto a portrait.  "
+                    "With --audio REC the face lip-syncs a recording instead: TEXT (or -f FILE) is aligned "
+                    "to it, or with no text its phones are recognised (rougher); the video carries the "
+                    "recording and lasts as long as it.",
         epilog="Outputs are written atomically: an existing file is replaced only when the new one is "
                "complete, and nothing is left behind on an error or Ctrl-C.  Exit codes: 0 ok, "
                "2 bad input, 130 interrupted.",
     )
     _add_source_arguments(p)
+    _add_recording_arguments(p)
     out = _add_output_arguments(p)
     _add_timing_arguments(p)
     _add_export_arguments(out)
@@ -124,6 +128,24 @@ def _add_source_arguments(p: argparse.ArgumentParser) -> None:
                           "stress digits optional, e.g. \"W AH1 T S  AH1 P  D AA1 K\"")
 
 
+def _add_recording_arguments(p: argparse.ArgumentParser) -> None:
+    """--audio REC (lip-sync a recording, or the audio of --timing) and --allow-partial."""
+    from synth.speech.recognize import AlignmentSettings
+    limits = AlignmentSettings()
+    rec = p.add_argument_group("a recording (instead of espeak-ng)")
+    rec.add_argument("--audio", metavar="REC",
+                     help="lip-sync this recording (WAV, FLAC, MP3, M4A, Ogg, ...; any rate and channels): TEXT "
+                          "or -f FILE is aligned to it (PocketSphinx, the project's pronunciations), no text: its "
+                          "phones are recognised.  The video carries REC (its channels, its rate where AAC allows "
+                          "it) and lasts as long as it; the output is named after TEXT, else after REC.  It fails "
+                          f"(exit 2, nothing written) on less than {limits.min_voiced_s:g} s of speech, or a text "
+                          f"that does not fit (a chunk that does not align, most words with a phone over "
+                          f"{limits.max_phone_s:g} s).  With --timing: the audio to mux, the timing from the file")
+    rec.add_argument("--allow-partial", action="store_true",
+                     help="with --audio REC and text: spread the words of the stretches that fail to align over "
+                          "their time, with a warning naming them (default: an error)")
+
+
 def _add_output_arguments(p: argparse.ArgumentParser) -> argparse._ArgumentGroup:
     """The video, its format and the files written beside it; the group (the exports join it)."""
     out = p.add_argument_group("output")
@@ -137,7 +159,8 @@ def _add_output_arguments(p: argparse.ArgumentParser) -> argparse._ArgumentGroup
     out.add_argument("--quality", default="default",
                      help="x264 encoding: draft (ultrafast, CRF 28), default (veryfast, CRF 20), high (slow, "
                           "CRF 17), or PRESET:CRF")
-    out.add_argument("--no-audio", action="store_true", help="video only (the timing still comes from the TTS)")
+    out.add_argument("--no-audio", action="store_true",
+                     help="video only (the timing still comes from the TTS, the timing file or the recording)")
     out.add_argument("--wav", metavar="FILE", help="also write the speech audio as a WAV file")
     out.add_argument("--frames", metavar="DIR",
                      help="also write every frame as DIR/frame_NNNNNN.png; DIR must be new or empty (see --force)")
@@ -161,9 +184,6 @@ def _add_timing_arguments(p: argparse.ArgumentParser) -> None:
     imp.add_argument("--alphabet", choices=("arpabet", "ipa", "sampa", "espeak"),
                      help="the labels' alphabet (default: the format's own: ARPAbet for TextGrid, .lab and JSON; "
                           "SAMPA for .pho)")
-    imp.add_argument("--audio", metavar="AUDIO",
-                     help="audio to mux instead of TTS audio (WAV, FLAC, MP3, anything PyAV decodes); "
-                          "the video lasts as long as it")
     imp.add_argument("--export-timeline", metavar="FILE.json",
                      help="also write the phoneme timeline as JSON (readable again with --timing)")
 
@@ -184,10 +204,11 @@ def _add_speech_arguments(p: argparse.ArgumentParser) -> None:
     from synth.speech import espeak
 
     voice = p.add_argument_group("speech")
-    voice.add_argument("--voice", default="en-us",
+    # default None, so that giving them with a recording (where they mean nothing) is seen
+    voice.add_argument("--voice",
                        help="espeak-ng voice (default en-us, which matches the ARPAbet lexicon)")
     voice.add_argument("--rate", type=_ranged(float, espeak.RATE_MIN_WPM, espeak.RATE_MAX_WPM, "rate"),
-                       default=float(espeak.RATE_NORMAL_WPM), metavar="WPM",
+                       metavar="WPM",
                        help=f"speaking rate in words per minute, {espeak.RATE_MIN_WPM}-{espeak.RATE_MAX_WPM} "
                             f"(default {espeak.RATE_NORMAL_WPM})")
 
@@ -226,21 +247,35 @@ def _read_text(args, parser) -> tuple[str | None, str | None]:
         if lone:
             parser.error(f"{', '.join(lone)} describe{'s' if len(lone) == 1 else ''} a timing file; "
                          "give it with --timing FILE")
+    if args.allow_partial and (args.audio is None or args.timing is not None):
+        parser.error("--allow-partial goes with --audio REC without --timing (it is about aligning a recording)")
     if args.timing is not None:
         if args.file is not None or args.phonemes is not None:
             parser.error("--timing takes the phones from the timing file; do not also give -f or --phonemes")
         return args.text, None
     if args.audio is not None:
-        parser.error("--audio goes with --timing (espeak-ng makes the audio otherwise)")
+        for flag, value, why in (("--phonemes", args.phonemes, "the phones come from the recording (give its "
+                                  "words as TEXT or -f FILE, or nothing to recognise them)"),
+                                 ("--rate", args.rate, "the timing is the recording's"),
+                                 ("--voice", args.voice, "the voice is the recording's")):
+            if value is not None:
+                parser.error(f"{flag} is for espeak-ng's speech; with --audio REC {why}")
+        if args.text is not None and args.file is not None:
+            parser.error("give TEXT or -f FILE (the recording's words), not both")
+        return (_file_text(args.file, parser) if args.file is not None else args.text), None
     if len(given) != 1:
-        parser.error("give exactly one of TEXT, -f FILE or --phonemes")
+        parser.error("give exactly one of TEXT, -f FILE or --phonemes (or --audio REC, or --timing FILE)")
     if args.file is not None:
-        try:
-            text = sys.stdin.read() if args.file == "-" else Path(args.file).read_text(encoding="utf-8-sig")
-        except (OSError, UnicodeDecodeError) as exc:
-            parser.error(f"cannot read text file {args.file!r}: {getattr(exc, 'strerror', None) or exc}")
-        return text, None
+        return _file_text(args.file, parser), None
     return args.text, args.phonemes
+
+
+def _file_text(name: str, parser) -> str:
+    """The text of ``-f FILE`` ('-': stdin)."""
+    try:
+        return sys.stdin.read() if name == "-" else Path(name).read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        parser.error(f"cannot read text file {name!r}: {getattr(exc, 'strerror', None) or exc}")
 
 
 def say_main(argv: list[str] | None = None) -> int:
@@ -259,7 +294,8 @@ def _say(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
 
     from synth.core.errors import SynthError
     from synth.articulation.expressions import parse_expression
-    from synth.pipeline import Options, default_output_name, say, say_timing
+    from synth.pipeline import Options, default_output_name, say, say_recording, say_timing
+    from synth.speech import espeak
 
     try:
         expression = parse_expression(args.expression)
@@ -269,7 +305,8 @@ def _say(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     output = args.output
     if output is None and args.file not in (None, "-"):
         output = Path(args.file).stem + ".mp4"
-    options = Options(voice=args.voice, rate_wpm=args.rate, fps=args.fps, size=args.size, quality=args.quality,
+    options = Options(voice=args.voice or "en-us",
+                      rate_wpm=float(espeak.RATE_NORMAL_WPM) if args.rate is None else args.rate, fps=args.fps, size=args.size, quality=args.quality,
                       face_image=args.face, face_points=args.face_points, audio=not args.no_audio, wav=args.wav,
                       frames_dir=args.frames, track=args.track, integrator=args.integrator,
                       segments=args.segments, visemes=args.visemes, export_timeline=args.export_timeline,
@@ -281,10 +318,53 @@ def _say(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         result = say_timing(args.timing, text=text, output=output, fmt=args.timing_format,
                             alphabet=args.alphabet, tier=args.tier, audio_path=args.audio,
                             options=options, progress=progress)
+    elif args.audio is not None:
+        result = say_recording(args.audio, text=text, output=output, allow_partial=args.allow_partial,
+                               options=options, progress=progress,
+                               align_progress=_ProgressBar(not args.quiet, "aligning", "ms of audio"))
     else:
         result = say(text, phonemes=phonemes, output=output or default_output_name(text, phonemes),
                      options=options, progress=progress)
     print(result.output)
+    return EXIT_OK
+
+
+def align_parser() -> argparse.ArgumentParser:
+    """The ``say-align`` command line: a recording, its words, the alignment file."""
+    p = _Parser(
+        prog="say-align",
+        description="Align the words of a recording to it (PocketSphinx's stock US English model, with the "
+                    "project's pronunciations) and write the alignment for other tools, without animating.  "
+                    "OUT by extension: .TextGrid (Praat: a 'words' and a 'phones' tier), .lab (one 'start end "
+                    "PHONE' line per phone, seconds, ARPAbet with stress, sil for silence) or .json (this "
+                    "project's timeline).  'say --timing OUT --audio REC' animates it later.",
+        epilog="A recording with no speech or a text that does not fit it is an error (see say --help, "
+               "--audio): one line, nothing written.  Exit codes: 0 ok, 2 bad input or no alignment, "
+               "130 interrupted.",
+    )
+    p.add_argument("recording", metavar="REC", help="the recording (WAV, FLAC, MP3, M4A, Ogg, ...; any rate)")
+    p.add_argument("text", nargs="?", metavar="TEXT", help="its words, e.g. \"bin blue at l six now\"")
+    p.add_argument("-f", "--file", metavar="FILE", help="read the words from FILE ('-' for stdin)")
+    p.add_argument("-o", "--output", metavar="OUT", required=True, help="the alignment: .TextGrid, .lab or .json")
+    p.add_argument("--allow-partial", action="store_true", help="as say --allow-partial")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-v", "--verbose", action="store_true", help="log what each stage does")
+    return p
+
+
+def align_main(argv: list[str] | None = None) -> int:
+    """``say-align``: a recording and its words to an alignment file; the exit code."""
+    return _run(align_parser(), _align, argv, interrupted="interrupted; nothing was written")
+
+
+def _align(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    if (args.text is None) == (args.file is None):
+        parser.error("give the recording's words: exactly one of TEXT or -f FILE")
+    text = _file_text(args.file, parser) if args.file is not None else args.text
+    from synth.pipeline import align_to_file
+    path = align_to_file(args.recording, args.output, text=text, allow_partial=args.allow_partial,
+                         progress=_ProgressBar(not args.quiet, "aligning", "ms of audio"))
+    print(path)
     return EXIT_OK
 
 
@@ -494,6 +574,11 @@ def _stimuli(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
 def main() -> None:
     """The ``say`` console script."""
     sys.exit(say_main())
+
+
+def main_align() -> None:
+    """The ``say-align`` console script."""
+    sys.exit(align_main())
 
 
 def main_fit() -> None:

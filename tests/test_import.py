@@ -100,14 +100,11 @@ def test_export_timeline_round_trips(tmp_path):
 @pytest.mark.parametrize("args,message", [
     (["--timing", "missing.TextGrid"], "missing.TextGrid"),
     (["--timing", str(FIXTURES / "hello_us1.pho"), "--audio", "missing.wav"], "missing.wav"),
-    (["--audio", "x.wav", "hello"], "--timing"),
+    # --audio without --timing lip-syncs the recording (tests/test_say_audio.py): a missing one is named
+    (["--audio", "missing.wav", "hello"], "missing.wav"),
 ])
 def test_timing_errors(tmp_path, capsys, args, message):
-    code = cli.say_main([*args, "-o", str(tmp_path / "o.mp4"), "-q"]) if "--audio" not in args[:1] else None
-    if code is None:
-        with pytest.raises(SystemExit) as exc:
-            cli.say_main([*args, "-o", str(tmp_path / "o.mp4"), "-q"])
-        code = exc.value.code
+    code = cli.say_main([*args, "-o", str(tmp_path / "o.mp4"), "-q"])
     assert code == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "o.mp4").exists()
