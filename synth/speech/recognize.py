@@ -174,7 +174,7 @@ def _config(settings: AlignmentSettings, *, phone_loop: bool):
     from pocketsphinx import Config, get_model_path
 
     model = get_model_path()
-    cfg = Config(hmm=os.path.join(model, "en-us", "en-us"), dict=None, lm=None, loglevel="ERROR",
+    cfg = Config(hmm=os.path.join(model, "en-us", "en-us"), dict=None, lm=None, loglevel="FATAL",
                  frate=settings.frame_rate_hz)
     if phone_loop:
         cfg["allphone"] = os.path.join(model, "en-us", "en-us-phone.lm.bin")
