@@ -13,6 +13,8 @@ from synth.core.errors import InputError
 #: (program, its main, argv, the module and name of the library call it makes, its Ctrl-C line)
 COMMANDS = [
     ("say", cli.say_main, ["hi", "-q"], "synth.pipeline", "say", "interrupted; nothing was written"),
+    ("say-align", cli.align_main, ["r.wav", "the words", "-o", "a.lab", "-q"], "synth.pipeline", "align_to_file",
+     "interrupted; nothing was written"),
     ("say-fit", cli.fit_main, ["t.csv", "-o", "o.csv", "-q"], "synth.fitting.tracks", "read_track", "interrupted"),
     ("say-plot", cli.plot_main, [], "synth.fitting.plots", "make_figures", "interrupted"),
     ("say-stimuli", cli.stimuli_main, ["s.yaml", "-o", "out", "-q"], "synth.stimuli.runner", "run",
