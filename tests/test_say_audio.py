@@ -87,9 +87,12 @@ def recordings(tmp_path_factory) -> dict[str, Path]:
 
 @pytest.mark.parametrize("kind", ["wav", "mp3", "m4a"])
 @pytest.mark.parametrize("block_s", [0.37, 10.0])
-def test_iter_audio_is_the_whole_file_in_blocks(recordings, kind, block_s):
+def test_iter_audio_is_the_whole_file_in_blocks(recordings, kind, block_s, monkeypatch):
     """Its channels at its rate, as many samples as audio_info counts, whose mean is read_audio's;
-    resampled to 16 kHz mono, bit for bit read_audio resampled whole, clipped."""
+    resampled to 16 kHz mono, bit for bit read_audio resampled whole, clipped (with resampling
+    blocks of 3000 samples, so that many block boundaries are crossed)."""
+    from synth.output.audio import _Soundtrack
+    monkeypatch.setattr(_Soundtrack, "_BLOCK_SAMPLES", 3000)
     path = recordings[kind]
     info = audio_info(path)
     assert (info.sample_rate_hz, info.channels, info.layout) == (44100, 2, "stereo")
