@@ -230,7 +230,7 @@ def test_an_output_that_is_the_recording_is_refused(tmp_path, capfd, recordings)
 def test_an_unreadable_recording_fails_in_one_line(tmp_path, capfd, content):
     (tmp_path / "take.wav").write_bytes(content)
     _fail_one_line(capfd, ["--audio", str(tmp_path / "take.wav"), "hello", "-o", str(tmp_path / "o.mp4"), "-q"],
-                   tmp_path, match="take.wav")
+                   tmp_path, match=f"cannot read audio '{tmp_path / 'take.wav'}'")
 
 
 def test_a_silent_recording_fails_in_one_line(tmp_path, capfd):
