@@ -58,6 +58,8 @@ def test_console_scripts_point_into_the_package():
     scripts = project["project"]["scripts"]
     assert set(scripts) == {"say", "say-align", "say-fit", "say-plot", "say-stimuli"}
     assert all(target.startswith("synth.cli:") for target in scripts.values()), scripts
+    import synth.cli
+    assert all(callable(getattr(synth.cli, t.partition(":")[2], None)) for t in scripts.values()), scripts
     assert "cli" not in project["tool"]["setuptools"].get("py-modules", [])
     installed = {ep.name: ep.value for ep in importlib.metadata.entry_points(group="console_scripts")
                  if ep.name in scripts}

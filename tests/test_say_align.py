@@ -27,6 +27,8 @@ def aligned():
 @pytest.mark.parametrize("name", ["a.TextGrid", "a.lab", "a.json"])
 def test_each_alignment_file_reads_back_as_the_alignment(tmp_path, aligned, name):
     path = write_alignment(aligned, tmp_path / name)
+    assert formats.detect_format(path.read_text()) == {".TextGrid": "textgrid", ".lab": "lab", ".json": "json"}[
+        path.suffix]       # the content, not only the name
     back = formats.read_timing(path)
     assert [p.phoneme for p in back.phones] == [p.phoneme for p in aligned.phones]
     for a, b in zip(back.phones, aligned.phones):
