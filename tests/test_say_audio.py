@@ -294,3 +294,30 @@ def test_say_audio_keeps_a_stereo_44k_recording_as_it_is(tmp_path, kind):
                              *FAST]) == 0
         silent = audio_stream(tmp_path / "b.mp4")
         assert not silent["has_audio"] and abs(silent["video_s"] - duration) <= 1 / 25
+
+
+def test_say_audio_hands_the_aligner_the_recording_at_16k_mono_and_allow_partial(tmp_path, recordings,
+                                                                                  monkeypatch):
+    """The wiring, the aligner replaced: blocks() gives fresh 16 kHz mono streams of the whole
+    recording, the text (from -f FILE) and --allow-partial pass through, and the video lasts as
+    long as the recording."""
+    from synth.core.timeline import Phone, Timeline
+    from synth.speech import recognize
+    seen = {}
+
+    def fake_align_stream(blocks, *, duration_s, text, allow_partial, progress):
+        seen.update(text=text, allow_partial=allow_partial, duration_s=duration_s,
+                    passes=[np.concatenate(list(blocks())) for _ in range(2)])
+        return Timeline((Phone("sil", 0.0, 1.0), Phone("M", 1.0, 1.4), Phone("AA", 1.4, 3.1, stress=1)))
+
+    monkeypatch.setattr(recognize, "align_stream", fake_align_stream)
+    (tmp_path / "words.txt").write_text("ma\n")
+    assert cli.say_main(["--audio", str(recordings["m4a"]), "-f", str(tmp_path / "words.txt"), "--allow-partial",
+                         "-o", str(tmp_path / "o.mp4"), *FAST]) == 0
+    whole, rate = read_audio(recordings["m4a"])
+    want = np.clip(resample_audio(whole, from_hz=rate, to_hz=16000), -1, 1)
+    assert seen["text"] == "ma\n" and seen["allow_partial"] is True
+    assert seen["duration_s"] == audio_info(recordings["m4a"]).duration_s
+    for samples in seen["passes"]:
+        np.testing.assert_array_equal(samples, want)
+    assert abs(audio_stream(tmp_path / "o.mp4")["video_s"] - seen["duration_s"]) <= 1 / 25
