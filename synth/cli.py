@@ -40,10 +40,16 @@ def _run(parser: argparse.ArgumentParser, work: Callable[[argparse.Namespace, ar
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (``say: error: ...``) and exit code 2."""
+    """argparse with one-line errors (``say: error: ...``) and exit code 2; the aligner's thresholds
+    (``<min_voiced_s>``) are filled into --help only, so that a run does not load the aligner."""
 
     def error(self, message: str):  # noqa: D102
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+    def format_help(self) -> str:  # noqa: D102
+        from synth.speech.recognize import AlignmentSettings as limits
+        text = super().format_help().replace("<min_voiced_s>", f"{limits.min_voiced_s:g}")
+        return text.replace("<max_phone_s>", f"{limits.max_phone_s:g}")
 
 
 def _ranged(kind, lo, hi, what):
@@ -130,17 +136,15 @@ def _add_source_arguments(p: argparse.ArgumentParser) -> None:
 
 def _add_recording_arguments(p: argparse.ArgumentParser) -> None:
     """--audio REC (lip-sync a recording, or the audio of --timing) and --allow-partial."""
-    from synth.speech.recognize import AlignmentSettings
-    limits = AlignmentSettings()
     rec = p.add_argument_group("a recording (instead of espeak-ng)")
     rec.add_argument("--audio", metavar="REC",
                      help="lip-sync this recording (WAV, FLAC, MP3, M4A, Ogg, ...; any rate and channels): TEXT "
                           "or -f FILE is aligned to it (PocketSphinx, the project's pronunciations), no text: its "
                           "phones are recognised.  The video carries REC (its channels, its rate where AAC allows "
                           "it) and lasts as long as it; the output is named after TEXT, else after REC.  It fails "
-                          f"(exit 2, nothing written) on less than {limits.min_voiced_s:g} s of speech, or a text "
-                          f"that does not fit (a chunk that does not align, most words with a phone over "
-                          f"{limits.max_phone_s:g} s).  With --timing: the audio to mux, the timing from the file")
+                          "(exit 2, nothing written) on less than <min_voiced_s> s of speech, or a text "
+                          "that does not fit (a chunk that does not align, most words with a phone over "
+                          "<max_phone_s> s).  With --timing: the audio to mux, the timing from the file")
     rec.add_argument("--allow-partial", action="store_true",
                      help="with --audio REC and text: spread the words of the stretches that fail to align over "
                           "their time, with a warning naming them (default: an error)")
@@ -159,8 +163,7 @@ def _add_output_arguments(p: argparse.ArgumentParser) -> argparse._ArgumentGroup
     out.add_argument("--quality", default="default",
                      help="x264 encoding: draft (ultrafast, CRF 28), default (veryfast, CRF 20), high (slow, "
                           "CRF 17), or PRESET:CRF")
-    out.add_argument("--no-audio", action="store_true",
-                     help="video only (the timing still comes from the TTS, the timing file or the recording)")
+    out.add_argument("--no-audio", action="store_true", help="video only (timing still from the TTS, timing file or recording)")
     out.add_argument("--wav", metavar="FILE", help="also write the speech audio as a WAV file")
     out.add_argument("--frames", metavar="DIR",
                      help="also write every frame as DIR/frame_NNNNNN.png; DIR must be new or empty (see --force)")
@@ -240,7 +243,6 @@ def _add_model_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _read_text(args, parser) -> tuple[str | None, str | None]:
-    given = [x for x in (args.text, args.file, args.phonemes) if x is not None]
     if args.timing is None:
         lone = [flag for flag, value in (("--timing-format", args.timing_format), ("--tier", args.tier),
                                          ("--alphabet", args.alphabet)) if value is not None]
@@ -263,11 +265,9 @@ def _read_text(args, parser) -> tuple[str | None, str | None]:
         if args.text is not None and args.file is not None:
             parser.error("give TEXT or -f FILE (the recording's words), not both")
         return (_file_text(args.file, parser) if args.file is not None else args.text), None
-    if len(given) != 1:
+    if sum(x is not None for x in (args.text, args.file, args.phonemes)) != 1:
         parser.error("give exactly one of TEXT, -f FILE or --phonemes (or --audio REC, or --timing FILE)")
-    if args.file is not None:
-        return _file_text(args.file, parser), None
-    return args.text, args.phonemes
+    return (_file_text(args.file, parser), None) if args.file is not None else (args.text, args.phonemes)
 
 
 def _file_text(name: str, parser) -> str:
@@ -333,17 +333,17 @@ def align_parser() -> argparse.ArgumentParser:
     """The ``say-align`` command line: a recording, its words, the alignment file."""
     p = _Parser(
         prog="say-align",
-        description="Align the words of a recording to it (PocketSphinx's stock US English model, with the "
-                    "project's pronunciations) and write the alignment for other tools, without animating.  "
-                    "OUT by extension: .TextGrid (Praat: a 'words' and a 'phones' tier), .lab (one 'start end "
-                    "PHONE' line per phone, seconds, ARPAbet with stress, sil for silence) or .json (this "
-                    "project's timeline).  'say --timing OUT --audio REC' animates it later.",
-        epilog="A recording with no speech or a text that does not fit it is an error (see say --help, "
-               "--audio): one line, nothing written.  Exit codes: 0 ok, 2 bad input or no alignment, "
-               "130 interrupted.",
+        description="Align the words of a recording to it (PocketSphinx's stock US English model, the project's "
+                    "pronunciations) and write the alignment for other tools, without animating.  OUT by "
+                    "extension: .TextGrid (Praat: a 'words' and a 'phones' tier), .lab (one 'start end PHONE' line "
+                    "per phone, seconds, ARPAbet with stress, sil for silence) or .json (this project's timeline).  "
+                    "'say --timing OUT --audio REC' animates it.",
+        epilog="Less than <min_voiced_s> s of speech, or a text that does not fit (most words with a phone over "
+               "<max_phone_s> s, or a chunk that does not align), is an error: one line, nothing written.  Exit "
+               "codes: 0 ok, 2 bad input or no alignment, 130 interrupted.",
     )
     p.add_argument("recording", metavar="REC", help="the recording (WAV, FLAC, MP3, M4A, Ogg, ...; any rate)")
-    p.add_argument("text", nargs="?", metavar="TEXT", help="its words, e.g. \"bin blue at l six now\"")
+    p.add_argument("text", nargs="?", metavar="TEXT", help="its words")
     p.add_argument("-f", "--file", metavar="FILE", help="read the words from FILE ('-' for stdin)")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="the alignment: .TextGrid, .lab or .json")
     p.add_argument("--allow-partial", action="store_true", help="as say --allow-partial")
@@ -362,9 +362,8 @@ def _align(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         parser.error("give the recording's words: exactly one of TEXT or -f FILE")
     text = _file_text(args.file, parser) if args.file is not None else args.text
     from synth.pipeline import align_to_file
-    path = align_to_file(args.recording, args.output, text=text, allow_partial=args.allow_partial,
-                         progress=_ProgressBar(not args.quiet, "aligning", "ms of audio"))
-    print(path)
+    print(align_to_file(args.recording, args.output, text=text, allow_partial=args.allow_partial,
+                        progress=_ProgressBar(not args.quiet, "aligning", "ms of audio")))
     return EXIT_OK
 
 

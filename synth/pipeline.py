@@ -23,7 +23,7 @@ from .articulation import coarticulation
 from .output import cues, video, viseme_weights
 from .output.audio import audio_info, iter_audio, read_audio, write_wav
 from . import formats
-from .speech import espeak, recognize, tts
+from .speech import espeak, tts
 from .core.controls import ControlSchedule
 from .model.dynamics import Simulator
 from .core.errors import InputError, OutputError
@@ -388,6 +388,7 @@ def align_file(audio_path: str | Path, *, text: str | None = None, allow_partial
         No speech, a transcript that does not fit, or a partial alignment without
         ``allow_partial`` (:class:`synth.core.errors.AlignmentError`, an InputError).
     """
+    from .speech import recognize   # here, so that say's cold start does not load the aligner
     info = audio_info(audio_path)   # an unreadable file fails here, before the decoder is loaded
     rate = recognize.RECOGNITION_RATE_HZ
     return recognize.align_stream(lambda: iter_audio(audio_path, sample_rate_hz=rate, mono=True),

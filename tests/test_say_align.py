@@ -98,3 +98,15 @@ def test_say_align_failures_are_one_line_and_write_nothing(tmp_path, capfd, monk
     assert code == 2, err
     assert err.count("\n") == 1 and err.startswith("say-align: error: ") and match in err, err
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("main", [cli.align_main, cli.say_main], ids=["say-align", "say"])
+def test_help_gives_the_aligners_thresholds(capsys, main):
+    from synth.speech.recognize import AlignmentSettings
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "<" not in text.replace("<=", "")
+    assert f"{AlignmentSettings.min_voiced_s:g} s of speech" in text
+    assert f"a phone over {AlignmentSettings.max_phone_s:g} s" in text
