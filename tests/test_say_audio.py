@@ -167,6 +167,23 @@ def test_video_muxes_the_recording_with_its_channels_and_rate(recordings, tmp_pa
     assert got["rms"][1] / got["rms"][0] == pytest.approx(0.5, abs=0.03)
 
 
+def test_muxing_a_long_recording_holds_a_few_blocks(tmp_path):
+    """A 60 s stereo 44.1 kHz recording (21 MB as float samples) muxed at 1 fps: the soundtrack is
+    decoded as it is encoded."""
+    path = tmp_path / "long.wav"
+    sf.write(str(path), stereo_tone(60.0, 44100), 44100, subtype="PCM_16")
+    audio_info(path)
+    tracemalloc.start()
+    try:
+        write_video(tmp_path / "v.mp4", itertools.repeat(np.zeros((16, 16, 3), np.uint8), 60), fps=1, n_frames=60,
+                    audio_file=path, preset="ultrafast")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 6e6, f"peak {peak / 1e6:.1f} MB"
+    assert audio_stream(tmp_path / "v.mp4")["channels"] == 2
+
+
 def test_video_muxes_an_odd_rate_at_the_nearest_aac_rate_above(tmp_path):
     """22 kHz, 3 channels: AAC has no 22000, so 22050; the three channels are kept."""
     t = np.arange(2 * 22000) / 22000
