@@ -277,6 +277,11 @@ def cmudict_lookup(word: str) -> tuple[str, ...] | None:
     return tuple(prons[0])
 
 
+def cmudict_pronunciations(word: str) -> tuple[tuple[str, ...], ...]:
+    """Every CMUdict pronunciation of ``word`` (ARPAbet with stress), in CMUdict's order; () if none."""
+    return tuple(tuple(p) for p in _cmudict().get(normalize_word(word), ()))
+
+
 def resolve_lexicon(lexicon: "Lexicon | str | os.PathLike | None") -> Lexicon:
     """A Lexicon from a Lexicon, a file path, or None (the curated lexicon)."""
     if lexicon is None:

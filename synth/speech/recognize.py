@@ -35,7 +35,7 @@ import numpy as np
 from synth.core.errors import AlignmentError, InputError
 from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
 from .chunking import Chunk, energy_summary, iter_chunks
-from .lexicon import cmudict_lookup, curated_lexicon, pronounce, split_stress
+from .lexicon import cmudict_lookup, cmudict_pronunciations, curated_lexicon, pronounce, split_stress
 from .text import Word, normalize_text
 
 logger = logging.getLogger(__name__)
@@ -62,12 +62,21 @@ class AlignmentSettings:
     silence_prob, filler_prob : float
         Probability of an optional silence / filler between words (``-silprob``,
         ``-fillprob``); PocketSphinx's defaults.
+    retry_beam : float
+        ``-beam``, ``-wbeam`` and ``-pbeam`` of a second search when the first finds no
+        path.  1e-80: the widest power of ten tried (1e-48..1e-100) that the default
+        beams failed and this aligned cold_corpus.wav (noisy, a speaker with a cold)
+        with its transcript; it costs about 2.5 times the default beams there.
     recognition_beam : float
         ``-beam`` and ``-pbeam`` of the all-phone search (CMU's recommended 1e-20).
     recognition_lw : float
         Phone language-model weight (``-lw``) of the all-phone search (CMU's 2.0).
     phone_insertion_penalty : float
         ``-pip`` of the all-phone search (1.0: none).
+    pronunciation_variants : bool
+        Let the aligner choose CMUdict's other pronunciations of a word besides the
+        project's (the phones then come from the variant chosen).  True: without them no
+        beam up to 1e-100 aligned cold_corpus.wav to its transcript; with them 1e-80 does.
     boundary_offset_s : float
         Added to every aligned boundary between two phones (seconds; 0: none).
 
@@ -87,10 +96,15 @@ class AlignmentSettings:
     max_long_word_fraction : float
         ... and more than this fraction of the words having such a phone means the
         transcript does not fit (0.5: "most words").
-    min_score_ratio : float
-        The confidence test: the aligned acoustic log-likelihood per frame over the
-        free phone loop's, both negative; a ratio above this (the alignment scores this
-        many times worse) means the transcript does not fit.
+    min_score_per_frame : float
+        The confidence test: a chunk whose phone-level alignment scores less than this
+        per 10 ms frame (PocketSphinx's acoustic score, as ``get_alignment`` reports it)
+        has failed.  -32: every right transcript scores above -26 (the 200 GRID s1
+        fitting utterances -18.6..-5.4, acoustic_corpus -17.5, cold_corpus -25.3); of
+        those utterances with another fitting utterance's transcript (same grammar and
+        vocabulary: the hardest mismatch), 3.5 % find no path and 18 % more score below
+        -32; an unrelated English sentence finds no path on any of 50.  (A free phone
+        loop's score as the yardstick did not separate them better across the corpora.)
     chunk_min_s, chunk_max_s : float
         Chunk length bounds for long recordings, in seconds.
     pause_s : float
@@ -105,9 +119,11 @@ class AlignmentSettings:
     phone_beam: float = 1e-48
     silence_prob: float = 0.005
     filler_prob: float = 1e-8
+    retry_beam: float = 1e-80
     recognition_beam: float = 1e-20
     recognition_lw: float = 2.0
     phone_insertion_penalty: float = 1.0
+    pronunciation_variants: bool = True
     boundary_offset_s: float = 0.0
     min_voiced_s: float = 0.3
     floor_percentile: float = 10.0
@@ -115,16 +131,16 @@ class AlignmentSettings:
     min_speech_db: float = -60.0
     max_phone_s: float = 1.0
     max_long_word_fraction: float = 0.5
-    min_score_ratio: float = 3.0
+    min_score_per_frame: float = -32.0
     chunk_min_s: float = 15.0
     chunk_max_s: float = 40.0
     pause_s: float = 0.2
     window_margin_words: int = 12
 
     def __post_init__(self) -> None:
-        for name in ("beam", "word_beam", "phone_beam", "silence_prob", "filler_prob", "recognition_beam",
+        for name in ("beam", "word_beam", "phone_beam", "retry_beam", "silence_prob", "filler_prob", "recognition_beam",
                      "recognition_lw", "phone_insertion_penalty", "max_phone_s", "chunk_min_s",
-                     "chunk_max_s", "pause_s", "min_score_ratio"):
+                     "chunk_max_s", "pause_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise InputError(f"AlignmentSettings.{name}={value!r}; expected a positive number")
@@ -140,14 +156,28 @@ class AlignmentSettings:
 
 @dataclass(frozen=True)
 class _Token:
-    """One word of the transcript: its text and its ARPAbet phones with stress."""
+    """One word of the transcript: its text, its ARPAbet phones with stress, and the
+    other pronunciations the aligner may choose (CMUdict's variants)."""
 
     text: str
     phones: tuple[tuple[str, int | None], ...]
+    variants: tuple[tuple[tuple[str, int | None], ...], ...] = ()
 
 
-def transcript_words(text: str) -> list[_Token]:
+def _bases(phones) -> tuple[str, ...]:
+    return tuple(p for p, _ in phones)
+
+
+def transcript_words(text: str, *, variants: bool = False) -> list[_Token]:
     """The transcript's words with their pronunciations, as the TTS would say them.
+
+    Parameters
+    ----------
+    text : str
+        The transcript (normalized by :func:`synth.speech.text.normalize_text`).
+    variants : bool
+        Also give each word CMUdict's other pronunciations (those that differ from the
+        project's in their phones).
 
     Raises
     ------
@@ -163,18 +193,25 @@ def transcript_words(text: str) -> list[_Token]:
     for token in normalize_text(text, is_known=known):
         if isinstance(token, Word):
             pron = pronounce(token.text, lexicon=lexicon)
-            out.append(_Token(token.text, tuple(split_stress(p) for p in pron.phonemes)))
+            phones = tuple(split_stress(p) for p in pron.phonemes)
+            alts: list = []
+            for alt in cmudict_pronunciations(token.text) if variants else ():
+                alt_phones = tuple(split_stress(p) for p in alt)
+                if _bases(alt_phones) not in {_bases(phones)} | {_bases(a) for a in alts}:
+                    alts.append(alt_phones)
+            out.append(_Token(token.text, phones, tuple(alts)))
     if not out:
         raise InputError(f"transcript {text[:60]!r} has no words to align; expected at least one word")
     return out
 
 
-def _config(settings: AlignmentSettings, *, phone_loop: bool):
-    """A PocketSphinx Config for alignment (no dictionary, no LM) or the all-phone search."""
+def _config(settings: AlignmentSettings, *, phone_loop: bool, wide: bool = False):
+    """A PocketSphinx Config for alignment (no dictionary, no LM; ``wide``: the retry beams)
+    or the all-phone search."""
     from pocketsphinx import Config, get_model_path
 
     model = get_model_path()
-    cfg = Config(hmm=os.path.join(model, "en-us", "en-us"), dict=None, lm=None, loglevel="ERROR",
+    cfg = Config(hmm=os.path.join(model, "en-us", "en-us"), dict=None, lm=None, loglevel="FATAL",
                  frate=settings.frame_rate_hz)
     if phone_loop:
         cfg["allphone"] = os.path.join(model, "en-us", "en-us-phone.lm.bin")
@@ -184,7 +221,13 @@ def _config(settings: AlignmentSettings, *, phone_loop: bool):
         cfg["backtrace"] = False
     else:
         cfg["beam"], cfg["wbeam"], cfg["pbeam"] = settings.beam, settings.word_beam, settings.phone_beam
+        if wide:
+            cfg["beam"] = cfg["wbeam"] = cfg["pbeam"] = settings.retry_beam
         cfg["silprob"], cfg["fillprob"] = settings.silence_prob, settings.filler_prob
+        # The lattice best-path rescoring (on by default) leaves hypotheses that the
+        # phone-level pass cannot follow ("Alignment failed in frame ..."): 3 of the 200
+        # GRID fitting utterances and cold_corpus.wav with their own transcripts.
+        cfg["bestpath"] = False
     return cfg
 
 
@@ -213,39 +256,45 @@ class _Aligner:
     tokens: list[_Token]
 
     def __post_init__(self) -> None:
-        from pocketsphinx import Decoder
+        self._decoders: dict[bool, object] = {}
 
-        self.decoder = Decoder(_config(self.settings, phone_loop=False))
-        last = len(self.tokens) - 1
-        for i, tok in enumerate(self.tokens):
-            self.decoder.add_word(f"w{i}", " ".join(p for p, _ in tok.phones), update=i == last)
+    def _decoder(self, wide: bool):
+        """The decoder with the normal (or the wide retry) beams, the transcript in its dictionary."""
+        if wide not in self._decoders:
+            from pocketsphinx import Decoder
 
-    def _phones(self, pcm: bytes, offset_s: float) -> tuple[list[Phone], float, int]:
+            d = Decoder(_config(self.settings, phone_loop=False, wide=wide))
+            entries = [(f"w{i}", tok.phones) for i, tok in enumerate(self.tokens)]
+            entries += [(f"w{i}({k})", alt) for i, tok in enumerate(self.tokens)
+                        for k, alt in enumerate(tok.variants, start=2)]
+            for j, (name, phones) in enumerate(entries):
+                d.add_word(name, " ".join(_bases(phones)), update=j == len(entries) - 1)
+            self._decoders[wide] = d
+        return self._decoders[wide]
+
+    def _phones(self, d, pcm: bytes, offset_s: float) -> tuple[list[Phone], float, int]:
         """Phone-level alignment of the current hypothesis: phones, total score, frames."""
-        d, frate = self.decoder, self.settings.frame_rate_hz
+        frate = self.settings.frame_rate_hz
         d.set_alignment()
         _decode(d, pcm)
         out: list[Phone] = []
         score, frames = 0.0, 0
         for word in d.get_alignment():
-            tok = self.tokens[int(word.name[1:])] if word.name.startswith("w") and word.name[1:].isdigit() else None
+            name, _, alt = word.name.partition("(")
+            tok = self.tokens[int(name[1:])] if name.startswith("w") and name[1:].isdigit() else None
+            pron = None if tok is None else tok.variants[int(alt[:-1]) - 2] if alt else tok.phones
             for k, ph in enumerate(word):
                 a, b = offset_s + ph.start / frate, offset_s + (ph.start + ph.duration) / frate
                 score, frames = score + ph.score, frames + ph.duration
                 if tok is None:
                     out.append(Phone(SILENCE, a, b))
                 else:
-                    base, stress = tok.phones[k]
+                    base, stress = pron[k]
                     out.append(Phone(base, a, b, stress if base in VOWELS else None, tok.text))
         return out, score, frames
 
-    def align(self, chunk: Chunk, first: int, stop: int, *, to_end: bool) -> tuple[list[Phone], int, float] | None:
-        """Align words ``first..`` on a chunk: all up to ``stop`` if ``to_end``, else a prefix.
-
-        Returns (phones, words used, score per frame), or None if the search found no path.
-        """
-        d = self.decoder
-        pcm = _pcm(chunk.samples)
+    def _search(self, d, pcm: bytes, first: int, stop: int, to_end: bool) -> list | None:
+        """The word-level pass: [(token index, variant name, start frame, end frame)] or None."""
         if to_end:
             d.set_align_text(" ".join(f"w{i}" for i in range(first, stop)))
         else:
@@ -258,16 +307,84 @@ class _Aligner:
         hyp = d.hyp()
         if hyp is None or not hyp.hypstr.strip():
             return None
-        used = len(hyp.hypstr.split())
-        phones, score, frames = self._phones(pcm, chunk.start_s)
-        return phones, used, score / max(frames, 1)
+        return [(s.word, s.start_frame, s.end_frame) for s in d.seg()]
 
+    def _try(self, d, chunk: Chunk, pcm: bytes, first: int, stop: int, to_end: bool):
+        """Word pass then phone pass on one chunk; None if the word pass finds no path."""
+        try:
+            segs = self._search(d, pcm, first, stop, to_end)
+        except RuntimeError as exc:
+            logger.debug("chunk %.2f-%.2f s: %s", chunk.start_s, chunk.end_s, exc)
+            return None
+        if segs is None:
+            return None
+        words = [w for w, _, _ in segs if w.startswith("w")]
+        try:
+            phones, score, frames = self._phones(d, pcm, chunk.start_s)
+        except RuntimeError as exc:  # the phone-level pass found no path through the states
+            logger.debug("chunk %.2f-%.2f s: phone pass failed (%s); aligning it piece by piece",
+                         chunk.start_s, chunk.end_s, exc)
+            try:
+                phones, score, frames = self._by_pieces(d, chunk, segs)
+            except RuntimeError as exc2:
+                logger.debug("chunk %.2f-%.2f s: %s", chunk.start_s, chunk.end_s, exc2)
+                return None
+        return phones, len(words), score / max(frames, 1)
 
-def _loop_score(settings: AlignmentSettings, decoder, pcm: bytes) -> float:
-    """Acoustic score per frame of the free phone loop (the confidence test's yardstick)."""
-    _decode(decoder, pcm)
-    total = sum(seg.ascore for seg in decoder.seg())
-    return total / max(decoder.n_frames(), 1)
+    def _by_pieces(self, d, chunk: Chunk, segs: list) -> tuple[list[Phone], float, int]:
+        """Fallback when the phone pass fails on a chunk: split it at the word pass's
+        silences and align each piece's words alone; a piece that fails again gets its
+        words' phones spread evenly over the word pass's word spans.  RuntimeError if
+        more than half the words had to be spread."""
+        frate = self.settings.frame_rate_hz
+        step = RECOGNITION_RATE_HZ // frate
+        pieces: list[list] = [[]]
+        cuts = [0]
+        for word, a, b in segs:
+            if word.startswith("w"):
+                pieces[-1].append((word, a, b))
+            elif word == "<sil>" and b - a >= 4 and pieces[-1]:
+                cuts.append((a + b) // 2)
+                pieces.append([])
+        cuts.append(len(chunk.samples) // step)
+        out, score, frames, spread = [], 0.0, 0, 0
+        for (lo, hi), words in zip(zip(cuts, cuts[1:]), pieces):
+            if not words:
+                continue
+            ids = [int(w.partition("(")[0][1:]) for w, _, _ in words]
+            piece = Chunk(chunk.start_s + lo / frate, chunk.start_s + hi / frate, 0.0,
+                          chunk.samples[lo * step: hi * step], True)
+            pcm = _pcm(piece.samples)
+            try:
+                if self._search(d, pcm, ids[0], ids[-1] + 1, True) is None:
+                    raise RuntimeError("no path")
+                ph, sc, fr = self._phones(d, pcm, piece.start_s)
+                out, score, frames = out + ph, score + sc, frames + fr
+            except RuntimeError:
+                spread += len(words)
+                for (w, a, b), i in zip(words, ids):
+                    out += _spread([self.tokens[i]], chunk.start_s + a / frate, chunk.start_s + (b + 1) / frate)
+        if spread * 2 > sum(len(w) for w in pieces):
+            raise RuntimeError(f"{spread} of {sum(len(w) for w in pieces)} words found no phone-level path")
+        return out, score, frames
+
+    def align(self, chunk: Chunk, first: int, stop: int, *, to_end: bool) -> tuple[list[Phone], int, float] | None:
+        """Align words ``first..`` on a chunk: all up to ``stop`` if ``to_end``, else a prefix.
+
+        The normal beams first; if their search finds no path, the wide retry beams.
+
+        Returns
+        -------
+        (phones, words used, acoustic score per frame), or None if neither search found a path.
+        """
+        pcm = _pcm(chunk.samples)
+        for wide in (False, True):
+            result = self._try(self._decoder(wide), chunk, pcm, first, stop, to_end)
+            if result is not None:
+                return result
+            logger.debug("chunk %.2f-%.2f s found no path with the %s beams", chunk.start_s, chunk.end_s,
+                         "retry" if wide else "normal")
+        return None
 
 
 def _recognized(decoder, chunk: Chunk, frate: int) -> list[Phone]:
@@ -291,6 +408,10 @@ def assemble(phones: Iterable[Phone], *, duration_s: float, boundary_offset_s: f
         Time-ordered phones (absolute times), possibly with gaps or overlaps.
     duration_s : float
         End of the recording.
+    pronunciation_variants : bool
+        Let the aligner choose CMUdict's other pronunciations of a word besides the
+        project's (the phones then come from the variant chosen).  True: without them no
+        beam up to 1e-100 aligned cold_corpus.wav to its transcript; with them 1e-80 does.
     boundary_offset_s : float
         Added to every boundary between two phones (not to 0 or the end).
     """
@@ -368,6 +489,10 @@ def _align_chunks(chunks: Iterable[Chunk], tokens: list[_Token], *, voiced_s: fl
         if left > 0 and (chunk.last or chunk.voiced_s >= settings.min_voiced_s):
             stop = n if chunk.last else min(n, anchor + int(np.ceil(1.3 * expect)) + settings.window_margin_words)
             result = aligner.align(chunk, anchor, stop, to_end=chunk.last)
+            if result is not None and result[2] < settings.min_score_per_frame:
+                logger.debug("chunk %.2f-%.2f s scores %.1f per frame, below %.1f: failed", chunk.start_s,
+                             chunk.end_s, result[2], settings.min_score_per_frame)
+                result = None
             if result is None:
                 failed.append((chunk, anchor, min(n, anchor + max(expect, 1))))
                 anchor = failed[-1][2]
@@ -376,10 +501,10 @@ def _align_chunks(chunks: Iterable[Chunk], tokens: list[_Token], *, voiced_s: fl
                 anchor += result[1]
         if progress is not None:
             progress(int(round(chunk.end_s * 1000)), int(round(total_s * 1000)))
-    if failed and len(failed) == len(set(id(c) for c, _, _ in failed)) and not phones:
-        chunk, first, stop = failed[0]
-        raise AlignmentError(f"transcript does not fit the audio: no alignment of {_words_named(tokens)} "
-                             f"to the recording ({len(failed)} chunk(s) failed, none aligned)")
+    if failed and not phones:
+        raise AlignmentError(f"transcript does not fit the audio: {_words_named(tokens)!r} does not align "
+                             f"to the recording ({len(failed)} chunk(s) failed, none aligned; expected a path "
+                             f"scoring at least {settings.min_score_per_frame} per frame)")
     _check_durations(phones, settings)
     if failed:
         spans = "; ".join(f"{c.start_s:.2f}-{c.end_s:.2f} s: {_words_named(tokens[a:b])}" for c, a, b in failed)
@@ -445,7 +570,7 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
         A text with no pronounceable words, a malformed block.
     """
     rate = RECOGNITION_RATE_HZ
-    tokens = transcript_words(text) if text is not None else None
+    tokens = transcript_words(text, variants=settings.pronunciation_variants) if text is not None else None
     summary = energy_summary(blocks(), rate_hz=rate, floor_percentile=settings.floor_percentile,
                              margin_db=settings.voice_margin_db, min_threshold_db=settings.min_speech_db)
     if duration_s is not None and abs(duration_s - summary.duration_s) > 0.05:
