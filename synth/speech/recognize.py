@@ -127,7 +127,7 @@ class AlignmentSettings:
     boundary_offset_s: float = 0.0
     min_voiced_s: float = 0.3
     floor_percentile: float = 10.0
-    voice_margin_db: float = 15.0
+    voice_margin_db: float = 6.0
     min_speech_db: float = -60.0
     max_phone_s: float = 1.0
     max_long_word_fraction: float = 0.5
@@ -136,6 +136,7 @@ class AlignmentSettings:
     chunk_max_s: float = 40.0
     pause_s: float = 0.2
     window_margin_words: int = 12
+    window_wide: bool = True
 
     def __post_init__(self) -> None:
         for name in ("beam", "word_beam", "phone_beam", "retry_beam", "silence_prob", "filler_prob", "recognition_beam",
@@ -310,9 +311,17 @@ class _Aligner:
         return [(s.word, s.start_frame, s.end_frame) for s in d.seg()]
 
     def _try(self, d, chunk: Chunk, pcm: bytes, first: int, stop: int, to_end: bool):
-        """Word pass then phone pass on one chunk; None if the word pass finds no path."""
+        """Word pass then phone pass on one chunk; None if the word pass finds no path.
+
+        A prefix search (``to_end`` False) finds how many words the chunk holds; those are
+        then aligned as a whole (the phone pass cannot follow a grammar's hypothesis)."""
         try:
             segs = self._search(d, pcm, first, stop, to_end)
+            if segs is not None and not to_end:
+                n = sum(w.startswith("w") for w, _, _ in segs)
+                logger.debug("chunk %.2f-%.2f s holds words %d..%d of the window %d..%d",
+                             chunk.start_s, chunk.end_s, first, first + n, first, stop)
+                segs = self._search(d, pcm, first, first + n, True)
         except RuntimeError as exc:
             logger.debug("chunk %.2f-%.2f s: %s", chunk.start_s, chunk.end_s, exc)
             return None
@@ -378,7 +387,7 @@ class _Aligner:
         (phones, words used, acoustic score per frame), or None if neither search found a path.
         """
         pcm = _pcm(chunk.samples)
-        for wide in (False, True):
+        for wide in ((True,) if not to_end and self.settings.window_wide else (False, True)):
             result = self._try(self._decoder(wide), chunk, pcm, first, stop, to_end)
             if result is not None:
                 return result
