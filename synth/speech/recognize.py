@@ -302,7 +302,7 @@ class _Aligner:
             n = stop - first
             trans = [(j, j + 1, 1.0, f"w{first + j}") for j in range(n)]
             trans += [(j, n + 1, 1.0) for j in range(1, n + 1)]
-            d.set_fsg("window", d.create_fsg("window", 0, n + 1, trans))
+            d.add_fsg("window", d.create_fsg("window", 0, n + 1, trans))
             d.activate_search("window")
         _decode(d, pcm)
         hyp = d.hyp()
