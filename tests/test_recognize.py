@@ -16,7 +16,7 @@ import soundfile as sf
 
 from shared_data import ALIGNED_DIR, GRID_DIR, REPO, needs_shared
 from synth.core.errors import AlignmentError, InputError
-from synth.core.timeline import ARPABET
+from synth.core.timeline import ARPABET, Phone, Timeline
 from synth.speech import recognize
 from synth.speech.recognize import AlignmentSettings, align_recording, align_stream
 
@@ -216,3 +216,81 @@ def test_stream_memory_is_flat_in_length():
     short, long = peak(5), peak(20)  # 15 s, 1 min
     # Holding the recording whole would add 4 bytes per sample: 2.9 MB more for the longer one.
     assert long < 1.2 * short + 100_000, (short, long)
+
+
+def feed_live(recognizer, x, block=1600):
+    """Feed 0.1 s blocks; the phones and, for each, how far behind the audio fed it became final."""
+    phones, lags = [], []
+    for i in range(0, len(x), block):
+        new = recognizer.feed(x[i:i + block])
+        phones += new
+        lags += [min(i + block, len(x)) / 16000 - p.end_s for p in new]
+    return phones + recognizer.finish(), lags
+
+
+@needs_shared(ACOUSTIC)
+def test_live_alignment_of_a_known_text_matches_the_batch_alignment():
+    x, sr, text = acoustic()
+    phones, lags = feed_live(recognize.LiveRecognizer(text=text, final_margin_s=0.3), x)
+    tl = Timeline(tuple(phones))
+    check_contiguous(tl, len(x) / sr)
+    assert len(lags) > 0.9 * len(phones) and min(lags) >= 0.3 - 1e-9
+    err = onset_errors(tl, acoustic_aligned())
+    assert len(err) > 190 and np.median(err) < 0.03
+
+
+@needs_shared(ACOUSTIC)
+def test_live_phone_recognition_is_incremental():
+    x, sr, _ = acoustic()
+    x = x[: 8 * sr]
+    phones, lags = feed_live(recognize.LiveRecognizer(final_margin_s=0.5), x)
+    check_contiguous(Timeline(tuple(phones)), 8.0)
+    assert phones[-1].end_s == pytest.approx(8.0)
+    assert len(lags) > 20 and min(lags) >= 0.5 - 1e-9
+    assert {p.phoneme for p in phones} - {"sil"} <= set(ARPABET)
+
+
+from hypothesis import given, settings as hsettings, strategies as st  # noqa: E402
+
+from synth.speech.chunking import energy_summary, iter_chunks  # noqa: E402
+
+
+def bursts(seed, seconds):
+    """Speech-like bursts (0.3..1.5 s of noise at -20 dBFS) between pauses (0.05..0.6 s)."""
+    rng = np.random.default_rng(seed)
+    out, n = [], int(seconds * 16000)
+    while sum(map(len, out)) < n:
+        out.append(0.1 * rng.standard_normal(int(rng.uniform(0.3, 1.5) * 16000)).astype(np.float32))
+        out.append(0.001 * rng.standard_normal(int(rng.uniform(0.05, 0.6) * 16000)).astype(np.float32))
+    return np.concatenate(out)[:n]
+
+
+@hsettings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), seconds=st.floats(0.5, 20.0), block=st.integers(100, 40_000))
+def test_chunks_cover_the_stream_in_order_within_their_bounds(seed, seconds, block):
+    x = bursts(seed, seconds)
+    summary = energy_summary((x[i:i + block] for i in range(0, len(x), block)), rate_hz=16000,
+                             floor_percentile=10.0, margin_db=6.0, min_threshold_db=-60.0)
+    assert summary.duration_s == pytest.approx(len(x) / 16000)
+    chunks = list(iter_chunks((x[i:i + block] for i in range(0, len(x), block)), rate_hz=16000,
+                              threshold_db=summary.threshold_db, min_s=2.0, max_s=5.0, min_pause_s=0.2,
+                              min_tail_voiced_s=0.3))
+    assert np.array_equal(np.concatenate([c.samples for c in chunks]), x)
+    assert [c.last for c in chunks] == [False] * (len(chunks) - 1) + [True]
+    assert chunks[0].start_s == 0.0 and chunks[-1].end_s == pytest.approx(len(x) / 16000)
+    for a, b in zip(chunks, chunks[1:]):
+        assert a.end_s == b.start_s
+    for c in chunks[:-1]:
+        assert 2.0 - 1e-9 <= c.end_s - c.start_s <= 5.0 + 1e-9
+    assert sum(c.voiced_s for c in chunks) == pytest.approx(summary.voiced_s, abs=0.02)
+
+
+@given(st.lists(st.tuples(st.sampled_from(["AA", "B", "sil", "M"]), st.floats(-1.0, 12.0), st.floats(0.0, 2.0)),
+                max_size=30),
+       st.floats(0.1, 12.0), st.floats(-0.05, 0.05))
+def test_assemble_is_contiguous_from_zero_to_the_end(rows, duration, offset):
+    phones = sorted((Phone(p, max(a, 0.0), max(a, 0.0) + d) for p, a, d in rows), key=lambda p: p.start_s)
+    tl = recognize.assemble(phones, duration_s=duration, boundary_offset_s=offset)
+    check_contiguous(tl, duration)
+    assert all(p.end_s > p.start_s for p in tl.phones) or len(tl.phones) == 1
+    assert not any(a.phoneme == b.phoneme == "sil" for a, b in zip(tl.phones, tl.phones[1:]))

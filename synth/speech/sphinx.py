@@ -1,0 +1,219 @@
+"""PocketSphinx's side of the recogniser: settings, decoder configuration, the transcript's words.
+
+Shared by :mod:`synth.speech.recognize` (alignment of whole recordings) and
+:mod:`synth.speech.live` (incremental recognition).  PocketSphinx is imported inside
+functions only, so importing this module stays cheap.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from synth.core.errors import InputError
+from synth.core.timeline import ARPABET
+from .lexicon import cmudict_lookup, cmudict_pronunciations, curated_lexicon, pronounce, split_stress
+from .text import Word, normalize_text
+
+#: Sample rate of the acoustic model, in Hz; audio is resampled to it for recognition only.
+RECOGNITION_RATE_HZ = 16000
+
+ARPABET_SET = frozenset(ARPABET)
+
+
+@dataclass(frozen=True)
+class AlignmentSettings:
+    """Decoder options and failure thresholds.
+
+    Decoder options (passed to PocketSphinx's ``Config``; see its documentation):
+
+    Attributes
+    ----------
+    frame_rate_hz : int
+        Analysis frames per second (``-frate``); the acoustic model is trained at 100.
+    beam, word_beam, phone_beam : float
+        Pruning beams of the alignment and word-grammar searches (``-beam``, ``-wbeam``,
+        ``-pbeam``); PocketSphinx's defaults.
+    silence_prob, filler_prob : float
+        Probability of an optional silence / filler between words (``-silprob``,
+        ``-fillprob``); PocketSphinx's defaults.
+    retry_beam : float
+        ``-beam``, ``-wbeam`` and ``-pbeam`` of a second search when the first finds no
+        path.  1e-80: the widest power of ten tried (1e-48..1e-100) that the default
+        beams failed and this aligned cold_corpus.wav (noisy, a speaker with a cold)
+        with its transcript; it costs about 2.5 times the default beams there.
+    recognition_beam : float
+        ``-beam`` and ``-pbeam`` of the all-phone search (CMU's recommended 1e-20).
+    recognition_lw : float
+        Phone language-model weight (``-lw``) of the all-phone search (CMU's 2.0).
+    phone_insertion_penalty : float
+        ``-pip`` of the all-phone search (1.0: none).
+    pronunciation_variants : bool
+        Let the aligner choose CMUdict's other pronunciations of a word besides the
+        project's (the phones then come from the variant chosen).  True: without them no
+        beam up to 1e-100 aligned cold_corpus.wav to its transcript; with them 1e-80 does.
+    boundary_offset_s : float
+        Added to every aligned boundary between two phones (seconds; 0: none).
+
+    Failure thresholds:
+
+    min_voiced_s : float
+        Less speech than this (seconds of 10 ms frames above the speech threshold) is
+        "no speech".  Set at 0.3 s: one short word; the shortest GRID fitting utterance
+        has about 1.2 s above threshold.
+    floor_percentile, voice_margin_db, min_speech_db : float
+        The speech threshold: the ``floor_percentile`` percentile of frame levels (the
+        noise floor) plus ``voice_margin_db``, never below ``min_speech_db`` dBFS.
+        10 %, 15 dB, -60 dBFS: set on acoustic_corpus.wav and GRID fitting audio, whose
+        pauses sit 20..40 dB below their vowels.
+    max_phone_s : float
+        An aligned phone longer than this (seconds) is implausible ...
+    max_long_word_fraction : float
+        ... and more than this fraction of the words having such a phone means the
+        transcript does not fit (0.5: "most words").
+    min_score_per_frame : float
+        The confidence test: a chunk whose phone-level alignment scores less than this
+        per 10 ms frame (PocketSphinx's acoustic score, as ``get_alignment`` reports it)
+        has failed.  -32: every right transcript scores above -26 (the 200 GRID s1
+        fitting utterances -18.6..-5.4, acoustic_corpus -17.5, cold_corpus -25.3); of
+        those utterances with another fitting utterance's transcript (same grammar and
+        vocabulary: the hardest mismatch), 3.5 % find no path and 18 % more score below
+        -32; an unrelated English sentence finds no path on any of 50.  (A free phone
+        loop's score as the yardstick did not separate them better across the corpora.)
+    chunk_min_s, chunk_max_s : float
+        Chunk length bounds for long recordings, in seconds.
+    pause_s : float
+        Shortest pause at which a chunk is cut, in seconds.
+    window_margin_words : int
+        Words beyond a chunk's expected share that its grammar may consume.
+    """
+
+    frame_rate_hz: int = 100
+    beam: float = 1e-48
+    word_beam: float = 7e-29
+    phone_beam: float = 1e-48
+    silence_prob: float = 0.005
+    filler_prob: float = 1e-8
+    retry_beam: float = 1e-80
+    recognition_beam: float = 1e-20
+    recognition_lw: float = 2.0
+    phone_insertion_penalty: float = 1.0
+    pronunciation_variants: bool = True
+    boundary_offset_s: float = 0.0
+    min_voiced_s: float = 0.3
+    floor_percentile: float = 10.0
+    voice_margin_db: float = 6.0
+    min_speech_db: float = -60.0
+    max_phone_s: float = 1.0
+    max_long_word_fraction: float = 0.5
+    min_score_per_frame: float = -32.0
+    chunk_min_s: float = 15.0
+    chunk_max_s: float = 40.0
+    pause_s: float = 0.2
+    window_margin_words: int = 12
+    window_wide: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("beam", "word_beam", "phone_beam", "retry_beam", "silence_prob", "filler_prob", "recognition_beam",
+                     "recognition_lw", "phone_insertion_penalty", "max_phone_s", "chunk_min_s",
+                     "chunk_max_s", "pause_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise InputError(f"AlignmentSettings.{name}={value!r}; expected a positive number")
+        if not isinstance(self.frame_rate_hz, int) or not 50 <= self.frame_rate_hz <= 200:
+            raise InputError(f"AlignmentSettings.frame_rate_hz={self.frame_rate_hz!r}; expected an integer 50..200")
+        if self.chunk_min_s >= self.chunk_max_s:
+            raise InputError(f"AlignmentSettings chunk_min_s={self.chunk_min_s} >= chunk_max_s={self.chunk_max_s}; "
+                             "expected min < max")
+        if not 0 < self.max_long_word_fraction <= 1:
+            raise InputError(f"AlignmentSettings.max_long_word_fraction={self.max_long_word_fraction!r}; "
+                             "expected a fraction in (0, 1]")
+
+
+@dataclass(frozen=True)
+class Token:
+    """One word of the transcript: its text, its ARPAbet phones with stress, and the
+    other pronunciations the aligner may choose (CMUdict's variants)."""
+
+    text: str
+    phones: tuple[tuple[str, int | None], ...]
+    variants: tuple[tuple[tuple[str, int | None], ...], ...] = ()
+
+
+def phone_names(phones) -> tuple[str, ...]:
+    return tuple(p for p, _ in phones)
+
+
+def transcript_words(text: str, *, variants: bool = False) -> list[Token]:
+    """The transcript's words with their pronunciations, as the TTS would say them.
+
+    Parameters
+    ----------
+    text : str
+        The transcript (normalized by :func:`synth.speech.text.normalize_text`).
+    variants : bool
+        Also give each word CMUdict's other pronunciations (those that differ from the
+        project's in their phones).
+
+    Raises
+    ------
+    InputError
+        If the text has no words, or a word cannot be pronounced.
+    """
+    lexicon = curated_lexicon()
+
+    def known(word: str) -> bool:
+        return word in lexicon or cmudict_lookup(word) is not None
+
+    out = []
+    for token in normalize_text(text, is_known=known):
+        if isinstance(token, Word):
+            pron = pronounce(token.text, lexicon=lexicon)
+            phones = tuple(split_stress(p) for p in pron.phonemes)
+            alts: list = []
+            for alt in cmudict_pronunciations(token.text) if variants else ():
+                alt_phones = tuple(split_stress(p) for p in alt)
+                if phone_names(alt_phones) not in {phone_names(phones)} | {phone_names(a) for a in alts}:
+                    alts.append(alt_phones)
+            out.append(Token(token.text, phones, tuple(alts)))
+    if not out:
+        raise InputError(f"transcript {text[:60]!r} has no words to align; expected at least one word")
+    return out
+
+
+def decoder_config(settings: AlignmentSettings, *, phone_loop: bool, wide: bool = False):
+    """A PocketSphinx Config for alignment (no dictionary, no LM; ``wide``: the retry beams)
+    or the all-phone search."""
+    from pocketsphinx import Config, get_model_path
+
+    model = get_model_path()
+    cfg = Config(hmm=os.path.join(model, "en-us", "en-us"), dict=None, lm=None, loglevel="FATAL",
+                 frate=settings.frame_rate_hz)
+    if phone_loop:
+        cfg["allphone"] = os.path.join(model, "en-us", "en-us-phone.lm.bin")
+        cfg["beam"] = cfg["pbeam"] = settings.recognition_beam
+        cfg["lw"] = settings.recognition_lw
+        cfg["pip"] = settings.phone_insertion_penalty
+        cfg["backtrace"] = False
+    else:
+        cfg["beam"], cfg["wbeam"], cfg["pbeam"] = settings.beam, settings.word_beam, settings.phone_beam
+        if wide:
+            cfg["beam"] = cfg["wbeam"] = cfg["pbeam"] = settings.retry_beam
+        cfg["silprob"], cfg["fillprob"] = settings.silence_prob, settings.filler_prob
+        # The lattice best-path rescoring (on by default) leaves hypotheses that the
+        # phone-level pass cannot follow ("Alignment failed in frame ..."): 3 of the 200
+        # GRID fitting utterances and cold_corpus.wav with their own transcripts.
+        cfg["bestpath"] = False
+    return cfg
+
+
+def pcm16(samples: np.ndarray) -> bytes:
+    """float [-1, 1] -> 16-bit little-endian PCM bytes."""
+    return (np.clip(samples, -1.0, 1.0) * 32767.0).astype("<i2").tobytes()
+
+
+def decode(decoder, pcm: bytes) -> None:
+    decoder.start_utt()
+    decoder.process_raw(pcm, full_utt=True)
+    decoder.end_utt()
