@@ -294,3 +294,19 @@ def test_assemble_is_contiguous_from_zero_to_the_end(rows, duration, offset):
     check_contiguous(tl, duration)
     assert all(p.end_s > p.start_s for p in tl.phones) or len(tl.phones) == 1
     assert not any(a.phoneme == b.phoneme == "sil" for a, b in zip(tl.phones, tl.phones[1:]))
+
+
+def test_most_words_with_an_overlong_phone_do_not_fit():
+    ok = [Phone("B", 0.0, 0.1, None, "bin"), Phone("IH", 0.1, 1.3, 1, "bin"), Phone("sil", 1.3, 3.0),
+          Phone("N", 3.0, 3.1, None, "now"), Phone("AW", 3.1, 3.3, 1, "now")]
+    recognize._check_durations(ok, AlignmentSettings())  # one word of two: not most
+    bad = ok[:3] + [Phone("N", 3.0, 4.2, None, "now"), Phone("AW", 4.2, 4.3, 1, "now")]
+    with pytest.raises(AlignmentError, match=r"100% of the words have a phone longer than 1.0 s"):
+        recognize._check_durations(bad, AlignmentSettings())
+
+
+def test_settings_are_validated():
+    with pytest.raises(InputError, match="beam"):
+        AlignmentSettings(beam=0.0)
+    with pytest.raises(InputError, match="chunk_min_s"):
+        AlignmentSettings(chunk_min_s=50.0, chunk_max_s=40.0)

@@ -18,8 +18,17 @@ A recording is processed as a stream (:func:`align_stream`):
    share of the words: the words left, in proportion to the chunk's share of the speech
    left, plus a margin, form a linear finite-state grammar anchored at the previous
    chunk's last word that may stop after any word; the words it decodes are then aligned
-   at the phone level (``set_alignment``).  The last chunk is forced to take every word
-   left (``set_align_text``).  A recording no longer than ``chunk_max_s`` is one chunk.
+   at the phone level (``set_align_text``, then ``set_alignment``).  The last chunk is
+   forced to take every word left.  A recording no longer than ``chunk_max_s`` is one
+   chunk.
+
+Each search runs with the normal beams, then, if it finds no path, with the wide retry
+beams.  If the phone-level pass cannot follow a word-level path, the chunk is re-aligned
+piece by piece between the word pass's silences.  A chunk fails when no path is found or
+its acoustic score per frame is below ``min_score_per_frame``; the whole alignment fails
+when most words have a phone over ``max_phone_s``.  Settings, decoder configuration and
+the transcript's words are in :mod:`synth.speech.sphinx`; :class:`LiveRecognizer` (in
+:mod:`synth.speech.live`) is re-exported here.
 
 PocketSphinx is imported inside functions only, so importing the package stays cheap.
 """

@@ -60,15 +60,20 @@ class AlignmentSettings:
 
     min_voiced_s : float
         Less speech than this (seconds of 10 ms frames above the speech threshold) is
-        "no speech".  Set at 0.3 s: one short word; the shortest GRID fitting utterance
-        has about 1.2 s above threshold.
+        "no speech".  0.3 s, about one short word: the 200 GRID s1 fitting utterances
+        have 1.89..2.9 s above the threshold (median 2.16), acoustic_corpus 16.4 s,
+        cold_corpus 15.3 s; digital silence, dither and steady white noise have 0.
     floor_percentile, voice_margin_db, min_speech_db : float
         The speech threshold: the ``floor_percentile`` percentile of frame levels (the
         noise floor) plus ``voice_margin_db``, never below ``min_speech_db`` dBFS.
-        10 %, 15 dB, -60 dBFS: set on acoustic_corpus.wav and GRID fitting audio, whose
-        pauses sit 20..40 dB below their vowels.
+        10 %, 6 dB, -60 dBFS: in acoustic_corpus.wav the median 10 ms frame of the
+        reference alignment's silences is only 6 dB below that of its phones (cold_corpus
+        0.9 dB; GRID fitting utterances against the speaker-HMM phones median 18 dB,
+        -0.4..24.6), so a wider margin loses most speech.
     max_phone_s : float
-        An aligned phone longer than this (seconds) is implausible ...
+        An aligned phone longer than this (seconds) is implausible ... (1.0 s: the
+        longest non-silence phone aligned with the right transcript is 0.78 s over the
+        200 GRID fitting utterances, 0.56 s in acoustic_corpus, 0.57 s in cold_corpus)
     max_long_word_fraction : float
         ... and more than this fraction of the words having such a phone means the
         transcript does not fit (0.5: "most words").
@@ -82,11 +87,18 @@ class AlignmentSettings:
         -32; an unrelated English sentence finds no path on any of 50.  (A free phone
         loop's score as the yardstick did not separate them better across the corpora.)
     chunk_min_s, chunk_max_s : float
-        Chunk length bounds for long recordings, in seconds.
+        Chunk length bounds for long recordings, in seconds.  15..40 s: a chunk of
+        16 kHz float32 is at most 2.6 MB and the decoder's own state grows with it; the
+        MFA recordings (26.7 s, 25.7 s) align whole, and split into 4..8 s chunks their
+        phone onsets move by a median of 10 ms (tests/test_recognize.py).
     pause_s : float
         Shortest pause at which a chunk is cut, in seconds.
     window_margin_words : int
-        Words beyond a chunk's expected share that its grammar may consume.
+        Words beyond 1.3 times a chunk's expected share that its grammar may consume.
+    window_wide : bool
+        Run a chunk's prefix search with the retry beams directly: with the normal
+        beams it stopped early in cold_corpus.wav split into 4..8 s chunks, starving the
+        later chunks of words.
     """
 
     frame_rate_hz: int = 100
