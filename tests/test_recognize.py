@@ -200,10 +200,10 @@ def test_stream_memory_is_flat_in_length():
     settings = AlignmentSettings(chunk_min_s=3.0, chunk_max_s=6.0)
 
     def peak(repeats):
-        def blocks():  # the recording is never held whole: one utterance, played `repeats` times
+        def blocks():  # fresh arrays, as a file reader yields: one utterance, `repeats` times
             for _ in range(repeats):
                 for i in range(0, len(x), 4000):
-                    yield x[i:i + 4000]
+                    yield x[i:i + 4000].copy()
 
         tracemalloc.start()
         tl = align_stream(blocks, text=" ".join([text] * repeats), settings=settings)
