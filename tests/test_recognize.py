@@ -310,3 +310,18 @@ def test_settings_are_validated():
         AlignmentSettings(beam=0.0)
     with pytest.raises(InputError, match="chunk_min_s"):
         AlignmentSettings(chunk_min_s=50.0, chunk_max_s=40.0)
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/index.csv")
+def test_any_rate_and_channel_count_is_resampled_for_recognition_only():
+    from scipy.signal import resample_poly
+
+    x, sr, text = grid("bbal6n")
+    stereo = np.stack([resample_poly(x, 441, 160), 0.5 * resample_poly(x, 441, 160)], axis=1)
+    tl = align_recording(stereo, sample_rate_hz=44100, text=text)
+    check_contiguous(tl, len(stereo) / 44100)
+    err = onset_errors(tl, align_recording(x, sample_rate_hz=sr, text=text))
+    assert len(err) == sum(len(t.phones) for t in recognize.transcript_words(text))
+    assert np.median(err) <= 0.01
+    with pytest.raises(InputError, match="sample_rate_hz"):
+        align_recording(x, sample_rate_hz=0, text=text)

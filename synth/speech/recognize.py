@@ -460,5 +460,7 @@ def align_recording(audio: np.ndarray, *, sample_rate_hz: int, text: str | None 
     def blocks():
         return (x[i:i + block] for i in range(0, len(x), block))
 
-    return align_stream(blocks, duration_s=len(x) / RECOGNITION_RATE_HZ, text=text, allow_partial=allow_partial,
-                        settings=settings, progress=progress)
+    timeline = align_stream(blocks, duration_s=len(x) / RECOGNITION_RATE_HZ, text=text,
+                            allow_partial=allow_partial, settings=settings, progress=progress)
+    # Resampling rounds the length to whole 16 kHz samples: end on the original's clock.
+    return assemble(timeline.phones, duration_s=len(audio) / sample_rate_hz)
