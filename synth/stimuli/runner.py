@@ -28,6 +28,8 @@ Spec schema
       - {id: ba, text: ba}
       - {id: bsyl, phonemes: "B AA1"}  # ARPAbet, never with a carrier
       - {id: cat, text: cat, carrier: null}  # no carrier for this one
+      - {id: take1, recording: take1.wav, text: "the words"}  # a recording, the text aligned to it
+      - {id: take2, recording: take2.flac}  # no text: the recording's phones are recognised
     conditions:                    # a block, or a list of blocks; each block crosses its factors
       - name: congruent            # optional block name
         items: [ba, ga]            # default: all items ...
@@ -50,6 +52,12 @@ Outputs: ``<video_dir>/<id>.mp4``, ``<wav_dir>/<id>.wav`` (not for ``v``), where
 ``<item>_<modality>_<level>_<variant>_r<rep>_<hash8>`` (a McGurk item is ``audio+video``,
 the level ``quiet`` or e.g. ``whitem6db``) and the hash covers every parameter the samples
 and frames depend on, so a changed spec regenerates exactly the changed stimuli.
+
+Recordings: a ``recording`` item (a path relative to the spec's folder, any format ``say --audio``
+reads) is aligned to its ``text`` or, without text, its phones are recognised, by the library call
+of ``say --audio`` (:func:`synth.pipeline.align_file`); its audio is mixed to mono and resampled
+to the synthesizer's rate.  Carriers and ``rate_wpm`` do not apply to it; its hash covers the
+file's bytes and the text, so an edited take regenerates its stimuli.
 
 Reproducibility: espeak-ng keeps state across syntheses in one process, so every item's
 speech is synthesized in its own fresh process (forked from a forkserver that imported the
@@ -224,7 +232,7 @@ def _config(spec: Spec, out_dir: Path) -> dict:
     return {"out_dir": str(out_dir), "fps": spec.fps, "size": spec.size, "quality": spec.quality,
             "a_video": spec.a_video, "speech_dbfs": spec.speech_dbfs, "ramp_s": spec.ramp_s,
             "peak_dbfs": spec.peak_dbfs, "video_dir": spec.video_dir, "wav_dir": spec.wav_dir,
-            "items": {k: (v.text or v.phonemes) for k, v in spec.items.items()},
+            "items": {k: (v.text or v.phonemes or Path(v.recording).name) for k, v in spec.items.items()},
             # the first word of each item's target (phoneme items: none), to find its release
             "targets": {k: (v.target.split()[0] if v.text else None) for k, v in spec.items.items()}}
 

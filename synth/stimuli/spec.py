@@ -37,7 +37,7 @@ TOP_KEYS = ("seed", "render", "levels", "output", "carrier", "items", "condition
 RENDER_KEYS = ("fps", "size", "quality", "voice", "a_video")
 LEVEL_KEYS = ("speech_dbfs", "ramp_ms", "peak_dbfs")
 OUTPUT_KEYS = ("video_dir", "wav_dir", "lists_dir")
-ITEM_KEYS = ("id", "text", "phonemes", "carrier")
+ITEM_KEYS = ("id", "text", "phonemes", "recording", "carrier")
 BLOCK_KEYS = ("name", "items", "pairs", "modality", "noise", "snr_db", "babble_talkers", "variants",
               "repetitions")
 PAIR_KEYS = ("audio", "video")
@@ -47,12 +47,15 @@ LIST_KEYS = ("design", "participants", "seed")
 
 @dataclass(frozen=True)
 class Item:
-    """One speech item: ``text`` (with its carrier already applied) or ARPAbet ``phonemes``."""
+    """One speech item: ``text`` (with its carrier already applied), ARPAbet ``phonemes``, or a
+    ``recording`` (an absolute path) with its optional transcript ``text``."""
 
     id: str
     text: str | None
     phonemes: str | None
-    target: str  # the word/syllable itself, without the carrier
+    target: str  # the word/syllable itself, without the carrier ("" for a recording without text)
+    recording: str | None = None
+    recording_sha256: str | None = None
 
 
 @dataclass(frozen=True)
@@ -156,7 +159,7 @@ def _list_of(c: Checker, path: tuple, default) -> list:
     return value
 
 
-def _parse_items(c: Checker, default_carrier: str | None) -> dict[str, Item]:
+def _parse_items(c: Checker, default_carrier: str | None, base_dir: Path) -> dict[str, Item]:
     raw = c.get(("items",))
     if not isinstance(raw, list) or not raw:
         raise c.doc.error(("items",), f"expected a non-empty list of items, got {raw!r}")
@@ -167,6 +170,9 @@ def _parse_items(c: Checker, default_carrier: str | None) -> dict[str, Item]:
         iid = _name(c, p + ("id",), "item id")
         if iid in items:
             raise c.doc.error(p + ("id",), f"item id {iid!r} is used twice; expected unique ids")
+        if "recording" in raw[i]:
+            items[iid] = _recording_item(c, p, iid, base_dir)
+            continue
         has_text, has_ph = "text" in raw[i], "phonemes" in raw[i]
         if has_text == has_ph:
             raise c.doc.error(p, "expected exactly one of 'text' or 'phonemes'")
@@ -193,6 +199,29 @@ def _parse_items(c: Checker, default_carrier: str | None) -> dict[str, Item]:
                                                     "write the carrier's ARPAbet into 'phonemes'")
             items[iid] = Item(iid, None, ph, ph)
     return items
+
+
+def _recording_item(c: Checker, p: tuple, iid: str, base_dir: Path) -> Item:
+    """An item that animates a recording: aligned to its ``text``, or its phones recognised."""
+    raw = c.get(p)
+    if "phonemes" in raw:
+        raise c.doc.error(p + ("phonemes",), "a recording item takes its phones from the recording; "
+                                             "expected 'recording' with an optional 'text', not 'phonemes'")
+    if raw.get("carrier") is not None:
+        raise c.doc.error(p + ("carrier",), "a recording cannot be given a carrier phrase; expected the "
+                                            "carrier to be spoken in the recording and written in 'text'")
+    value = c.string(p + ("recording",))
+    path = Path(value).expanduser()
+    path = path if path.is_absolute() else base_dir / path
+    if not path.is_file():
+        raise c.doc.error(p + ("recording",), f"recording {value!r} is not a file ({str(path)!r}); expected "
+                                              "an audio file, relative paths taken from the spec's folder")
+    text = None
+    if "text" in raw:
+        text = c.string(p + ("text",))
+        if not text.strip():
+            raise c.doc.error(p + ("text",), "expected non-blank text (or no 'text' to recognise the phones)")
+    return Item(iid, text, None, text or "", recording=str(path.resolve()), recording_sha256=_file_sha(str(path)))
 
 
 def _parse_variant(c: Checker, path: tuple, base_dir: Path, index: int) -> Variant:
@@ -229,8 +258,11 @@ def _file_sha(path: str | None) -> str | None:
 
 
 def speech_key(item: Item, *, voice: str, rate_wpm: float) -> str:
-    """Cache key of an item's synthesized speech."""
-    blob = json.dumps([GENERATOR_VERSION, item.text, item.phonemes, voice, float(rate_wpm)])
+    """Cache key of an item's synthesized speech (a recording's: its bytes and its transcript)."""
+    if item.recording is not None:
+        blob = json.dumps([GENERATOR_VERSION, "recording", item.recording_sha256, item.text])
+    else:
+        blob = json.dumps([GENERATOR_VERSION, item.text, item.phonemes, voice, float(rate_wpm)])
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
@@ -251,7 +283,7 @@ def spec_from_doc(doc: YamlDoc, *, base_dir: Path) -> Spec:
     video_dir = _safe_subdir(c, ("output", "video_dir"), "stimuli")
     wav_dir = _safe_subdir(c, ("output", "wav_dir"), "stimuli")
     lists_dir = _safe_subdir(c, ("output", "lists_dir"), "lists")
-    items = _parse_items(c, _default_carrier(c))
+    items = _parse_items(c, _default_carrier(c), base_dir)
     stimuli = _plan_blocks(c, items, base_dir, seed=seed, **render, **loudness)
     c.mapping(("lists",), allowed=LIST_KEYS, default=None)
     design = c.string(("lists", "design"), choices=LIST_DESIGNS, default="latin-square")
@@ -411,6 +443,8 @@ def _block_variants(c: Checker, bp: tuple, block: dict, base_dir: Path) -> list[
 
 
 def _has_consonant(item: Item) -> bool:
+    if item.recording is not None and item.text is None:
+        return True  # recognised phones are known only after alignment, where they are checked again
     if item.phonemes is not None:
         phones = [p.rstrip("012") for w in parse_phoneme_string(item.phonemes) for p in
                   (w.split() if isinstance(w, str) else w)]

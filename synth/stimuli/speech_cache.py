@@ -1,4 +1,5 @@
-"""Each item's synthesized speech, made once in a fresh process and cached under the output folder.
+"""Each item's speech (synthesized, or a recording aligned), made once in a fresh process and cached
+under the output folder.
 
 espeak-ng keeps state across syntheses in one process, so every item's speech is synthesized
 in its own process, forked from a forkserver that imported the package (and loaded the
@@ -29,16 +30,41 @@ def cache_path(out_dir: Path, key: str) -> Path:
 
 
 def synthesize_to_cache(job: tuple) -> str:
-    """Pool task (a fresh process each): synthesize one item's speech and cache it."""
-    from ..speech import tts
-    key, text, phonemes, voice, rate_wpm, path = job
-    tl = tts.synthesize(text, phonemes=phonemes, voice=voice, rate_wpm=rate_wpm)
+    """Pool task (a fresh process each): synthesize one item's speech, or align its recording,
+    and cache it."""
+    key, text, phonemes, recording, voice, rate_wpm, path = job
+    if recording is not None:
+        tl = recorded_speech(recording, text=text)
+    else:
+        from ..speech import tts
+        tl = tts.synthesize(text, phonemes=phonemes, voice=voice, rate_wpm=rate_wpm)
     phones = json.dumps([[p.phoneme, p.start_s, p.end_s, p.stress, p.word] for p in tl.phones])
     with atomic_output(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(fh, audio=np.asarray(tl.audio, np.float32), rate=np.int64(tl.sample_rate_hz),
                      phones=np.array(phones))
     return key
+
+
+def recorded_speech(recording: str | Path, *, text: str | None) -> Timeline:
+    """A recording's timeline with its audio: ``text`` aligned to it, or (None) its phones recognised.
+
+    The alignment is the library call ``say --audio`` makes (:func:`synth.pipeline.align_file`).
+    The audio is mixed to mono and resampled to the synthesizer's rate, so that recorded and
+    synthesized items share one clock in babble and speech-shaped noise.
+
+    Raises
+    ------
+    InputError
+        The recording is unreadable; ``AlignmentError`` when the text does not fit the audio or
+        there is no speech.
+    """
+    from ..output.audio import read_audio
+    from ..pipeline import align_file
+    from ..speech import espeak
+    timeline = align_file(recording, text=text)
+    audio, rate = read_audio(recording, sample_rate_hz=espeak.sample_rate_hz())
+    return Timeline(timeline.phones, audio, rate)
 
 
 def load_speech(out_dir: Path, key: str) -> Timeline:
@@ -82,7 +108,8 @@ def speech_jobs(spec: Spec, stimuli: list[Stimulus], out_dir: Path) -> list[tupl
     for key in sorted(need):
         if not cache_path(out_dir, key).is_file():
             item, rate = by_key[key]
-            jobs.append((key, item.text, item.phonemes, spec.voice, rate, str(cache_path(out_dir, key))))
+            jobs.append((key, item.text, item.phonemes, item.recording, spec.voice, rate,
+                         str(cache_path(out_dir, key))))
     return jobs
 
 
