@@ -65,14 +65,16 @@ def split_ids() -> tuple[list[str], list[str]]:
 
 
 def synthesize(uid: str, model: str, params=coarticulation.DEFAULT, *, fps: float | None = None,
-               visemes: str | None = None, segments: int | None = None):
+               visemes: str | None = None, segments: int | None = None, timeline=None):
     """(track, synthesized points (F, 7, 2), the face's rest offset (7, 2), timeline, times (F,)).
+
+    ``timeline`` drives the lips instead of the speaker-HMM alignment (bench/recording_fidelity.py).
 
     The model is symmetric and the face is not: measured points are compared with the
     synthesized points plus the offset; the model's own closure with the points alone.
     """
     track = read_track(GRID / "tracks" / f"{uid}.csv")
-    timeline = read_timing(PHONES / f"{uid}.lab")
+    timeline = read_timing(PHONES / f"{uid}.lab") if timeline is None else timeline
     net = network_for_track(track.rest_mm, segments=segments)
     table = load_visemes(net.controls, visemes)
     times = track.times_s if fps is None else np.arange(0.0, timeline.duration_s, 1.0 / fps)
@@ -85,13 +87,16 @@ def synthesize(uid: str, model: str, params=coarticulation.DEFAULT, *, fps: floa
     return track, net.landmarks(X), rest_offset_mm(net, track.rest_mm), timeline, times
 
 
-def _one(uid, model, params, visemes, segments=None):
+def _one(uid, model, params, visemes, segments=None, timelines=None):
     """Measured and synthesized measures of one utterance, and its bilabial closures."""
-    track, P, offset, timeline, _ = synthesize(uid, model, params, visemes=visemes, segments=segments)
+    given = None if timelines is None else timelines[uid]
+    track, P, offset, timeline, _ = synthesize(uid, model, params, visemes=visemes, segments=segments,
+                                               timeline=given)
     ok = track.valid
     closures = []
     if any(p.phoneme in BILABIALS for p in timeline.phones):
-        _, P100, _, _, t100 = synthesize(uid, model, params, fps=100.0, visemes=visemes, segments=segments)
+        _, P100, _, _, t100 = synthesize(uid, model, params, fps=100.0, visemes=visemes, segments=segments,
+                                         timeline=given)
         ap = measures(P100)["inner_aperture"]
         for ph in timeline.phones:
             if ph.phoneme in BILABIALS:
@@ -100,10 +105,14 @@ def _one(uid, model, params, visemes, segments=None):
     return measures(track.points_mm[ok]), measures(P[ok] + offset), closures
 
 
-def evaluate(ids, model, params=coarticulation.DEFAULT, *, visemes=None, pool=None, segments=None):
+def evaluate(ids, model, params=coarticulation.DEFAULT, *, visemes=None, pool=None, segments=None,
+             timelines=None):
+    """Pooled r and RMSE per measure, and closures; ``timelines`` {id: Timeline} replaces the
+    speaker-HMM alignments."""
     meas, synth = {m: [] for m in MEASURES}, {m: [] for m in MEASURES}
     closures = []
-    run = functools.partial(_one, model=model, params=params, visemes=visemes, segments=segments)
+    run = functools.partial(_one, model=model, params=params, visemes=visemes, segments=segments,
+                            timelines=timelines)
     for a, b, c in (pool.map(run, ids) if pool is not None else map(run, ids)):
         for m in MEASURES:
             meas[m].append(a[m]); synth[m].append(b[m])

@@ -139,6 +139,21 @@ def apply(anim: Animator, event) -> None:
         anim.append_phones(event)
 
 
+def write_final(anim: Animator, writer: Writer) -> None:
+    """Write every frame whose posture is final by now (examples/stream_recording.py too)."""
+    while writer.k / writer.fps <= anim.final_until_s:
+        writer.write_next()
+    writer.out.flush()
+
+
+def write_rest(anim: Animator, writer: Writer) -> None:
+    """End of input: close the Animator and write the remaining frames."""
+    anim.close()
+    while not writer.done():
+        writer.write_next()
+    writer.out.flush()
+
+
 def run_as_fast_as_input(anim: Animator, writer: Writer, lines) -> None:
     for lineno, line in enumerate(lines, 1):
         event = parse_line(line, lineno)
@@ -147,13 +162,8 @@ def run_as_fast_as_input(anim: Animator, writer: Writer, lines) -> None:
         apply(anim, event)
         if event == END:
             break
-        while writer.k / writer.fps <= anim.final_until_s:
-            writer.write_next()
-        writer.out.flush()
-    anim.close()
-    while not writer.done():
-        writer.write_next()
-    writer.out.flush()
+        write_final(anim, writer)
+    write_rest(anim, writer)
 
 
 def run_realtime(anim: Animator, writer: Writer, stdin, delay_s: float) -> None:
@@ -188,39 +198,37 @@ def run_realtime(anim: Animator, writer: Writer, stdin, delay_s: float) -> None:
         writer.out.flush()
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_stream_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options every posture stream takes: frame rate, look-ahead, expression, verbosity."""
     parser.add_argument("--fps", type=float, default=30.0, help="frame rate, 1-240 (default 30)")
-    parser.add_argument("--realtime", action="store_true", help="pace frames to the wall clock")
-    parser.add_argument("--delay-s", type=float, default=0.0,
-                        help="with --realtime: start the clock this long after the first input line")
     parser.add_argument("--lookahead-s", type=float, default=DEFAULT_LOOKAHEAD_S,
                         help=f"the model's look-ahead bound (default {DEFAULT_LOOKAHEAD_S})")
     parser.add_argument("--expression", metavar="NAME=W,...", default="",
                         help="speak through expressions, as say --expression (e.g. smile=0.4)")
     parser.add_argument("-v", "--verbose", action="store_true", help="log late phones and re-simulations")
-    args = parser.parse_args(argv)
+
+
+def stream_animator(args: argparse.Namespace) -> tuple[Animator, Writer]:
+    """The Animator and the stdout Writer of :func:`add_stream_arguments`' options."""
+    if not (video.MIN_FPS <= args.fps <= video.MAX_FPS):
+        raise InputError(f"--fps {args.fps} is out of range; expected {video.MIN_FPS} to {video.MAX_FPS}")
+    # the grid at the frame rate: every frame on it, so each costs what a video frame does
+    options = Options(expression=parse_expression(args.expression))
+    anim = Animator(options=options, lookahead_s=args.lookahead_s, grid_hz=args.fps)
+    return anim, Writer(anim, args.fps, sys.stdout)
+
+
+def run_stream(prog: str, args: argparse.Namespace, body) -> int:
+    """Run ``body()`` with the exit statuses of the module docstring; the status."""
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        format=f"{PROG}: %(levelname)s: %(message)s")
+                        format=f"{prog}: %(levelname)s: %(message)s")
     try:
-        if not (video.MIN_FPS <= args.fps <= video.MAX_FPS):
-            raise InputError(f"--fps {args.fps} is out of range; expected {video.MIN_FPS} to {video.MAX_FPS}")
-        if not args.delay_s >= 0:
-            raise InputError(f"--delay-s {args.delay_s} is negative; expected seconds >= 0")
-        # the grid at the frame rate: every frame on it, so each costs what a video frame does
-        options = Options(expression=parse_expression(args.expression))
-        anim = Animator(options=options, lookahead_s=args.lookahead_s, grid_hz=args.fps)
-        writer = Writer(anim, args.fps, sys.stdout)
-        if args.realtime:
-            run_realtime(anim, writer, sys.stdin, args.delay_s)
-        else:
-            run_as_fast_as_input(anim, writer, iter(sys.stdin.readline, ""))
+        body()
     except InputError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
     except SynthError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:
         # the reader went away (e.g. `| head`): stop quietly, and keep Python from
@@ -230,6 +238,27 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         return 130
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_stream_arguments(parser)
+    parser.add_argument("--realtime", action="store_true", help="pace frames to the wall clock")
+    parser.add_argument("--delay-s", type=float, default=0.0,
+                        help="with --realtime: start the clock this long after the first input line")
+    args = parser.parse_args(argv)
+
+    def body() -> None:
+        if not args.delay_s >= 0:
+            raise InputError(f"--delay-s {args.delay_s} is negative; expected seconds >= 0")
+        anim, writer = stream_animator(args)
+        if args.realtime:
+            run_realtime(anim, writer, sys.stdin, args.delay_s)
+        else:
+            run_as_fast_as_input(anim, writer, iter(sys.stdin.readline, ""))
+
+    return run_stream(PROG, args, body)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,121 @@
+"""A long recording through `say --audio`: peak memory and time per minute of audio, short and long.
+
+    python bench/long_recording.py [--short 60] [--repeat 1] [--size 160x192] [--fps 25] [--no-text]
+
+There is no long recording in the data, so one is built: the 240 GRID s1 utterances
+(../shared/data/grid_s1/audio, in id order) concatenated into one 16 kHz mono WAV, 12 minutes,
+with their transcripts (index.csv) as the text; ``--repeat 5`` repeats the whole set five times,
+an hour.  The short length is the first ``--short`` utterances (60: 3 minutes).  Both files are
+built in a temporary folder, never in the repository, and deleted afterwards.
+
+For each length one fresh child process runs the command line, ``say --audio REC -f TEXT -o
+OUT.mp4`` (``--no-text``: ``say --audio REC``, phone recognition), so the figures include what a
+user pays: the interpreter and imports, decoding, alignment, the model, rendering and encoding
+with the recording muxed.  Printed per length: the audio's minutes, peak memory (``ru_maxrss``
+of the child, from ``os.wait4``), and wall and CPU time (user + system of the child, all threads)
+per minute of audio; then the long / short ratios (flat memory: peak ratio near 1; linear time:
+time-per-minute ratio near 1).  The load average before and after each run is printed: the
+figures are only as good as the machine is quiet.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import soundfile as sf
+
+REPO = Path(__file__).resolve().parents[1]
+GRID = REPO.parent / "shared" / "data" / "grid_s1"
+#: The rate of GRID s1's audio (Hz), kept in the concatenation.
+RATE_HZ = 16000
+
+
+def utterances() -> list[tuple[str, str]]:
+    """(id, transcript) of every GRID s1 utterance, in id order (index.csv)."""
+    with open(GRID / "index.csv", newline="") as fh:
+        return sorted((row["id"], row["transcript"]) for row in csv.DictReader(fh))
+
+
+def build(folder: Path, *, n_utterances: int, repeat: int) -> tuple[Path, Path, float]:
+    """Write ``long.wav`` and ``long.txt`` in ``folder``: the first ``n_utterances`` of GRID s1
+    concatenated, ``repeat`` times.  Returns (wav, text file, duration in s).
+
+    One utterance is held at a time, so the builder's memory does not grow with the length.
+    """
+    items = utterances()[:n_utterances]
+    wav, txt = folder / f"long_{n_utterances}x{repeat}.wav", folder / f"long_{n_utterances}x{repeat}.txt"
+    n = 0
+    with sf.SoundFile(str(wav), "w", samplerate=RATE_HZ, channels=1, subtype="PCM_16") as out, \
+            open(txt, "w", encoding="utf-8") as text:
+        for _ in range(repeat):
+            for uid, words in items:
+                audio, rate = sf.read(str(GRID / "audio" / f"{uid}.flac"), dtype="float32")
+                if rate != RATE_HZ or audio.ndim != 1:
+                    raise SystemExit(f"{uid}.flac is {rate} Hz with shape {audio.shape}; expected "
+                                     f"{RATE_HZ} Hz mono like the rest of GRID s1")
+                out.write(audio)
+                text.write(words + "\n")
+                n += audio.size
+    return wav, txt, n / RATE_HZ
+
+
+def measure(wav: Path, txt: Path | None, *, out: Path, size: str, fps: float) -> dict:
+    """Run ``say --audio`` on ``wav`` in a child process; its wall and CPU s and peak memory (MiB)."""
+    cmd = [sys.executable, str(REPO / "cli.py"), "--audio", str(wav), "-o", str(out), "--size", size,
+           "--fps", str(fps), "--quality", "draft", "--force", "-q"]
+    if txt is not None:
+        cmd += ["-f", str(txt)]
+    load0 = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    err = proc.stderr.read()
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed with exit code {code}: {err.strip()}")
+    return {"wall_s": wall, "cpu_s": usage.ru_utime + usage.ru_stime, "peak_mib": usage.ru_maxrss / 1024,
+            "load": (load0, os.getloadavg()[0])}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--short", type=int, default=60, help="utterances in the short recording (default 60, 3 min)")
+    ap.add_argument("--repeat", type=int, default=1, help="the 240 utterances this many times (5: an hour)")
+    ap.add_argument("--size", default="160x192", help="video WxH (default 160x192: the bench is about length)")
+    ap.add_argument("--fps", type=float, default=25.0, help="video frame rate (default 25)")
+    ap.add_argument("--no-text", action="store_true", help="phone recognition (no transcript)")
+    args = ap.parse_args()
+    n_all = len(utterances())
+    if not 1 <= args.short < n_all or args.repeat < 1:
+        ap.error(f"--short {args.short} / --repeat {args.repeat}: expected 1 <= short < {n_all}, repeat >= 1")
+    folder = Path(tempfile.mkdtemp(prefix="long_recording_"))
+    try:
+        print(f"{'length':>10s} {'audio min':>9s} {'peak MiB':>9s} {'wall s/min':>10s} {'CPU s/min':>10s} "
+              f"{'load before/after':>18s}", flush=True)
+        rows = []
+        for n, repeat in ((args.short, 1), (n_all, args.repeat)):
+            wav, txt, duration_s = build(folder, n_utterances=n, repeat=repeat)
+            r = measure(wav, None if args.no_text else txt, out=folder / "out.mp4", size=args.size, fps=args.fps)
+            minutes = duration_s / 60.0
+            rows.append((minutes, r))
+            print(f"{f'{n}x{repeat}':>10s} {minutes:9.2f} {r['peak_mib']:9.0f} {r['wall_s'] / minutes:10.1f} "
+                  f"{r['cpu_s'] / minutes:10.1f} {r['load'][0]:9.2f}/{r['load'][1]:.2f}", flush=True)
+            wav.unlink()
+        (m0, a), (m1, b) = rows
+        print(f"long / short ({m1:.1f} / {m0:.1f} min): peak x{b['peak_mib'] / a['peak_mib']:.2f}, "
+              f"wall per minute x{(b['wall_s'] / m1) / (a['wall_s'] / m0):.2f}, "
+              f"CPU per minute x{(b['cpu_s'] / m1) / (a['cpu_s'] / m0):.2f}")
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
