@@ -20,6 +20,7 @@ from ..speech.lexicon import cmudict_lookup, curated_lexicon, normalize_word, pa
 from ..pipeline import parse_quality
 from ..core.errors import InputError
 from ..core.timeline import VOWELS
+from ..output.audio import audio_info
 
 #: Bumped whenever a change in this package changes the samples or frames of a stimulus,
 #: so that old stimuli are not mistaken for current ones (it is part of every hash).
@@ -216,6 +217,11 @@ def _recording_item(c: Checker, p: tuple, iid: str, base_dir: Path) -> Item:
     if not path.is_file():
         raise c.doc.error(p + ("recording",), f"recording {value!r} is not a file ({str(path)!r}); expected "
                                               "an audio file, relative paths taken from the spec's folder")
+    try:
+        audio_info(path)
+    except InputError as exc:
+        raise c.doc.error(p + ("recording",), f"recording {value!r} is not readable audio ({exc}); expected "
+                                              "a file say --audio reads (wav, flac, mp3, m4a, ogg)") from exc
     text = None
     if "text" in raw:
         text = c.string(p + ("text",))
