@@ -1,6 +1,7 @@
 """A long recording through `say --audio`: peak memory and time per minute of audio, short and long.
 
-    python bench/long_recording.py [--short 60] [--repeat 1] [--size 160x192] [--fps 25] [--no-text]
+    python bench/long_recording.py [--short 60] [--long 240] [--repeat 1] [--size 160x192] [--fps 25] [--no-text]
+                                   [--driver cli|library]
 
 There is no long recording in the data, so one is built: the 240 GRID s1 utterances
 (../shared/data/grid_s1/audio, in id order) concatenated into one 16 kHz mono WAV, 12 minutes,
@@ -9,8 +10,8 @@ an hour.  The short length is the first ``--short`` utterances (60: 3 minutes). 
 built in a temporary folder, never in the repository, and deleted afterwards.
 
 For each length one fresh child process runs the command line, ``say --audio REC -f TEXT -o
-OUT.mp4`` (``--no-text``: ``say --audio REC``, phone recognition), so the figures include what a
-user pays: the interpreter and imports, decoding, alignment, the model, rendering and encoding
+OUT.mp4`` (``--no-text``: ``say --audio REC``, phone recognition; ``--driver library``: the
+library call behind it, :func:`synth.pipeline.say_recording`), so the figures include what a user pays: the interpreter and imports, decoding, alignment, the model, rendering and encoding
 with the recording muxed.  Printed per length: the audio's minutes, peak memory (``ru_maxrss``
 of the child, from ``os.wait4``), and wall and CPU time (user + system of the child, all threads)
 per minute of audio; then the long / short ratios (flat memory: peak ratio near 1; linear time:
@@ -66,12 +67,29 @@ def build(folder: Path, *, n_utterances: int, repeat: int) -> tuple[Path, Path, 
     return wav, txt, n / RATE_HZ
 
 
-def measure(wav: Path, txt: Path | None, *, out: Path, size: str, fps: float) -> dict:
-    """Run ``say --audio`` on ``wav`` in a child process; its wall and CPU s and peak memory (MiB)."""
-    cmd = [sys.executable, str(REPO / "cli.py"), "--audio", str(wav), "-o", str(out), "--size", size,
-           "--fps", str(fps), "--quality", "draft", "--force", "-q"]
-    if txt is not None:
-        cmd += ["-f", str(txt)]
+def say_command(wav: Path, txt: Path | None, *, out: Path, size: str, fps: float, driver: str) -> list[str]:
+    """The child's command: ``say --audio`` itself (``cli``), or this file calling
+    :func:`synth.pipeline.say_recording`, the library call behind it (``library``)."""
+    if driver == "cli":
+        cmd = [sys.executable, str(REPO / "cli.py"), "--audio", str(wav), "-o", str(out), "--size", size,
+               "--fps", str(fps), "--quality", "draft", "--force", "-q"]
+        return cmd + (["-f", str(txt)] if txt is not None else [])
+    return [sys.executable, str(Path(__file__).resolve()), "--child", str(wav), str(txt or ""), str(out), size,
+            str(fps)]
+
+
+def child(wav: str, txt: str, out: str, size: str, fps: str) -> None:
+    """The ``library`` driver, in the child: say --audio's library call with the same options."""
+    sys.path.insert(0, str(REPO))
+    from synth import pipeline
+    w, h = (int(v) for v in size.split("x"))
+    text = Path(txt).read_text(encoding="utf-8") if txt else None
+    pipeline.say_recording(wav, text=text, output=out,
+                           options=pipeline.Options(size=(w, h), fps=float(fps), quality="draft", force=True))
+
+
+def measure(cmd: list[str]) -> dict:
+    """Run ``cmd`` in a child process; its wall and CPU s and peak memory (MiB)."""
     load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
@@ -88,22 +106,32 @@ def measure(wav: Path, txt: Path | None, *, out: Path, size: str, fps: float) ->
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--short", type=int, default=60, help="utterances in the short recording (default 60, 3 min)")
+    ap.add_argument("--long", type=int, default=None, help="utterances in the long recording (default: all 240)")
     ap.add_argument("--repeat", type=int, default=1, help="the 240 utterances this many times (5: an hour)")
     ap.add_argument("--size", default="160x192", help="video WxH (default 160x192: the bench is about length)")
     ap.add_argument("--fps", type=float, default=25.0, help="video frame rate (default 25)")
     ap.add_argument("--no-text", action="store_true", help="phone recognition (no transcript)")
+    ap.add_argument("--driver", choices=("cli", "library"), default="cli",
+                    help="the child runs say --audio (cli, default) or pipeline.say_recording (library)")
+    ap.add_argument("--child", nargs=5, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.child:
+        child(*args.child)
+        return
     n_all = len(utterances())
-    if not 1 <= args.short < n_all or args.repeat < 1:
-        ap.error(f"--short {args.short} / --repeat {args.repeat}: expected 1 <= short < {n_all}, repeat >= 1")
+    n_long = n_all if args.long is None else args.long
+    if not 1 <= args.short < n_long <= n_all or args.repeat < 1:
+        ap.error(f"--short {args.short} / --long {n_long} / --repeat {args.repeat}: expected "
+                 f"1 <= short < long <= {n_all}, repeat >= 1")
     folder = Path(tempfile.mkdtemp(prefix="long_recording_"))
     try:
         print(f"{'length':>10s} {'audio min':>9s} {'peak MiB':>9s} {'wall s/min':>10s} {'CPU s/min':>10s} "
               f"{'load before/after':>18s}", flush=True)
         rows = []
-        for n, repeat in ((args.short, 1), (n_all, args.repeat)):
+        for n, repeat in ((args.short, 1), (n_long, args.repeat)):
             wav, txt, duration_s = build(folder, n_utterances=n, repeat=repeat)
-            r = measure(wav, None if args.no_text else txt, out=folder / "out.mp4", size=args.size, fps=args.fps)
+            r = measure(say_command(wav, None if args.no_text else txt, out=folder / "out.mp4", size=args.size,
+                                    fps=args.fps, driver=args.driver))
             minutes = duration_s / 60.0
             rows.append((minutes, r))
             print(f"{f'{n}x{repeat}':>10s} {minutes:9.2f} {r['peak_mib']:9.0f} {r['wall_s'] / minutes:10.1f} "

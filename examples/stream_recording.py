@@ -44,24 +44,30 @@ log = logging.getLogger(PROG)
 
 
 def live_blocks(path: str | Path, *, block_s: float, rate_hz: int, fast: bool):
-    """The recording's 16 kHz mono blocks, each yielded once the wall clock reaches its end
-    (at once with ``fast``); (block, audio delivered so far in s)."""
-    t0 = time.monotonic()
-    delivered = 0
-    for block in iter_audio(path, sample_rate_hz=rate_hz, mono=True, block_s=block_s):
-        delivered += block.shape[0]
-        if not fast:
+    """The recording's ``rate_hz`` mono blocks, each yielded once the wall clock reaches its end
+    (at once with ``fast``), with the audio delivered so far (s).  The file is opened and
+    checked at the call."""
+    blocks = iter_audio(path, sample_rate_hz=rate_hz, mono=True, block_s=block_s)
+
+    def paced():
+        t0 = time.monotonic()
+        delivered = 0
+        for block in blocks:
+            delivered += block.shape[0]
             wait = t0 + delivered / rate_hz - time.monotonic()
-            if wait > 0:
+            if not fast and wait > 0:
                 time.sleep(wait)
-        yield block, delivered / rate_hz
+            yield block, delivered / rate_hz
+
+    return paced()
 
 
 def stream(path: str | Path, anim, writer, *, text: str | None, block_s: float, fast: bool) -> None:
     """Recognise ``path`` block by block into ``anim``, writing the final frames as they come."""
     from synth.speech.recognize import RECOGNITION_RATE_HZ, LiveRecognizer
+    blocks = live_blocks(path, block_s=block_s, rate_hz=RECOGNITION_RATE_HZ, fast=fast)
     recognizer = LiveRecognizer(text=text)
-    for block, heard_s in live_blocks(path, block_s=block_s, rate_hz=RECOGNITION_RATE_HZ, fast=fast):
+    for block, heard_s in blocks:
         anim.append_phones(recognizer.feed(block))
         write_final(anim, writer)
         log.info("%.2f s heard, postures final to %.2f s", heard_s, max(anim.final_until_s, 0.0))

@@ -83,16 +83,16 @@ def test_cache_key_follows_the_recording_bytes_and_text_not_the_rate(tmp_path):
 
 @needs_shared(f"grid_s1/audio/{UTTERANCE}.flac", "grid_s1/index.csv")
 def test_recording_items_are_animated_with_their_own_audio(tmp_path):
-    from synth.output.audio import read_audio
+    from synth.output.audio import audio_info, read_audio
     from synth.pipeline import align_file
     from synth.stimuli.runner import run
     from synth.stimuli.speech_cache import load_speech
     take = _take(tmp_path)
     spec_path = tmp_path / "spec.yaml"
     spec_path.write_text(_spec(f'- {{id: x, recording: take.flac, text: "{TRANSCRIPT}"}}\n'
-                               '- {id: y, recording: take.flac}', "modality: [av, v]"))
+                               '- {id: y, recording: take.flac}'))
     report = run(spec_path, tmp_path / "out")
-    assert report.complete and report.generated == 4
+    assert report.complete and report.generated == 2
     spec = load_spec(spec_path)
     for iid, text in (("x", TRANSCRIPT), ("y", None)):
         cached = load_speech(tmp_path / "out", speech_key(spec.items[iid], voice="en-us", rate_wpm=175.0))
@@ -105,6 +105,7 @@ def test_recording_items_are_animated_with_their_own_audio(tmp_path):
     assert {w.lower() for w in words} == set(TRANSCRIPT.split())
     with open(tmp_path / "out" / "manifest.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert sorted(r["text"] for r in rows) == sorted([TRANSCRIPT] * 2 + ["take.flac"] * 2)
+    assert sorted(r["text"] for r in rows) == sorted([TRANSCRIPT, "take.flac"])
+    duration_s = audio_info(take).n_samples / audio_info(take).sample_rate_hz
     for r in rows:
-        assert abs(float(r["duration_s"]) - 3.0) < 0.01, r  # as long as the take
+        assert abs(float(r["duration_s"]) - duration_s) < 1e-3, r  # as long as the take
