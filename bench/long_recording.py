@@ -72,7 +72,7 @@ def say_command(wav: Path, txt: Path | None, *, out: Path, size: str, fps: float
     :func:`synth.pipeline.say_recording`, the library call behind it (``library``)."""
     if driver == "cli":
         cmd = [sys.executable, str(REPO / "cli.py"), "--audio", str(wav), "-o", str(out), "--size", size,
-               "--fps", str(fps), "--quality", "draft", "--force", "-q"]
+               "--fps", str(fps), "--quality", "draft", "-q"]
         return cmd + (["-f", str(txt)] if txt is not None else [])
     return [sys.executable, str(Path(__file__).resolve()), "--child", str(wav), str(txt or ""), str(out), size,
             str(fps)]
@@ -85,14 +85,14 @@ def child(wav: str, txt: str, out: str, size: str, fps: str) -> None:
     w, h = (int(v) for v in size.split("x"))
     text = Path(txt).read_text(encoding="utf-8") if txt else None
     pipeline.say_recording(wav, text=text, output=out,
-                           options=pipeline.Options(size=(w, h), fps=float(fps), quality="draft", force=True))
+                           options=pipeline.Options(size=(w, h), fps=float(fps), quality="draft"))
 
 
 def measure(cmd: list[str]) -> dict:
     """Run ``cmd`` in a child process; its wall and CPU s and peak memory (MiB)."""
     load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     err = proc.stderr.read()
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
@@ -137,6 +137,7 @@ def main() -> None:
             print(f"{f'{n}x{repeat}':>10s} {minutes:9.2f} {r['peak_mib']:9.0f} {r['wall_s'] / minutes:10.1f} "
                   f"{r['cpu_s'] / minutes:10.1f} {r['load'][0]:9.2f}/{r['load'][1]:.2f}", flush=True)
             wav.unlink()
+            (folder / "out.mp4").unlink()
         (m0, a), (m1, b) = rows
         print(f"long / short ({m1:.1f} / {m0:.1f} min): peak x{b['peak_mib'] / a['peak_mib']:.2f}, "
               f"wall per minute x{(b['wall_s'] / m1) / (a['wall_s'] / m0):.2f}, "
