@@ -94,17 +94,24 @@ def main() -> None:
             for uid, err in failed[mode].items():
                 print(f"({mode}) {uid} not aligned: {err}")
         common = [uid for uid in dev if all(uid in timelines[m] for m in modes)]
-        print(f"dev utterances: {len(common)} of {len(dev)} (aligned in every mode); model "
-              f"{coarticulation.DEFAULT_MODEL}, packaged viseme table and its boundary shifts (fitted on the "
+        print(f"model {coarticulation.DEFAULT_MODEL}, packaged viseme table and its boundary shifts (fitted on the "
               "speaker-HMM alignments of the fitting set) in every mode")
-        print(f"{'drive':36s} " + " ".join(f"{m + ' r':>17s} {'RMSE':>6s}" for m in fidelity.MEASURES)
+        print(f"{'drive':36s} {'utts':>4s} " + " ".join(f"{m + ' r':>17s} {'RMSE':>6s}" for m in fidelity.MEASURES)
               + "  bilabials closed")
         for mode in modes:
-            res = fidelity.evaluate(common, coarticulation.DEFAULT_MODEL, pool=pool, timelines=timelines[mode])
-            row = " ".join(f"{res[m][0]:17.3f} {res[m][1]:6.2f}" for m in fidelity.MEASURES)
-            c, n = res["closures"]
-            print(f"({mode}) {MODES[mode]:32s} {row}  {c}/{n}")
+            _print_row(mode, common, timelines[mode], pool)
+        if len(common) < len(dev):   # each mode again on every utterance it aligned
+            for mode in modes:
+                if len(timelines[mode]) > len(common):
+                    _print_row(mode, [u for u in dev if u in timelines[mode]], timelines[mode], pool)
 
+
+def _print_row(mode: str, ids: list[str], timelines: dict, pool) -> None:
+    """One line of the table: the mode's r / RMSE per measure and closures over ``ids``."""
+    res = fidelity.evaluate(ids, coarticulation.DEFAULT_MODEL, pool=pool, timelines=timelines)
+    row = " ".join(f"{res[m][0]:17.3f} {res[m][1]:6.2f}" for m in fidelity.MEASURES)
+    c, n = res["closures"]
+    print(f"({mode}) {MODES[mode]:32s} {len(ids):4d} {row}  {c}/{n}", flush=True)
 
 if __name__ == "__main__":
     main()
