@@ -1,0 +1,32 @@
+"""bench/long_recording.py builds its long recording from GRID s1, in the folder it is given."""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import soundfile as sf
+
+from tests.shared_data import GRID_DIR, needs_shared
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("long_recording", REPO / "bench" / "long_recording.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@needs_shared("grid_s1/index.csv", "grid_s1/audio")
+def test_the_long_recording_is_the_utterances_in_order_repeated(tmp_path):
+    bench = _bench()
+    wav, txt, duration_s = bench.build(tmp_path, n_utterances=3, repeat=2)
+    assert wav.parent == tmp_path == txt.parent
+    first = bench.utterances()[:3]
+    parts = [sf.read(str(GRID_DIR / "audio" / f"{uid}.flac"), dtype="float32")[0] for uid, _ in first]
+    built, rate = sf.read(str(wav), dtype="float32")
+    assert rate == bench.RATE_HZ and duration_s == built.size / rate
+    np.testing.assert_allclose(built, np.concatenate(parts * 2), atol=1 / 32768)
+    assert txt.read_text(encoding="utf-8").splitlines() == [words for _, words in first] * 2
