@@ -19,7 +19,9 @@ Output: the lines of examples/stream_stdin.py (shared with it), one per video fr
     {"time_s": 0.04, "points_mm": {"corner_left": [x, y], ...}, "phoneme": "B", "final": true}
 
 With ``-v``, each block's latency is logged on stderr: how far the final postures trail the
-audio delivered so far (the recogniser's delay plus the look-ahead).
+audio delivered so far (the recogniser's delay plus the look-ahead).  On GRID s1 ``bbal6n`` with
+its ``--text``, they trail by 0.5-0.6 s during speech: the recogniser's final margin (0.3 s),
+the look-ahead (0.15 s) and the phone in progress.
 
 Exit status: 0; 2 for an unreadable recording, no speech or bad options (one line on stderr);
 1 if the model fails.
