@@ -421,20 +421,29 @@ CLOSURE_PHRASES = ("what's up doc", "how did the butcher cut the red beef", "bob
                    "mom put the baby in the boat", "bin blue at b seven please", "maybe the boats come by")
 
 
+def _first_syntheses(texts):
+    """The timelines of ``texts`` as a fresh process's first espeak-ng syntheses (no audio)."""
+    from synth.speech import tts
+    return [tts.synthesize(text).with_audio(None, None) for text in texts]
+
+
 @pytest.fixture(scope="module")
 def closure_timelines():
-    from synth.speech import tts
-    return [tts.synthesize(text) for text in CLOSURE_PHRASES]
+    # espeak-ng's phone times jitter by ~0.5 ms between calls in one process (its state carries
+    # over), and the 32 ms B's aperture below moves by 0.15 mm with them: synthesized in a fresh
+    # process, the phrases are always the process's first syntheses, whatever ran before.
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return pool.submit(_first_syntheses, CLOSURE_PHRASES).result()
 
 
 #: The one bilabial of CLOSURE_PHRASES that the stream leaves open (inner aperture > 0.3 mm at
 #: 100 fps), neutral and through smile=0.4 and frown=1: (phrase, phone index, phoneme), with its
-#: measured smallest aperture (mm) per expression.  espeak-ng's phone times move by ~0.4 ms
-#: between calls in one process (its state carries over), and the 32 ms B's aperture with them:
-#: 1.28 / 1.48 / 1.77 mm when these phrases are the process's first syntheses, 1.38 / 1.57 /
-#: 1.85 after the module's other tests; the tolerance covers both (a halved press gives 1.9-2.4).
+#: measured smallest aperture (mm) per expression, with the phrases as a fresh process's first
+#: syntheses (closure_timelines); a halved press gives 1.9-2.4.
 STREAM_OPEN_BILABIALS = {("bin blue at b seven please", 9, "B")}
-STREAM_OPEN_MM = {"neutral": 1.33, "smile": 1.53, "frown": 1.81}
+STREAM_OPEN_MM = {"neutral": 1.28, "smile": 1.48, "frown": 1.77}
 
 
 @pytest.mark.parametrize("name, expression", [("neutral", {}), ("smile", {"smile": 0.4}), ("frown", {"frown": 1.0})])
@@ -461,7 +470,7 @@ def test_streamed_bilabials_close(scene, closure_timelines, name, expression):
                     still_open[(text, i, ph.phoneme)] = smallest
     assert (bilabials, short) == (23, 7)
     assert set(still_open) == STREAM_OPEN_BILABIALS
-    assert list(still_open.values()) == [pytest.approx(STREAM_OPEN_MM[name], abs=0.1)]
+    assert list(still_open.values()) == [pytest.approx(STREAM_OPEN_MM[name], abs=0.03)]
 
 
 def test_an_expression_adds_to_stepped_controls(scene):
