@@ -1,0 +1,156 @@
+"""Phone-onset accuracy of recording alignment against reference alignments.
+
+    python bench/align_accuracy.py [--research]
+
+References (``../shared/data/aligned_speech``): the Montreal Forced Aligner's phone alignments of
+acoustic_corpus and cold_corpus (pooled; their own aligner's output, not hand labels), and the CMU
+ARCTIC utterance arctic_a0009 (reported separately).  Each aligner's phones are paired with the
+reference's by an edit-distance alignment of the two label sequences (bench/align_refs.py:
+silences dropped, stress-free ARPAbet, match 0 / substitution 1 / indel 1; matched and substituted
+pairs count).  Printed: the share of paired onsets within 20 ms and 40 ms, and the median |error|.
+
+Aligners:
+
+- ``plain``: PocketSphinx 5.1.1 with stock settings, its own cmudict, "yknow" added with
+  ``add_word``, the whole recording with the whole transcript.  Where that finds no path (it does
+  on cold_corpus), ``plain, pieces`` aligns pieces cut in the reference's pauses of >= 150 ms, each
+  with its reference words -- a baseline favoured by the reference.
+- ``ours``: ``synth.speech.recognize.align_recording`` with the default ``AlignmentSettings``
+  (the project's pronunciations, chunked at its own pauses); ``--partial`` also with
+  ``allow_partial``.
+
+``--research`` adds the decoder-setting sweep on the plain aligner and the boundary-offset
+corrections estimated by cross-validation between the two MFA corpora (fit on one, test on the
+other, both ways).  Goal (issue 22): >= 85 % within 20 ms and >= 96 % within 40 ms pooled.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from bench.align_refs import (  # noqa: E402
+    PlainAligner, format_figures, onset_figures, pair_onsets, references, to_int16,
+)
+
+#: Phones whose onset is the start of voicing after an unvoiced or silent stretch is not what the
+#: class split is about; the split is by the phone's own voicing (MFA and PocketSphinx place
+#: voiced and unvoiced onsets with different biases, if any).
+UNVOICED = frozenset(("P", "T", "K", "F", "TH", "S", "SH", "CH", "HH"))
+
+
+def plain_phones(ref, **options):
+    """(phones, how) for the plain aligner: the whole file, or reference pieces if it fails."""
+    pcm = to_int16(ref.audio, ref.sample_rate_hz)
+    aligner = PlainAligner(**options)
+    try:
+        return aligner.align(pcm, ref.text), "whole file"
+    except RuntimeError:
+        if not ref.words:
+            return None, "failed"
+        phones, failed = PlainAligner(**options).align_pieces(pcm, ref.words)
+        return phones, f"pieces ({len(failed)} of them failed)"
+
+
+def our_phones(ref, *, allow_partial: bool = False, settings=None):
+    from synth.core.errors import AlignmentError
+    from synth.speech.recognize import AlignmentSettings, align_recording
+
+    try:
+        tl = align_recording(ref.audio, sample_rate_hz=ref.sample_rate_hz, text=ref.text,
+                             allow_partial=allow_partial, settings=settings or AlignmentSettings())
+    except AlignmentError as exc:
+        return None, f"AlignmentError: {str(exc)[:90]}"
+    return tuple((p.phoneme, p.start_s) for p in tl.phones if p.phoneme != "sil"), "whole file"
+
+
+def table(name: str, refs, aligner) -> dict:
+    """Print per-corpus and pooled (MFA) figures; returns {corpus: (errors, labels)}."""
+    out, pooled = {}, []
+    for ref in refs:
+        phones, how = aligner(ref)
+        if phones is None:
+            print(f"{name + ', ' + ref.name:40s} no alignment: {how}")
+            continue
+        err, labels, matches = pair_onsets(phones, ref.phones)
+        out[ref.name] = (err, labels)
+        print(format_figures(f"{name}, {ref.name}", onset_figures(err),
+                             f"  ({how}; {matches} exact label matches of {len(ref.phones)} reference phones)"))
+        if not ref.name.startswith("arctic"):
+            pooled.append(err)
+    if pooled:
+        print(format_figures(f"{name}, MFA pooled", onset_figures(np.concatenate(pooled))))
+    return out
+
+
+def _offsets(err, labels, by_class: bool) -> dict:
+    cls = np.array([lab in UNVOICED for lab in labels]) if by_class else np.zeros(len(labels), bool)
+    return {c: float(np.median(err[cls == c])) for c in set(cls.tolist())}
+
+
+def _apply(err, labels, offsets: dict, by_class: bool) -> np.ndarray:
+    cls = [lab in UNVOICED for lab in labels] if by_class else [False] * len(labels)
+    return np.array([e - offsets.get(c, 0.0) for e, c in zip(err, cls)])
+
+
+def offset_cv(name: str, results: dict) -> None:
+    """Constant and voiced/unvoiced offset corrections, fitted on one MFA corpus (median signed
+    error) and applied to the other; printed per direction and pooled over the two test sets."""
+    corpora = [c for c in ("acoustic_corpus", "cold_corpus") if c in results]
+    if len(corpora) < 2:
+        print(f"{name}: offset CV needs both MFA corpora aligned")
+        return
+    for by_class in (False, True):
+        tests = []
+        for fit, test in (corpora, corpora[::-1]):
+            off = _offsets(*results[fit], by_class)
+            corrected = _apply(*results[test], off, by_class)
+            tests.append(corrected)
+            shown = ", ".join(f"{'unvoiced' if c else ('voiced' if by_class else 'all')} {1e3 * v:+.1f} ms"
+                              for c, v in sorted(off.items()))
+            print(format_figures(f"  fit {fit[:4]} -> test {test[:4]}", onset_figures(corrected), f"  ({shown})"))
+        print(format_figures(f"{name}, {'per-class' if by_class else 'constant'} offset, CV pooled",
+                             onset_figures(np.concatenate(tests))))
+
+
+SWEEP = [
+    ("stock", {}),
+    ("bestpath off", dict(bestpath=False)),
+    ("frate 200 (5 ms frames), stock window", dict(frate=200)),
+    ("frate 200, window 12.8 ms", dict(frate=200, wlen=0.0128)),
+    ("beams 1e-60 / 1e-40", dict(beam=1e-60, pbeam=1e-60, wbeam=1e-40)),
+    ("beams 1e-30 / 1e-20", dict(beam=1e-30, pbeam=1e-30, wbeam=1e-20)),
+    ("silprob 0.1", dict(silprob=0.1)),
+    ("silprob 1e-4", dict(silprob=1e-4)),
+    ("fillprob 0.1", dict(fillprob=0.1)),
+    ("topn 2", dict(topn=2)),
+    ("topn 8", dict(topn=8)),
+]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--research", action="store_true", help="decoder sweep and offset cross-validation")
+    ap.add_argument("--partial", action="store_true", help="also ours with allow_partial")
+    args = ap.parse_args(argv)
+    refs = references()
+    plain = table("plain", refs, plain_phones)
+    ours = table("ours", refs, our_phones)
+    if args.partial:
+        table("ours, allow_partial", refs, lambda r: our_phones(r, allow_partial=True))
+    if args.research:
+        print("-- decoder settings (plain aligner; cold_corpus in reference pieces where it fails)")
+        for label, options in SWEEP[1:]:
+            table(f"plain {label}", refs, lambda r, o=options: plain_phones(r, **o))
+        print("-- boundary offset correction, cross-validated between the MFA corpora")
+        offset_cv("plain", plain)
+        offset_cv("ours", ours)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
