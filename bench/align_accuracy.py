@@ -87,9 +87,22 @@ def table(name: str, refs, aligner) -> dict:
     return out
 
 
-def _offsets(err, labels, by_class: bool) -> dict:
+#: Candidate constant offsets (s) for the "best within 20 ms on the fit corpus" estimator.
+OFFSET_GRID_S = np.arange(-0.015, 0.0151, 0.0025)
+
+
+def _offsets(err, labels, by_class: bool, estimator: str) -> dict:
+    """Offset per class (False = voiced/all, True = unvoiced) fitted on one corpus's errors."""
     cls = np.array([lab in UNVOICED for lab in labels]) if by_class else np.zeros(len(labels), bool)
-    return {c: float(np.median(err[cls == c])) for c in set(cls.tolist())}
+    out = {}
+    for c in set(cls.tolist()):
+        e = err[cls == c]
+        if estimator == "median":
+            out[c] = float(np.median(e))
+        else:
+            share = [np.mean(np.abs(e - o) <= 0.020 + 1e-9) for o in OFFSET_GRID_S]
+            out[c] = float(OFFSET_GRID_S[int(np.argmax(share))])
+    return out
 
 
 def _apply(err, labels, offsets: dict, by_class: bool) -> np.ndarray:
@@ -97,24 +110,26 @@ def _apply(err, labels, offsets: dict, by_class: bool) -> np.ndarray:
     return np.array([e - offsets.get(c, 0.0) for e, c in zip(err, cls)])
 
 
-def offset_cv(name: str, results: dict) -> None:
-    """Constant and voiced/unvoiced offset corrections, fitted on one MFA corpus (median signed
-    error) and applied to the other; printed per direction and pooled over the two test sets."""
-    corpora = [c for c in ("acoustic_corpus", "cold_corpus") if c in results]
+def offset_cv(name: str, results: dict, corpora=("acoustic_corpus", "cold_corpus")) -> None:
+    """Constant and voiced/unvoiced offset corrections (median signed error, or the offset with
+    the most onsets within 20 ms), fitted on one corpus and applied to the other; printed per
+    direction and pooled over the test sets."""
+    corpora = [c for c in corpora if c in results]
     if len(corpora) < 2:
-        print(f"{name}: offset CV needs both MFA corpora aligned")
+        print(f"{name}: offset CV needs two aligned corpora of {corpora}")
         return
-    for by_class in (False, True):
-        tests = []
-        for fit, test in (corpora, corpora[::-1]):
-            off = _offsets(*results[fit], by_class)
-            corrected = _apply(*results[test], off, by_class)
-            tests.append(corrected)
-            shown = ", ".join(f"{'unvoiced' if c else ('voiced' if by_class else 'all')} {1e3 * v:+.1f} ms"
-                              for c, v in sorted(off.items()))
-            print(format_figures(f"  fit {fit[:4]} -> test {test[:4]}", onset_figures(corrected), f"  ({shown})"))
-        print(format_figures(f"{name}, {'per-class' if by_class else 'constant'} offset, CV pooled",
-                             onset_figures(np.concatenate(tests))))
+    for estimator in ("median", "best20"):
+        for by_class in (False, True):
+            tests = []
+            for fit, test in (corpora, corpora[::-1]):
+                off = _offsets(*results[fit], by_class, estimator)
+                corrected = _apply(*results[test], off, by_class)
+                tests.append(corrected)
+                shown = ", ".join(f"{'unvoiced' if c else ('voiced' if by_class else 'all')} {1e3 * v:+.1f} ms"
+                                  for c, v in sorted(off.items()))
+                print(format_figures(f"  fit {fit[:4]} -> test {test[:4]}", onset_figures(corrected), f"  ({shown})"))
+            kind = "per-class" if by_class else "constant"
+            print(format_figures(f"{name}, {kind} {estimator} offset, CV", onset_figures(np.concatenate(tests))))
 
 
 SWEEP = [
@@ -129,6 +144,7 @@ SWEEP = [
     ("fillprob 0.1", dict(fillprob=0.1)),
     ("topn 2", dict(topn=2)),
     ("topn 8", dict(topn=8)),
+    ("topn 16, bestpath off", dict(topn=16, bestpath=False)),
 ]
 
 
@@ -148,7 +164,10 @@ def main(argv=None) -> int:
             table(f"plain {label}", refs, lambda r, o=options: plain_phones(r, **o))
         print("-- boundary offset correction, cross-validated between the MFA corpora")
         offset_cv("plain", plain)
-        offset_cv("ours", ours)
+        tuned = table("plain topn 8, bestpath off", refs, lambda r: plain_phones(r, topn=8, bestpath=False))
+        offset_cv("plain topn 8, bestpath off", tuned)
+        print("-- ours: cold_corpus does not align, so the offset is fitted on acoustic_corpus, tested on ARCTIC")
+        offset_cv("ours", ours, corpora=("acoustic_corpus", "arctic_a0009"))
     return 0
 
 

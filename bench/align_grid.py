@@ -49,7 +49,9 @@ def align_one(task):
     try:
         tl = align_recording(audio, sample_rate_hz=sr, text=text)
     except AlignmentError as exc:
-        return uid, str(exc), time.process_time() - t0
+        return uid, f"AlignmentError: {exc}", time.process_time() - t0
+    except RuntimeError as exc:  # PocketSphinx's own, escaping recognize.py: a bug to report
+        return uid, f"RuntimeError (escaped recognize.py): {exc}", time.process_time() - t0
     return uid, tl, time.process_time() - t0
 
 
@@ -100,7 +102,7 @@ def main(argv=None) -> int:
     audio_s = sum(len(d[2]) / d[3] for d in data)
     print(f"{len(data)} utterances from {args.grid}: {len(ok)} aligned, {len(failed)} failed; "
           f"{audio_s:.0f} s of audio, CPU {cpu:.0f} s ({audio_s / cpu:.1f} x real time), wall {wall:.0f} s")
-    for uid, why in failed[:10]:
+    for uid, why in failed:
         print(f"  failed {uid}: {why[:120]}")
     errs, mismatched = [], 0
     for d, tl in ok:
