@@ -34,7 +34,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench.align_refs import (  # noqa: E402
-    PlainAligner, format_figures, onset_figures, pair_onsets, references, to_int16,
+    PlainAligner, decoder_option, format_figures, onset_figures, pair_onsets, patch_decoder, references, to_int16,
 )
 
 #: Phones whose onset is the start of voicing after an unvoiced or silent stretch is not what the
@@ -147,12 +147,26 @@ SWEEP = [
     ("topn 16, bestpath off", dict(topn=16, bestpath=False)),
 ]
 
+#: AlignmentSettings values tried on ours (the only knobs the settings expose).
+OURS_SWEEP = [
+    ("frame rate 200", dict(frame_rate_hz=200)),
+    ("beams 1e-60 / 1e-40", dict(beam=1e-60, phone_beam=1e-60, word_beam=1e-40)),
+    ("beams 1e-30 / 1e-20", dict(beam=1e-30, phone_beam=1e-30, word_beam=1e-20)),
+    ("silence prob 0.1", dict(silence_prob=0.1)),
+    ("filler prob 0.1", dict(filler_prob=0.1)),
+    ("boundary offset -5 ms", dict(boundary_offset_s=-0.005)),
+    ("boundary offset +5 ms", dict(boundary_offset_s=0.005)),
+]
+
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--research", action="store_true", help="decoder sweep and offset cross-validation")
     ap.add_argument("--partial", action="store_true", help="also ours with allow_partial")
+    ap.add_argument("--decoder", action="append", default=[], type=decoder_option, metavar="KEY=VALUE",
+                    help="extra PocketSphinx option for ours' alignment decoder (e.g. bestpath=no, topn=8)")
     args = ap.parse_args(argv)
+    patch_decoder(dict(args.decoder))
     refs = references()
     plain = table("plain", refs, plain_phones)
     ours = table("ours", refs, our_phones)
@@ -162,6 +176,11 @@ def main(argv=None) -> int:
         print("-- decoder settings (plain aligner; cold_corpus in reference pieces where it fails)")
         for label, options in SWEEP[1:]:
             table(f"plain {label}", refs, lambda r, o=options: plain_phones(r, **o))
+        from synth.speech.recognize import AlignmentSettings
+
+        print("-- AlignmentSettings values (ours)")
+        for label, kw in OURS_SWEEP:
+            table(f"ours {label}", refs, lambda r, k=kw: our_phones(r, settings=AlignmentSettings(**k)))
         print("-- boundary offset correction, cross-validated between the MFA corpora")
         offset_cv("plain", plain)
         tuned = table("plain topn 8, bestpath off", refs, lambda r: plain_phones(r, topn=8, bestpath=False))

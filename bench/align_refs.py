@@ -184,3 +184,40 @@ class PlainAligner:
             except RuntimeError:
                 failed.append(f"{t0:.2f}-{t1:.2f} s: {text}")
         return tuple(phones), failed
+
+
+def decoder_option(text: str) -> tuple[str, object]:
+    """``KEY=VALUE`` of a ``--decoder`` argument: a PocketSphinx config key and its value
+    (``yes``/``no`` -> bool, numbers -> int/float)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise ValueError(f"--decoder {text!r}; expected KEY=VALUE, e.g. bestpath=no")
+    low = value.lower()
+    if low in ("yes", "no", "true", "false"):
+        return key, low in ("yes", "true")
+    for kind in (int, float):
+        try:
+            return key, kind(value)
+        except ValueError:
+            pass
+    return key, value
+
+
+def patch_decoder(options: dict) -> None:
+    """Add PocketSphinx config ``options`` to recognize.py's alignment decoder (not the phone
+    loop): the research runs of options that AlignmentSettings does not expose."""
+    from synth.speech import recognize
+
+    if not options or getattr(recognize._config, "patched", None) == options:
+        return
+    original = getattr(recognize._config, "original", recognize._config)
+
+    def config(settings, *, phone_loop):
+        cfg = original(settings, phone_loop=phone_loop)
+        if not phone_loop:
+            for key, value in options.items():
+                cfg[key] = value
+        return cfg
+
+    config.patched, config.original = dict(options), original
+    recognize._config = config

@@ -18,7 +18,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.align_refs import GRID, references  # noqa: E402
+from bench.align_refs import GRID, decoder_option, patch_decoder, references  # noqa: E402
 
 
 def timed(audio, sr, text, repeat: int) -> tuple[float, float, str]:
@@ -41,7 +41,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grid-n", type=int, default=20)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--decoder", action="append", default=[], type=decoder_option, metavar="KEY=VALUE",
+                    help="extra PocketSphinx option for ours' alignment decoder (e.g. bestpath=no, topn=8)")
     args = ap.parse_args(argv)
+    patch_decoder(dict(args.decoder))
     from synth.fitting.grid import read_grid_index
     from synth.output.audio import read_audio
 
