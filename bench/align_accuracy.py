@@ -17,7 +17,8 @@ Aligners:
   with its reference words -- a baseline favoured by the reference.
 - ``ours``: ``synth.speech.recognize.align_recording`` with the default ``AlignmentSettings``
   (the project's pronunciations, chunked at its own pauses); ``--partial`` also with
-  ``allow_partial``.
+  ``allow_partial``.  ``ours, recognition (no text)``: the same call without the transcript (the
+  stock phone language model), paired the same way.
 
 ``--research`` adds the decoder-setting sweep on the plain aligner and the boundary-offset
 corrections estimated by cross-validation between the two MFA corpora (fit on one, test on the
@@ -56,12 +57,12 @@ def plain_phones(ref, **options):
         return phones, f"pieces ({len(failed)} of them failed)"
 
 
-def our_phones(ref, *, allow_partial: bool = False, settings=None):
+def our_phones(ref, *, allow_partial: bool = False, settings=None, with_text: bool = True):
     from synth.core.errors import AlignmentError
     from synth.speech.recognize import AlignmentSettings, align_recording
 
     try:
-        tl = align_recording(ref.audio, sample_rate_hz=ref.sample_rate_hz, text=ref.text,
+        tl = align_recording(ref.audio, sample_rate_hz=ref.sample_rate_hz, text=ref.text if with_text else None,
                              allow_partial=allow_partial, settings=settings or AlignmentSettings())
     except AlignmentError as exc:
         return None, f"AlignmentError: {str(exc)[:90]}"
@@ -170,6 +171,7 @@ def main(argv=None) -> int:
     refs = references()
     plain = table("plain", refs, plain_phones)
     ours = table("ours", refs, our_phones)
+    table("ours, recognition (no text)", refs, lambda r: our_phones(r, with_text=False))
     if args.partial:
         table("ours, allow_partial", refs, lambda r: our_phones(r, allow_partial=True))
     if args.research:
