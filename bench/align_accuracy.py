@@ -6,7 +6,7 @@ References (``../shared/data/aligned_speech``): the Montreal Forced Aligner's ph
 acoustic_corpus and cold_corpus (pooled; their own aligner's output, not hand labels), and the CMU
 ARCTIC utterance arctic_a0009 (reported separately).  Each aligner's phones are paired with the
 reference's by an edit-distance alignment of the two label sequences (bench/align_refs.py:
-silences dropped, stress-free ARPAbet, match 0 / substitution 1 / indel 1; matched and substituted
+silences dropped, stress-free ARPAbet, match 0, substitution 1 (1.8 vowel-consonant), indel 1; matched and substituted
 pairs count).  Printed: the share of paired onsets within 20 ms and 40 ms, and the median |error|.
 
 Aligners:

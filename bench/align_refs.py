@@ -3,9 +3,10 @@
 - The reference recordings with phone alignments (:func:`references`): the two Montreal Forced
   Aligner corpora of ``../shared/data/aligned_speech`` and the CMU ARCTIC utterance.
 - Pairing two phone sequences by edit-distance alignment on their labels (:func:`pair_onsets`):
-  silences are dropped from both sides; a Levenshtein alignment (match 0, substitution 1,
-  insertion/deletion 1) over the stress-free ARPAbet labels pairs positions; the onset error of
-  every aligned pair (match or substitution) counts, inserted and deleted phones do not.
+  silences are dropped from both sides; a minimum-cost alignment over the stress-free ARPAbet
+  labels (match 0, substitution 1 within vowels or within consonants and 1.8 across, insertion
+  and deletion 1) pairs positions; the onset error of every aligned pair (match or substitution)
+  counts, inserted and deleted phones do not.
 - The figures (:func:`onset_figures`): share within 20 ms and 40 ms and the median |error|.
 - Plain PocketSphinx (:class:`PlainAligner`): the stock en-us model and its own cmudict, forced
   alignment of the words then phone alignment (``set_align_text`` + ``set_alignment``), the one
@@ -76,21 +77,33 @@ def references(names=MFA_CORPORA + ("arctic_a0009",)) -> list[Reference]:
     return out
 
 
+def _substitution(x: str, y: str) -> float:
+    """0 for the same label, 1 within vowels or within consonants, 1.8 across (below an
+    insertion plus a deletion, 2, so unlike phones still pair where nothing better does)."""
+    from synth.core.timeline import VOWELS
+
+    if x == y:
+        return 0.0
+    return 1.0 if (x in VOWELS) == (y in VOWELS) else 1.8
+
+
 def _edit_path(a: list[str], b: list[str]) -> list[tuple[int, int]]:
-    """Aligned index pairs (i, j) of a Levenshtein alignment of label lists a and b."""
+    """Aligned index pairs (i, j) of a minimum-cost edit alignment of label lists a and b
+    (substitution :func:`_substitution`, insertion and deletion 1)."""
     n, m = len(a), len(b)
-    cost = np.zeros((n + 1, m + 1), dtype=np.int32)
+    cost = np.zeros((n + 1, m + 1))
     cost[:, 0] = np.arange(n + 1)
     cost[0, :] = np.arange(m + 1)
     for i in range(1, n + 1):
         for j in range(1, m + 1):
-            cost[i, j] = min(cost[i - 1, j - 1] + (a[i - 1] != b[j - 1]), cost[i - 1, j] + 1, cost[i, j - 1] + 1)
+            cost[i, j] = min(cost[i - 1, j - 1] + _substitution(a[i - 1], b[j - 1]),
+                             cost[i - 1, j] + 1, cost[i, j - 1] + 1)
     pairs, i, j = [], n, m
     while i > 0 and j > 0:
-        if cost[i, j] == cost[i - 1, j - 1] + (a[i - 1] != b[j - 1]):
+        if np.isclose(cost[i, j], cost[i - 1, j - 1] + _substitution(a[i - 1], b[j - 1])):
             pairs.append((i - 1, j - 1))
             i, j = i - 1, j - 1
-        elif cost[i, j] == cost[i - 1, j] + 1:
+        elif np.isclose(cost[i, j], cost[i - 1, j] + 1):
             i -= 1
         else:
             j -= 1
