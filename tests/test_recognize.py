@@ -16,7 +16,7 @@ import soundfile as sf
 
 from shared_data import ALIGNED_DIR, GRID_DIR, REPO, needs_shared
 from synth.core.errors import AlignmentError, InputError
-from synth.core.timeline import ARPABET
+from synth.core.timeline import ARPABET, Phone, Timeline
 from synth.speech import recognize
 from synth.speech.recognize import AlignmentSettings, align_recording, align_stream
 
@@ -123,3 +123,205 @@ def test_steady_noise_is_no_speech():
     rng = np.random.default_rng(0)
     with pytest.raises(AlignmentError, match="no speech"):
         align_recording(0.1 * rng.standard_normal(16000 * 3).astype(np.float32), sample_rate_hz=16000)
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/index.csv")
+def test_unrelated_transcript_does_not_fit():
+    x, sr, _ = grid("bbal6n")
+    with pytest.raises(AlignmentError, match="does not fit"):
+        align_recording(x, sample_rate_hz=sr, text="the quick brown fox jumps over the lazy dog")
+
+
+@needs_shared(ACOUSTIC, "grid_s1/index.csv")
+def test_transcript_of_another_recording_does_not_fit():
+    x, sr, _ = acoustic()
+    with pytest.raises(AlignmentError, match="does not fit"):
+        align_recording(x[: 8 * sr], sample_rate_hz=sr, text=grid("bbal6n")[2])
+
+
+SMALL_CHUNKS = AlignmentSettings(chunk_min_s=2.0, chunk_max_s=4.0)
+
+
+def two_utterances():
+    """GRID utterance bbal6n, then bgah1s (fitting set), as one 16 kHz recording (6 s)."""
+    a, sr, ta = grid("bbal6n")
+    b, _, tb = grid("bgah1s")
+    return np.concatenate([a, b]), sr, ta, tb
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/audio/bgah1s.flac", "grid_s1/index.csv")
+def test_partial_alignment_is_an_error_unless_allowed(caplog):
+    x, sr, ta, tb = two_utterances()
+    wrong = "the quick brown fox jumps over the lazy dog"
+    with pytest.raises(AlignmentError, match=r"partial alignment: 1 chunk\(s\).*quick brown fox"):
+        align_recording(x, sample_rate_hz=sr, text=f"{ta} {wrong}", settings=SMALL_CHUNKS)
+    with caplog.at_level("WARNING", logger="synth.speech.recognize"):
+        tl = align_recording(x, sample_rate_hz=sr, text=f"{ta} {wrong}", settings=SMALL_CHUNKS, allow_partial=True)
+    assert "quick brown fox" in caplog.text
+    check_contiguous(tl, len(x) / sr)
+    assert collapse([p.word for p in tl.phones if p.word]) == collapse(ta.split() + wrong.split())
+    fox = [p for p in tl.phones if p.word == "fox"]
+    assert fox and fox[0].start_s >= 2.9  # spread over the second utterance's chunk
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/audio/bgah1s.flac", "grid_s1/index.csv")
+def test_chunks_take_their_share_of_the_words():
+    x, sr, ta, tb = two_utterances()
+    done = []
+    tl = align_recording(x, sample_rate_hz=sr, text=f"{ta} {tb}", settings=SMALL_CHUNKS,
+                         progress=lambda d, t: done.append((d, t)))
+    assert len(done) >= 2 and done[-1][0] == done[-1][1] == int(round(len(x) / sr * 1000))
+    first_b = next(p for p in tl.phones if p.word == tb.split()[0] and p.start_s > 2.0)
+    assert 2.9 <= first_b.start_s <= 4.0
+    assert collapse([p.word for p in tl.phones if p.word]) == collapse((ta + " " + tb).split())
+
+
+@needs_shared(ACOUSTIC)
+def test_chunked_alignment_matches_the_whole():
+    x, sr, text = acoustic()
+    chunked = align_recording(x, sample_rate_hz=sr, text=text,
+                              settings=AlignmentSettings(chunk_min_s=4.0, chunk_max_s=8.0))
+    err = onset_errors(chunked, acoustic_aligned())
+    assert len(err) > 190
+    assert np.median(err) <= 0.011 and (err < 0.04).mean() > 0.9
+
+
+def test_pocketsphinx_is_not_imported_by_the_pipeline():
+    code = "import sys, synth.pipeline, synth.speech.recognize; print('pocketsphinx' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, check=True)
+    assert out.stdout.strip() == "False"
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/index.csv")
+def test_stream_memory_is_flat_in_length():
+    import tracemalloc
+
+    x, sr, text = grid("bbal6n")
+    settings = AlignmentSettings(chunk_min_s=3.0, chunk_max_s=6.0)
+
+    def peak(repeats):
+        def blocks():  # fresh arrays, as a file reader yields: one utterance, `repeats` times
+            for _ in range(repeats):
+                for i in range(0, len(x), 4000):
+                    yield x[i:i + 4000].copy()
+
+        tracemalloc.start()
+        tl = align_stream(blocks, text=" ".join([text] * repeats), settings=settings)
+        size, top = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        assert tl.duration_s == pytest.approx(repeats * len(x) / sr)
+        return top - size  # peak working memory beyond the result
+
+    recognize.transcript_words(text, variants=True)  # loads cmudict outside the measurement
+    short, long = peak(5), peak(20)  # 15 s, 1 min
+    # Holding the recording whole would add 4 bytes per sample: 2.9 MB more for the longer one.
+    assert long < 1.2 * short + 100_000, (short, long)
+
+
+def feed_live(recognizer, x, block=1600):
+    """Feed 0.1 s blocks; the phones and, for each, how far behind the audio fed it became final."""
+    phones, lags = [], []
+    for i in range(0, len(x), block):
+        new = recognizer.feed(x[i:i + block])
+        phones += new
+        lags += [min(i + block, len(x)) / 16000 - p.end_s for p in new]
+    return phones + recognizer.finish(), lags
+
+
+@needs_shared(ACOUSTIC)
+def test_live_alignment_of_a_known_text_matches_the_batch_alignment():
+    x, sr, text = acoustic()
+    phones, lags = feed_live(recognize.LiveRecognizer(text=text, final_margin_s=0.3), x)
+    tl = Timeline(tuple(phones))
+    check_contiguous(tl, len(x) / sr)
+    assert len(lags) > 0.9 * len(phones) and min(lags) >= 0.3 - 1e-9
+    err = onset_errors(tl, acoustic_aligned())
+    assert len(err) > 190 and np.median(err) < 0.03
+
+
+@needs_shared(ACOUSTIC)
+def test_live_phone_recognition_is_incremental():
+    x, sr, _ = acoustic()
+    x = x[: 8 * sr]
+    phones, lags = feed_live(recognize.LiveRecognizer(final_margin_s=0.5), x)
+    check_contiguous(Timeline(tuple(phones)), 8.0)
+    assert phones[-1].end_s == pytest.approx(8.0)
+    assert len(lags) > 20 and min(lags) >= 0.5 - 1e-9
+    assert {p.phoneme for p in phones} - {"sil"} <= set(ARPABET)
+
+
+from hypothesis import given, settings as hsettings, strategies as st  # noqa: E402
+
+from synth.speech.chunking import energy_summary, iter_chunks  # noqa: E402
+
+
+def bursts(seed, seconds):
+    """Speech-like bursts (0.3..1.5 s of noise at -20 dBFS) between pauses (0.05..0.6 s)."""
+    rng = np.random.default_rng(seed)
+    out, n = [], int(seconds * 16000)
+    while sum(map(len, out)) < n:
+        out.append(0.1 * rng.standard_normal(int(rng.uniform(0.3, 1.5) * 16000)).astype(np.float32))
+        out.append(0.001 * rng.standard_normal(int(rng.uniform(0.05, 0.6) * 16000)).astype(np.float32))
+    return np.concatenate(out)[:n]
+
+
+@hsettings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), seconds=st.floats(0.5, 20.0), block=st.integers(100, 40_000))
+def test_chunks_cover_the_stream_in_order_within_their_bounds(seed, seconds, block):
+    x = bursts(seed, seconds)
+    summary = energy_summary((x[i:i + block] for i in range(0, len(x), block)), rate_hz=16000,
+                             floor_percentile=10.0, margin_db=6.0, min_threshold_db=-60.0)
+    assert summary.duration_s == pytest.approx(len(x) / 16000)
+    chunks = list(iter_chunks((x[i:i + block] for i in range(0, len(x), block)), rate_hz=16000,
+                              threshold_db=summary.threshold_db, min_s=2.0, max_s=5.0, min_pause_s=0.2,
+                              min_tail_voiced_s=0.3))
+    assert np.array_equal(np.concatenate([c.samples for c in chunks]), x)
+    assert [c.last for c in chunks] == [False] * (len(chunks) - 1) + [True]
+    assert chunks[0].start_s == 0.0 and chunks[-1].end_s == pytest.approx(len(x) / 16000)
+    for a, b in zip(chunks, chunks[1:]):
+        assert a.end_s == b.start_s
+    for c in chunks[:-1]:
+        assert 2.0 - 1e-9 <= c.end_s - c.start_s <= 5.0 + 1e-9
+    assert sum(c.voiced_s for c in chunks) == pytest.approx(summary.voiced_s, abs=0.02)
+
+
+@given(st.lists(st.tuples(st.sampled_from(["AA", "B", "sil", "M"]), st.floats(-1.0, 12.0), st.floats(0.0, 2.0)),
+                max_size=30),
+       st.floats(0.1, 12.0), st.floats(-0.05, 0.05))
+def test_assemble_is_contiguous_from_zero_to_the_end(rows, duration, offset):
+    phones = sorted((Phone(p, max(a, 0.0), max(a, 0.0) + d) for p, a, d in rows), key=lambda p: p.start_s)
+    tl = recognize.assemble(phones, duration_s=duration, boundary_offset_s=offset)
+    check_contiguous(tl, duration)
+    assert all(p.end_s > p.start_s for p in tl.phones) or len(tl.phones) == 1
+    assert not any(a.phoneme == b.phoneme == "sil" for a, b in zip(tl.phones, tl.phones[1:]))
+
+
+def test_most_words_with_an_overlong_phone_do_not_fit():
+    ok = [Phone("B", 0.0, 0.1, None, "bin"), Phone("IH", 0.1, 1.3, 1, "bin"), Phone("sil", 1.3, 3.0),
+          Phone("N", 3.0, 3.1, None, "now"), Phone("AW", 3.1, 3.3, 1, "now")]
+    recognize._check_durations(ok, AlignmentSettings())  # one word of two: not most
+    bad = ok[:3] + [Phone("N", 3.0, 4.2, None, "now"), Phone("AW", 4.2, 4.3, 1, "now")]
+    with pytest.raises(AlignmentError, match=r"100% of the words have a phone longer than 1.0 s"):
+        recognize._check_durations(bad, AlignmentSettings())
+
+
+def test_settings_are_validated():
+    with pytest.raises(InputError, match="beam"):
+        AlignmentSettings(beam=0.0)
+    with pytest.raises(InputError, match="chunk_min_s"):
+        AlignmentSettings(chunk_min_s=50.0, chunk_max_s=40.0)
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/index.csv")
+def test_any_rate_and_channel_count_is_resampled_for_recognition_only():
+    from scipy.signal import resample_poly
+
+    x, sr, text = grid("bbal6n")
+    stereo = np.stack([resample_poly(x, 441, 160), 0.5 * resample_poly(x, 441, 160)], axis=1)
+    tl = align_recording(stereo, sample_rate_hz=44100, text=text)
+    check_contiguous(tl, len(stereo) / 44100)
+    err = onset_errors(tl, align_recording(x, sample_rate_hz=sr, text=text))
+    assert len(err) == sum(len(t.phones) for t in recognize.transcript_words(text))
+    assert np.median(err) <= 0.01
+    with pytest.raises(InputError, match="sample_rate_hz"):
+        align_recording(x, sample_rate_hz=0, text=text)

@@ -18,186 +18,39 @@ A recording is processed as a stream (:func:`align_stream`):
    share of the words: the words left, in proportion to the chunk's share of the speech
    left, plus a margin, form a linear finite-state grammar anchored at the previous
    chunk's last word that may stop after any word; the words it decodes are then aligned
-   at the phone level (``set_alignment``).  The last chunk is forced to take every word
-   left (``set_align_text``).  A recording no longer than ``chunk_max_s`` is one chunk.
+   at the phone level (``set_align_text``, then ``set_alignment``).  The last chunk is
+   forced to take every word left.  A recording no longer than ``chunk_max_s`` is one
+   chunk.
+
+Each search runs with the normal beams, then, if it finds no path, with the wide retry
+beams.  If the phone-level pass cannot follow a word-level path, the chunk is re-aligned
+piece by piece between the word pass's silences.  A chunk fails when no path is found or
+its acoustic score per frame is below ``min_score_per_frame``; the whole alignment fails
+when most words have a phone over ``max_phone_s``.  Settings, decoder configuration and
+the transcript's words are in :mod:`synth.speech.sphinx`; :class:`LiveRecognizer` (in
+:mod:`synth.speech.live`) is re-exported here.
 
 PocketSphinx is imported inside functions only, so importing the package stays cheap.
 """
 from __future__ import annotations
 
 import logging
-import os
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
 import numpy as np
 
 from synth.core.errors import AlignmentError, InputError
-from synth.core.timeline import ARPABET, SILENCE, VOWELS, Phone, Timeline
+from synth.core.timeline import SILENCE, VOWELS, Phone, Timeline
 from .chunking import Chunk, energy_summary, iter_chunks
-from .lexicon import cmudict_lookup, curated_lexicon, pronounce, split_stress
-from .text import Word, normalize_text
+from .live import LiveRecognizer
+from .sphinx import (ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, Token, decode, decoder_config, pcm16,
+                     phone_names, transcript_words)
 
 logger = logging.getLogger(__name__)
 
-#: Sample rate of the acoustic model, in Hz; audio is resampled to it for recognition only.
-RECOGNITION_RATE_HZ = 16000
-
-_ARPABET = frozenset(ARPABET)
-
-
-@dataclass(frozen=True)
-class AlignmentSettings:
-    """Decoder options and failure thresholds.
-
-    Decoder options (passed to PocketSphinx's ``Config``; see its documentation):
-
-    Attributes
-    ----------
-    frame_rate_hz : int
-        Analysis frames per second (``-frate``); the acoustic model is trained at 100.
-    beam, word_beam, phone_beam : float
-        Pruning beams of the alignment and word-grammar searches (``-beam``, ``-wbeam``,
-        ``-pbeam``); PocketSphinx's defaults.
-    silence_prob, filler_prob : float
-        Probability of an optional silence / filler between words (``-silprob``,
-        ``-fillprob``); PocketSphinx's defaults.
-    recognition_beam : float
-        ``-beam`` and ``-pbeam`` of the all-phone search (CMU's recommended 1e-20).
-    recognition_lw : float
-        Phone language-model weight (``-lw``) of the all-phone search (CMU's 2.0).
-    phone_insertion_penalty : float
-        ``-pip`` of the all-phone search (1.0: none).
-    boundary_offset_s : float
-        Added to every aligned boundary between two phones (seconds; 0: none).
-
-    Failure thresholds:
-
-    min_voiced_s : float
-        Less speech than this (seconds of 10 ms frames above the speech threshold) is
-        "no speech".  Set at 0.3 s: one short word; the shortest GRID fitting utterance
-        has about 1.2 s above threshold.
-    floor_percentile, voice_margin_db, min_speech_db : float
-        The speech threshold: the ``floor_percentile`` percentile of frame levels (the
-        noise floor) plus ``voice_margin_db``, never below ``min_speech_db`` dBFS.
-        10 %, 15 dB, -60 dBFS: set on acoustic_corpus.wav and GRID fitting audio, whose
-        pauses sit 20..40 dB below their vowels.
-    max_phone_s : float
-        An aligned phone longer than this (seconds) is implausible ...
-    max_long_word_fraction : float
-        ... and more than this fraction of the words having such a phone means the
-        transcript does not fit (0.5: "most words").
-    min_score_ratio : float
-        The confidence test: the aligned acoustic log-likelihood per frame over the
-        free phone loop's, both negative; a ratio above this (the alignment scores this
-        many times worse) means the transcript does not fit.
-    chunk_min_s, chunk_max_s : float
-        Chunk length bounds for long recordings, in seconds.
-    pause_s : float
-        Shortest pause at which a chunk is cut, in seconds.
-    window_margin_words : int
-        Words beyond a chunk's expected share that its grammar may consume.
-    """
-
-    frame_rate_hz: int = 100
-    beam: float = 1e-48
-    word_beam: float = 7e-29
-    phone_beam: float = 1e-48
-    silence_prob: float = 0.005
-    filler_prob: float = 1e-8
-    recognition_beam: float = 1e-20
-    recognition_lw: float = 2.0
-    phone_insertion_penalty: float = 1.0
-    boundary_offset_s: float = 0.0
-    min_voiced_s: float = 0.3
-    floor_percentile: float = 10.0
-    voice_margin_db: float = 15.0
-    min_speech_db: float = -60.0
-    max_phone_s: float = 1.0
-    max_long_word_fraction: float = 0.5
-    min_score_ratio: float = 3.0
-    chunk_min_s: float = 15.0
-    chunk_max_s: float = 40.0
-    pause_s: float = 0.2
-    window_margin_words: int = 12
-
-    def __post_init__(self) -> None:
-        for name in ("beam", "word_beam", "phone_beam", "silence_prob", "filler_prob", "recognition_beam",
-                     "recognition_lw", "phone_insertion_penalty", "max_phone_s", "chunk_min_s",
-                     "chunk_max_s", "pause_s", "min_score_ratio"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
-                raise InputError(f"AlignmentSettings.{name}={value!r}; expected a positive number")
-        if not isinstance(self.frame_rate_hz, int) or not 50 <= self.frame_rate_hz <= 200:
-            raise InputError(f"AlignmentSettings.frame_rate_hz={self.frame_rate_hz!r}; expected an integer 50..200")
-        if self.chunk_min_s >= self.chunk_max_s:
-            raise InputError(f"AlignmentSettings chunk_min_s={self.chunk_min_s} >= chunk_max_s={self.chunk_max_s}; "
-                             "expected min < max")
-        if not 0 < self.max_long_word_fraction <= 1:
-            raise InputError(f"AlignmentSettings.max_long_word_fraction={self.max_long_word_fraction!r}; "
-                             "expected a fraction in (0, 1]")
-
-
-@dataclass(frozen=True)
-class _Token:
-    """One word of the transcript: its text and its ARPAbet phones with stress."""
-
-    text: str
-    phones: tuple[tuple[str, int | None], ...]
-
-
-def transcript_words(text: str) -> list[_Token]:
-    """The transcript's words with their pronunciations, as the TTS would say them.
-
-    Raises
-    ------
-    InputError
-        If the text has no words, or a word cannot be pronounced.
-    """
-    lexicon = curated_lexicon()
-
-    def known(word: str) -> bool:
-        return word in lexicon or cmudict_lookup(word) is not None
-
-    out = []
-    for token in normalize_text(text, is_known=known):
-        if isinstance(token, Word):
-            pron = pronounce(token.text, lexicon=lexicon)
-            out.append(_Token(token.text, tuple(split_stress(p) for p in pron.phonemes)))
-    if not out:
-        raise InputError(f"transcript {text[:60]!r} has no words to align; expected at least one word")
-    return out
-
-
-def _config(settings: AlignmentSettings, *, phone_loop: bool):
-    """A PocketSphinx Config for alignment (no dictionary, no LM) or the all-phone search."""
-    from pocketsphinx import Config, get_model_path
-
-    model = get_model_path()
-    cfg = Config(hmm=os.path.join(model, "en-us", "en-us"), dict=None, lm=None, loglevel="FATAL",
-                 frate=settings.frame_rate_hz)
-    if phone_loop:
-        cfg["allphone"] = os.path.join(model, "en-us", "en-us-phone.lm.bin")
-        cfg["beam"] = cfg["pbeam"] = settings.recognition_beam
-        cfg["lw"] = settings.recognition_lw
-        cfg["pip"] = settings.phone_insertion_penalty
-        cfg["backtrace"] = False
-    else:
-        cfg["beam"], cfg["wbeam"], cfg["pbeam"] = settings.beam, settings.word_beam, settings.phone_beam
-        cfg["silprob"], cfg["fillprob"] = settings.silence_prob, settings.filler_prob
-    return cfg
-
-
-def _pcm(samples: np.ndarray) -> bytes:
-    """float [-1, 1] -> 16-bit little-endian PCM bytes."""
-    return (np.clip(samples, -1.0, 1.0) * 32767.0).astype("<i2").tobytes()
-
-
-def _decode(decoder, pcm: bytes) -> None:
-    decoder.start_utt()
-    decoder.process_raw(pcm, full_utt=True)
-    decoder.end_utt()
-
+__all__ = ["RECOGNITION_RATE_HZ", "AlignmentSettings", "LiveRecognizer", "align_recording", "align_stream",
+           "assemble", "transcript_words"]
 
 @dataclass
 class _Aligner:
@@ -205,80 +58,162 @@ class _Aligner:
 
     Attributes
     ----------
-    tokens : list of _Token
+    tokens : list of Token
         The whole transcript; token ``i`` is the dictionary word ``w<i>``.
     """
 
     settings: AlignmentSettings
-    tokens: list[_Token]
+    tokens: list[Token]
 
     def __post_init__(self) -> None:
-        from pocketsphinx import Decoder
+        self._decoders: dict[bool, object] = {}
 
-        self.decoder = Decoder(_config(self.settings, phone_loop=False))
-        last = len(self.tokens) - 1
-        for i, tok in enumerate(self.tokens):
-            self.decoder.add_word(f"w{i}", " ".join(p for p, _ in tok.phones), update=i == last)
+    def _decoder(self, wide: bool):
+        """The decoder with the normal (or the wide retry) beams, the transcript in its dictionary."""
+        if wide not in self._decoders:
+            from pocketsphinx import Decoder
 
-    def _phones(self, pcm: bytes, offset_s: float) -> tuple[list[Phone], float, int]:
+            d = Decoder(decoder_config(self.settings, phone_loop=False, wide=wide))
+            entries = [(f"w{i}", tok.phones) for i, tok in enumerate(self.tokens)]
+            entries += [(f"w{i}({k})", alt) for i, tok in enumerate(self.tokens)
+                        for k, alt in enumerate(tok.variants, start=2)]
+            for j, (name, phones) in enumerate(entries):
+                d.add_word(name, " ".join(phone_names(phones)), update=j == len(entries) - 1)
+            self._decoders[wide] = d
+        return self._decoders[wide]
+
+    def _phones(self, d, pcm: bytes, offset_s: float) -> tuple[list[Phone], float, int]:
         """Phone-level alignment of the current hypothesis: phones, total score, frames."""
-        d, frate = self.decoder, self.settings.frame_rate_hz
+        frate = self.settings.frame_rate_hz
         d.set_alignment()
-        _decode(d, pcm)
+        decode(d, pcm)
         out: list[Phone] = []
         score, frames = 0.0, 0
         for word in d.get_alignment():
-            tok = self.tokens[int(word.name[1:])] if word.name.startswith("w") and word.name[1:].isdigit() else None
+            name, _, alt = word.name.partition("(")
+            tok = self.tokens[int(name[1:])] if name.startswith("w") and name[1:].isdigit() else None
+            pron = None if tok is None else tok.variants[int(alt[:-1]) - 2] if alt else tok.phones
             for k, ph in enumerate(word):
                 a, b = offset_s + ph.start / frate, offset_s + (ph.start + ph.duration) / frate
                 score, frames = score + ph.score, frames + ph.duration
                 if tok is None:
                     out.append(Phone(SILENCE, a, b))
                 else:
-                    base, stress = tok.phones[k]
+                    base, stress = pron[k]
                     out.append(Phone(base, a, b, stress if base in VOWELS else None, tok.text))
         return out, score, frames
 
-    def align(self, chunk: Chunk, first: int, stop: int, *, to_end: bool) -> tuple[list[Phone], int, float] | None:
-        """Align words ``first..`` on a chunk: all up to ``stop`` if ``to_end``, else a prefix.
-
-        Returns (phones, words used, score per frame), or None if the search found no path.
-        """
-        d = self.decoder
-        pcm = _pcm(chunk.samples)
+    def _search(self, d, pcm: bytes, first: int, stop: int, to_end: bool) -> list | None:
+        """The word-level pass: [(token index, variant name, start frame, end frame)] or None."""
         if to_end:
             d.set_align_text(" ".join(f"w{i}" for i in range(first, stop)))
         else:
             n = stop - first
             trans = [(j, j + 1, 1.0, f"w{first + j}") for j in range(n)]
             trans += [(j, n + 1, 1.0) for j in range(1, n + 1)]
-            d.set_fsg("window", d.create_fsg("window", 0, n + 1, trans))
+            d.add_fsg("window", d.create_fsg("window", 0, n + 1, trans))
             d.activate_search("window")
-        _decode(d, pcm)
+        decode(d, pcm)
         hyp = d.hyp()
         if hyp is None or not hyp.hypstr.strip():
             return None
-        used = len(hyp.hypstr.split())
-        phones, score, frames = self._phones(pcm, chunk.start_s)
-        return phones, used, score / max(frames, 1)
+        return [(s.word, s.start_frame, s.end_frame) for s in d.seg()]
 
+    def _try(self, d, chunk: Chunk, pcm: bytes, first: int, stop: int, to_end: bool):
+        """Word pass then phone pass on one chunk; None if the word pass finds no path.
 
-def _loop_score(settings: AlignmentSettings, decoder, pcm: bytes) -> float:
-    """Acoustic score per frame of the free phone loop (the confidence test's yardstick)."""
-    _decode(decoder, pcm)
-    total = sum(seg.ascore for seg in decoder.seg())
-    return total / max(decoder.n_frames(), 1)
+        A prefix search (``to_end`` False) finds how many words the chunk holds; those are
+        then aligned as a whole (the phone pass cannot follow a grammar's hypothesis)."""
+        try:
+            segs = self._search(d, pcm, first, stop, to_end)
+            if segs is not None and not to_end:
+                n = sum(w.startswith("w") for w, _, _ in segs)
+                logger.debug("chunk %.2f-%.2f s holds words %d..%d of the window %d..%d",
+                             chunk.start_s, chunk.end_s, first, first + n, first, stop)
+                segs = self._search(d, pcm, first, first + n, True)
+        except RuntimeError as exc:
+            logger.debug("chunk %.2f-%.2f s: %s", chunk.start_s, chunk.end_s, exc)
+            return None
+        if segs is None:
+            return None
+        words = [w for w, _, _ in segs if w.startswith("w")]
+        try:
+            phones, score, frames = self._phones(d, pcm, chunk.start_s)
+        except RuntimeError as exc:  # the phone-level pass found no path through the states
+            logger.debug("chunk %.2f-%.2f s: phone pass failed (%s); aligning it piece by piece",
+                         chunk.start_s, chunk.end_s, exc)
+            try:
+                phones, score, frames = self._by_pieces(d, chunk, segs)
+            except RuntimeError as exc2:
+                logger.debug("chunk %.2f-%.2f s: %s", chunk.start_s, chunk.end_s, exc2)
+                return None
+        return phones, len(words), score / max(frames, 1)
+
+    def _by_pieces(self, d, chunk: Chunk, segs: list) -> tuple[list[Phone], float, int]:
+        """Fallback when the phone pass fails on a chunk: split it at the word pass's
+        silences and align each piece's words alone; a piece that fails again gets its
+        words' phones spread evenly over the word pass's word spans.  RuntimeError if
+        more than half the words had to be spread."""
+        frate = self.settings.frame_rate_hz
+        step = RECOGNITION_RATE_HZ // frate
+        pieces: list[list] = [[]]
+        cuts = [0]
+        for word, a, b in segs:
+            if word.startswith("w"):
+                pieces[-1].append((word, a, b))
+            elif word == "<sil>" and b - a >= 4 and pieces[-1]:
+                cuts.append((a + b) // 2)
+                pieces.append([])
+        cuts.append(len(chunk.samples) // step)
+        out, score, frames, spread = [], 0.0, 0, 0
+        for (lo, hi), words in zip(zip(cuts, cuts[1:]), pieces):
+            if not words:
+                continue
+            ids = [int(w.partition("(")[0][1:]) for w, _, _ in words]
+            piece = Chunk(chunk.start_s + lo / frate, chunk.start_s + hi / frate, 0.0,
+                          chunk.samples[lo * step: hi * step], True)
+            pcm = pcm16(piece.samples)
+            try:
+                if self._search(d, pcm, ids[0], ids[-1] + 1, True) is None:
+                    raise RuntimeError("no path")
+                ph, sc, fr = self._phones(d, pcm, piece.start_s)
+                out, score, frames = out + ph, score + sc, frames + fr
+            except RuntimeError:
+                spread += len(words)
+                for (w, a, b), i in zip(words, ids):
+                    out += _spread([self.tokens[i]], chunk.start_s + a / frate, chunk.start_s + (b + 1) / frate)
+        if spread * 2 > sum(len(w) for w in pieces):
+            raise RuntimeError(f"{spread} of {sum(len(w) for w in pieces)} words found no phone-level path")
+        return out, score, frames
+
+    def align(self, chunk: Chunk, first: int, stop: int, *, to_end: bool) -> tuple[list[Phone], int, float] | None:
+        """Align words ``first..`` on a chunk: all up to ``stop`` if ``to_end``, else a prefix.
+
+        The normal beams first; if their search finds no path, the wide retry beams.
+
+        Returns
+        -------
+        (phones, words used, acoustic score per frame), or None if neither search found a path.
+        """
+        pcm = pcm16(chunk.samples)
+        for wide in ((True,) if not to_end and self.settings.window_wide else (False, True)):
+            result = self._try(self._decoder(wide), chunk, pcm, first, stop, to_end)
+            if result is not None:
+                return result
+            logger.debug("chunk %.2f-%.2f s found no path with the %s beams", chunk.start_s, chunk.end_s,
+                         "retry" if wide else "normal")
+        return None
 
 
 def _recognized(decoder, chunk: Chunk, frate: int) -> list[Phone]:
     """Phones of an all-phone decode of a chunk (fillers and silence -> 'sil')."""
-    _decode(decoder, _pcm(chunk.samples))
+    decode(decoder, pcm16(chunk.samples))
     out = []
     for seg in decoder.seg():
         a = chunk.start_s + seg.start_frame / frate
         b = chunk.start_s + (seg.end_frame + 1) / frate
         name = seg.word.upper()
-        out.append(Phone(name if name in _ARPABET else SILENCE, a, min(b, chunk.end_s)))
+        out.append(Phone(name if name in ARPABET_SET else SILENCE, a, min(b, chunk.end_s)))
     return out
 
 
@@ -291,6 +226,10 @@ def assemble(phones: Iterable[Phone], *, duration_s: float, boundary_offset_s: f
         Time-ordered phones (absolute times), possibly with gaps or overlaps.
     duration_s : float
         End of the recording.
+    pronunciation_variants : bool
+        Let the aligner choose CMUdict's other pronunciations of a word besides the
+        project's (the phones then come from the variant chosen).  True: without them no
+        beam up to 1e-100 aligned cold_corpus.wav to its transcript; with them 1e-80 does.
     boundary_offset_s : float
         Added to every boundary between two phones (not to 0 or the end).
     """
@@ -298,6 +237,7 @@ def assemble(phones: Iterable[Phone], *, duration_s: float, boundary_offset_s: f
     cursor = 0.0
     for p in phones:
         a, b = max(p.start_s, cursor), min(p.end_s, duration_s)
+        a = cursor if a <= cursor + 1e-9 else a  # no sliver of silence from rounding
         if b <= a:
             continue
         if a > cursor + 1e-9:
@@ -318,7 +258,7 @@ def assemble(phones: Iterable[Phone], *, duration_s: float, boundary_offset_s: f
     return Timeline(tuple(Phone(*r) for r in merged if r[2] > r[1] or len(merged) == 1))
 
 
-def _spread(tokens: list[_Token], start_s: float, end_s: float) -> list[Phone]:
+def _spread(tokens: list[Token], start_s: float, end_s: float) -> list[Phone]:
     """The words' phones in equal shares of [start_s, end_s] (the partial-alignment fallback)."""
     flat = [(base, stress, tok.text) for tok in tokens for base, stress in tok.phones]
     if not flat:
@@ -328,7 +268,7 @@ def _spread(tokens: list[_Token], start_s: float, end_s: float) -> list[Phone]:
             for i, (b, s, w) in enumerate(flat)]
 
 
-def _words_named(tokens: list[_Token], limit: int = 8) -> str:
+def _words_named(tokens: list[Token], limit: int = 8) -> str:
     names = " ".join(t.text for t in tokens[:limit])
     return names + (f" ... ({len(tokens)} words)" if len(tokens) > limit else "")
 
@@ -353,7 +293,7 @@ def _check_durations(phones: list[Phone], settings: AlignmentSettings) -> None:
                 f"{settings.max_phone_s} s (expected at most {settings.max_long_word_fraction:.0%})")
 
 
-def _align_chunks(chunks: Iterable[Chunk], tokens: list[_Token], *, voiced_s: float, total_s: float,
+def _align_chunks(chunks: Iterable[Chunk], tokens: list[Token], *, voiced_s: float, total_s: float,
                   allow_partial: bool, settings: AlignmentSettings,
                   progress: Callable[[int, int], None] | None) -> list[Phone]:
     """Each chunk aligned with its share of the words (see the module docstring)."""
@@ -368,6 +308,10 @@ def _align_chunks(chunks: Iterable[Chunk], tokens: list[_Token], *, voiced_s: fl
         if left > 0 and (chunk.last or chunk.voiced_s >= settings.min_voiced_s):
             stop = n if chunk.last else min(n, anchor + int(np.ceil(1.3 * expect)) + settings.window_margin_words)
             result = aligner.align(chunk, anchor, stop, to_end=chunk.last)
+            if result is not None and result[2] < settings.min_score_per_frame:
+                logger.debug("chunk %.2f-%.2f s scores %.1f per frame, below %.1f: failed", chunk.start_s,
+                             chunk.end_s, result[2], settings.min_score_per_frame)
+                result = None
             if result is None:
                 failed.append((chunk, anchor, min(n, anchor + max(expect, 1))))
                 anchor = failed[-1][2]
@@ -376,10 +320,10 @@ def _align_chunks(chunks: Iterable[Chunk], tokens: list[_Token], *, voiced_s: fl
                 anchor += result[1]
         if progress is not None:
             progress(int(round(chunk.end_s * 1000)), int(round(total_s * 1000)))
-    if failed and len(failed) == len(set(id(c) for c, _, _ in failed)) and not phones:
-        chunk, first, stop = failed[0]
-        raise AlignmentError(f"transcript does not fit the audio: no alignment of {_words_named(tokens)} "
-                             f"to the recording ({len(failed)} chunk(s) failed, none aligned)")
+    if failed and not phones:
+        raise AlignmentError(f"transcript does not fit the audio: {_words_named(tokens)!r} does not align "
+                             f"to the recording ({len(failed)} chunk(s) failed, none aligned; expected a path "
+                             f"scoring at least {settings.min_score_per_frame} per frame)")
     _check_durations(phones, settings)
     if failed:
         spans = "; ".join(f"{c.start_s:.2f}-{c.end_s:.2f} s: {_words_named(tokens[a:b])}" for c, a, b in failed)
@@ -397,7 +341,7 @@ def _recognize_chunks(chunks: Iterable[Chunk], *, total_s: float, settings: Alig
                       progress: Callable[[int, int], None] | None) -> list[Phone]:
     from pocketsphinx import Decoder
 
-    decoder = Decoder(_config(settings, phone_loop=True))
+    decoder = Decoder(decoder_config(settings, phone_loop=True))
     phones: list[Phone] = []
     for chunk in chunks:
         phones.extend(_recognized(decoder, chunk, settings.frame_rate_hz))
@@ -445,7 +389,7 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
         A text with no pronounceable words, a malformed block.
     """
     rate = RECOGNITION_RATE_HZ
-    tokens = transcript_words(text) if text is not None else None
+    tokens = transcript_words(text, variants=settings.pronunciation_variants) if text is not None else None
     summary = energy_summary(blocks(), rate_hz=rate, floor_percentile=settings.floor_percentile,
                              margin_db=settings.voice_margin_db, min_threshold_db=settings.min_speech_db)
     if duration_s is not None and abs(duration_s - summary.duration_s) > 0.05:
@@ -516,5 +460,7 @@ def align_recording(audio: np.ndarray, *, sample_rate_hz: int, text: str | None 
     def blocks():
         return (x[i:i + block] for i in range(0, len(x), block))
 
-    return align_stream(blocks, duration_s=len(x) / RECOGNITION_RATE_HZ, text=text, allow_partial=allow_partial,
-                        settings=settings, progress=progress)
+    timeline = align_stream(blocks, duration_s=len(x) / RECOGNITION_RATE_HZ, text=text,
+                            allow_partial=allow_partial, settings=settings, progress=progress)
+    # Resampling rounds the length to whole 16 kHz samples: end on the original's clock.
+    return assemble(timeline.phones, duration_s=len(audio) / sample_rate_hz)
