@@ -87,9 +87,12 @@ def recordings(tmp_path_factory) -> dict[str, Path]:
 
 @pytest.mark.parametrize("kind", ["wav", "mp3", "m4a"])
 @pytest.mark.parametrize("block_s", [0.37, 10.0])
-def test_iter_audio_is_the_whole_file_in_blocks(recordings, kind, block_s):
+def test_iter_audio_is_the_whole_file_in_blocks(recordings, kind, block_s, monkeypatch):
     """Its channels at its rate, as many samples as audio_info counts, whose mean is read_audio's;
-    resampled to 16 kHz mono, bit for bit read_audio resampled whole, clipped."""
+    resampled to 16 kHz mono, bit for bit read_audio resampled whole, clipped (with resampling
+    blocks of 3000 samples, so that many block boundaries are crossed)."""
+    from synth.output.audio import _Soundtrack
+    monkeypatch.setattr(_Soundtrack, "_BLOCK_SAMPLES", 3000)
     path = recordings[kind]
     info = audio_info(path)
     assert (info.sample_rate_hz, info.channels, info.layout) == (44100, 2, "stereo")
@@ -164,6 +167,23 @@ def test_video_muxes_the_recording_with_its_channels_and_rate(recordings, tmp_pa
     assert got["rms"][1] / got["rms"][0] == pytest.approx(0.5, abs=0.03)
 
 
+def test_muxing_a_long_recording_holds_a_few_blocks(tmp_path):
+    """A 60 s stereo 44.1 kHz recording (21 MB as float samples) muxed at 1 fps: the soundtrack is
+    decoded as it is encoded."""
+    path = tmp_path / "long.wav"
+    sf.write(str(path), stereo_tone(60.0, 44100), 44100, subtype="PCM_16")
+    audio_info(path)
+    tracemalloc.start()
+    try:
+        write_video(tmp_path / "v.mp4", itertools.repeat(np.zeros((16, 16, 3), np.uint8), 60), fps=1, n_frames=60,
+                    audio_file=path, preset="ultrafast")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 6e6, f"peak {peak / 1e6:.1f} MB"
+    assert audio_stream(tmp_path / "v.mp4")["channels"] == 2
+
+
 def test_video_muxes_an_odd_rate_at_the_nearest_aac_rate_above(tmp_path):
     """22 kHz, 3 channels: AAC has no 22000, so 22050; the three channels are kept."""
     t = np.arange(2 * 22000) / 22000
@@ -227,7 +247,7 @@ def test_an_output_that_is_the_recording_is_refused(tmp_path, capfd, recordings)
 def test_an_unreadable_recording_fails_in_one_line(tmp_path, capfd, content):
     (tmp_path / "take.wav").write_bytes(content)
     _fail_one_line(capfd, ["--audio", str(tmp_path / "take.wav"), "hello", "-o", str(tmp_path / "o.mp4"), "-q"],
-                   tmp_path, match="take.wav")
+                   tmp_path, match=f"cannot read audio '{tmp_path / 'take.wav'}'")
 
 
 def test_a_silent_recording_fails_in_one_line(tmp_path, capfd):
@@ -291,3 +311,30 @@ def test_say_audio_keeps_a_stereo_44k_recording_as_it_is(tmp_path, kind):
                              *FAST]) == 0
         silent = audio_stream(tmp_path / "b.mp4")
         assert not silent["has_audio"] and abs(silent["video_s"] - duration) <= 1 / 25
+
+
+def test_say_audio_hands_the_aligner_the_recording_at_16k_mono_and_allow_partial(tmp_path, recordings,
+                                                                                  monkeypatch):
+    """The wiring, the aligner replaced: blocks() gives fresh 16 kHz mono streams of the whole
+    recording, the text (from -f FILE) and --allow-partial pass through, and the video lasts as
+    long as the recording."""
+    from synth.core.timeline import Phone, Timeline
+    from synth.speech import recognize
+    seen = {}
+
+    def fake_align_stream(blocks, *, duration_s, text, allow_partial, progress):
+        seen.update(text=text, allow_partial=allow_partial, duration_s=duration_s,
+                    passes=[np.concatenate(list(blocks())) for _ in range(2)])
+        return Timeline((Phone("sil", 0.0, 1.0), Phone("M", 1.0, 1.4), Phone("AA", 1.4, 3.1, stress=1)))
+
+    monkeypatch.setattr(recognize, "align_stream", fake_align_stream)
+    (tmp_path / "words.txt").write_text("ma\n")
+    assert cli.say_main(["--audio", str(recordings["m4a"]), "-f", str(tmp_path / "words.txt"), "--allow-partial",
+                         "-o", str(tmp_path / "o.mp4"), *FAST]) == 0
+    whole, rate = read_audio(recordings["m4a"])
+    want = np.clip(resample_audio(whole, from_hz=rate, to_hz=16000), -1, 1)
+    assert seen["text"] == "ma\n" and seen["allow_partial"] is True
+    assert seen["duration_s"] == audio_info(recordings["m4a"]).duration_s
+    for samples in seen["passes"]:
+        np.testing.assert_array_equal(samples, want)
+    assert abs(audio_stream(tmp_path / "o.mp4")["video_s"] - seen["duration_s"]) <= 1 / 25
