@@ -217,20 +217,20 @@ def decoder_option(text: str) -> tuple[str, object]:
 
 
 def patch_decoder(options: dict) -> None:
-    """Add PocketSphinx config ``options`` to recognize.py's alignment decoder (not the phone
+    """Add PocketSphinx config ``options`` to recognize.py's alignment decoders (not the phone
     loop): the research runs of options that AlignmentSettings does not expose."""
     from synth.speech import recognize
 
-    if not options or getattr(recognize._config, "patched", None) == options:
+    if not options or getattr(recognize.decoder_config, "patched", None) == options:
         return
-    original = getattr(recognize._config, "original", recognize._config)
+    original = getattr(recognize.decoder_config, "original", recognize.decoder_config)
 
-    def config(settings, *, phone_loop):
-        cfg = original(settings, phone_loop=phone_loop)
+    def config(settings, *, phone_loop, **kwargs):
+        cfg = original(settings, phone_loop=phone_loop, **kwargs)
         if not phone_loop:
             for key, value in options.items():
                 cfg[key] = value
         return cfg
 
     config.patched, config.original = dict(options), original
-    recognize._config = config
+    recognize.decoder_config = config
