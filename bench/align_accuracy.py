@@ -1,6 +1,6 @@
 """Phone-onset accuracy of recording alignment against reference alignments.
 
-    python bench/align_accuracy.py [--research]
+    python bench/align_accuracy.py [--research | --cv] [--partial] [--decoder KEY=VALUE ...]
 
 References (``../shared/data/aligned_speech``): the Montreal Forced Aligner's phone alignments of
 acoustic_corpus and cold_corpus (pooled; their own aligner's output, not hand labels), and the CMU
@@ -22,7 +22,8 @@ Aligners:
 
 ``--research`` adds the decoder-setting sweep on the plain aligner and the boundary-offset
 corrections estimated by cross-validation between the two MFA corpora (fit on one, test on the
-other, both ways).  Goal (issue 22): >= 85 % within 20 ms and >= 96 % within 40 ms pooled.
+other, both ways); ``--cv`` only the latter, for ours.  ``--decoder KEY=VALUE`` adds a
+PocketSphinx option to ours' alignment decoders (options AlignmentSettings does not expose).  Goal (issue 22): >= 85 % within 20 ms and >= 96 % within 40 ms pooled.
 """
 from __future__ import annotations
 
@@ -163,6 +164,7 @@ OURS_SWEEP = [
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--research", action="store_true", help="decoder sweep and offset cross-validation")
+    ap.add_argument("--cv", action="store_true", help="only ours' offset cross-validation (cheap)")
     ap.add_argument("--partial", action="store_true", help="also ours with allow_partial")
     ap.add_argument("--decoder", action="append", default=[], type=decoder_option, metavar="KEY=VALUE",
                     help="extra PocketSphinx option for ours' alignment decoder (e.g. bestpath=no, topn=8)")
@@ -174,6 +176,8 @@ def main(argv=None) -> int:
     table("ours, recognition (no text)", refs, lambda r: our_phones(r, with_text=False))
     if args.partial:
         table("ours, allow_partial", refs, lambda r: our_phones(r, allow_partial=True))
+    if args.cv and not args.research:
+        offset_cv("ours", ours)
     if args.research:
         print("-- decoder settings (plain aligner; cold_corpus in reference pieces where it fails)")
         for label, options in SWEEP[1:]:
@@ -187,7 +191,8 @@ def main(argv=None) -> int:
         offset_cv("plain", plain)
         tuned = table("plain topn 8, bestpath off", refs, lambda r: plain_phones(r, topn=8, bestpath=False))
         offset_cv("plain topn 8, bestpath off", tuned)
-        print("-- ours: cold_corpus does not align, so the offset is fitted on acoustic_corpus, tested on ARCTIC")
+        offset_cv("ours", ours)
+        print("-- ours: fitted on acoustic_corpus, tested on ARCTIC, and back")
         offset_cv("ours", ours, corpora=("acoustic_corpus", "arctic_a0009"))
     return 0
 
