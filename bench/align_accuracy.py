@@ -39,9 +39,7 @@ from bench.align_refs import (  # noqa: E402
     PlainAligner, decoder_option, format_figures, onset_figures, pair_onsets, patch_decoder, references, to_int16,
 )
 
-#: Phones whose onset is the start of voicing after an unvoiced or silent stretch is not what the
-#: class split is about; the split is by the phone's own voicing (MFA and PocketSphinx place
-#: voiced and unvoiced onsets with different biases, if any).
+#: The per-class offset splits phones by their own voicing (unvoiced obstruents vs the rest).
 UNVOICED = frozenset(("P", "T", "K", "F", "TH", "S", "SH", "CH", "HH"))
 
 
