@@ -165,6 +165,30 @@ def test_partial_alignment_is_an_error_unless_allowed(caplog):
 
 
 @needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/audio/bgah1s.flac", "grid_s1/index.csv")
+def test_speech_left_outside_every_word_does_not_fit(caplog):
+    x, sr, ta, tb = two_utterances()  # one chunk (6 s), the second utterance has no words
+    with pytest.raises(AlignmentError, match=r"\d\.\d\d s of speech at \d\.\d+-5\.\d+ s lies outside every aligned word "
+                                             r"\(expected at most 2\.0 s\)"):
+        align_recording(x, sample_rate_hz=sr, text=ta)
+    with caplog.at_level("WARNING", logger="synth.speech.recognize"):
+        tl = align_recording(x, sample_rate_hz=sr, text=ta, allow_partial=True)
+    assert "outside every aligned word" in caplog.text
+    assert collapse([p.word for p in tl.phones if p.word]) == ta.split()
+    align_recording(x, sample_rate_hz=sr, text=f"{ta} {tb}")  # both transcripts: it fits
+
+
+def test_unaligned_voiced_is_the_gap_with_most_speech():
+    rate = 16000
+    t = np.arange(4 * rate) / rate
+    x = np.where((t % 1.0) < 0.6, 0.3 * np.sin(2 * np.pi * 200 * t), 0.0).astype(np.float32)  # 0.6 s on, 0.4 off
+    chunk = recognize.Chunk(10.0, 14.0, 2.4, x, True)
+    word = [Phone("AH", 10.0, 10.6, 0, "a"), Phone("sil", 10.6, 12.0), Phone("AH", 13.0, 13.6, 0, "b")]
+    start, end, voiced = recognize.unaligned_voiced(chunk, word, threshold_db=-40.0)
+    assert (start, end, voiced) == pytest.approx((11.0, 12.6, 1.2))  # 11.0-11.6 and 12.0-12.6, between the words
+    assert recognize.unaligned_voiced(chunk, word[:1], threshold_db=-40.0)[2] == pytest.approx(1.8)  # to the edge
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/audio/bgah1s.flac", "grid_s1/index.csv")
 def test_chunks_take_their_share_of_the_words():
     x, sr, ta, tb = two_utterances()
     done = []

@@ -146,6 +146,9 @@ class Chunk:
         Its audio.
     last : bool
         True for the final chunk.
+    levels_db : ndarray of float, shape (n // frames,), optional
+        The level of each of its whole 10 ms frames (dBFS), as :func:`frame_levels_db`
+        gives them; None when not computed.
     """
 
     start_s: float
@@ -153,6 +156,7 @@ class Chunk:
     voiced_s: float
     samples: np.ndarray
     last: bool
+    levels_db: np.ndarray | None = None
 
 
 def _cut_frame(db: np.ndarray, threshold_db: float, lo: int, hi: int, min_pause: int) -> int:
@@ -215,7 +219,7 @@ def iter_chunks(blocks: Iterable[np.ndarray], *, rate_hz: int, threshold_db: flo
             cut = _cut_frame(db[:max_frames], threshold_db, min_frames, max_frames, min_pause)
             piece = audio[: cut * frame_len]
             chunk = Chunk(start / rate_hz, (start + len(piece)) / rate_hz,
-                          float((db[:cut] >= threshold_db).sum() * FRAME_S), piece, False)
+                          float((db[:cut] >= threshold_db).sum() * FRAME_S), piece, False, db[:cut])
             start += len(piece)
             buf, buf_db = [audio[cut * frame_len:]], [db[cut:]]
             if held is not None:
@@ -226,8 +230,8 @@ def iter_chunks(blocks: Iterable[np.ndarray], *, rate_hz: int, threshold_db: flo
     tail_voiced = float((tail_db >= threshold_db).sum() * FRAME_S)
     if held is not None and (tail_voiced < min_tail_voiced_s or not len(tail)):
         yield Chunk(held.start_s, (start + len(tail)) / rate_hz, held.voiced_s + tail_voiced,
-                    np.concatenate([held.samples, tail]), True)
+                    np.concatenate([held.samples, tail]), True, np.concatenate([held.levels_db, tail_db]))
         return
     if held is not None:
         yield held
-    yield Chunk(start / rate_hz, (start + len(tail)) / rate_hz, tail_voiced, tail, True)
+    yield Chunk(start / rate_hz, (start + len(tail)) / rate_hz, tail_voiced, tail, True, tail_db)

@@ -42,7 +42,7 @@ import numpy as np
 
 from synth.core.errors import AlignmentError, InputError
 from synth.core.timeline import SILENCE, VOWELS, Phone, Timeline
-from .chunking import Chunk, energy_summary, iter_chunks
+from .chunking import FRAME_S, Chunk, energy_summary, frame_levels_db, iter_chunks
 from .live import LiveRecognizer
 from .sphinx import (ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, Token, decode, decoder_config, pcm16,
                      phone_names, transcript_words)
@@ -293,13 +293,40 @@ def _check_durations(phones: list[Phone], settings: AlignmentSettings) -> None:
                 f"{settings.max_phone_s} s (expected at most {settings.max_long_word_fraction:.0%})")
 
 
+def unaligned_voiced(chunk: Chunk, phones: list[Phone], *, threshold_db: float) -> tuple[float, float, float]:
+    """The stretch between two aligned words (or a word and the chunk's edge) holding the
+    most audio above the speech threshold: its (start_s, end_s, voiced_s).
+
+    start_s..end_s spans its first to its last voiced 10 ms frame; (0, 0, 0) if none."""
+    db = chunk.levels_db
+    if db is None:
+        db = frame_levels_db(chunk.samples, int(round(FRAME_S * RECOGNITION_RATE_HZ)))
+    covered = np.zeros(len(db) + 2, bool)  # framed with aligned edges, so every gap is bounded
+    covered[0] = covered[-1] = True
+    for p in phones:
+        if p.word is not None:
+            a = int(round((p.start_s - chunk.start_s) / FRAME_S))
+            b = int(round((p.end_s - chunk.start_s) / FRAME_S))
+            covered[1 + max(a, 0): 1 + max(min(b, len(db)), 0)] = True
+    free = np.concatenate([[False], (db >= threshold_db), [False]]) & ~covered
+    edges = np.flatnonzero(np.diff(covered.astype(np.int8)))
+    best = (0.0, 0.0, 0.0)
+    for lo, hi in zip(edges[0::2] + 1, edges[1::2] + 1):  # gaps: covered[lo:hi] all False
+        hits = np.flatnonzero(free[lo:hi])
+        if len(hits) and len(hits) * FRAME_S > best[2]:
+            best = (chunk.start_s + (lo + hits[0] - 1) * FRAME_S, chunk.start_s + (lo + hits[-1]) * FRAME_S,
+                    len(hits) * FRAME_S)
+    return best
+
+
 def _align_chunks(chunks: Iterable[Chunk], tokens: list[Token], *, voiced_s: float, total_s: float,
-                  allow_partial: bool, settings: AlignmentSettings,
+                  threshold_db: float, allow_partial: bool, settings: AlignmentSettings,
                   progress: Callable[[int, int], None] | None) -> list[Phone]:
     """Each chunk aligned with its share of the words (see the module docstring)."""
     aligner = _Aligner(settings, tokens)
     phones: list[Phone] = []
     failed: list[tuple[Chunk, int, int]] = []
+    worst = (0.0, 0.0, 0.0)  # the largest voiced stretch outside every aligned word
     anchor, voiced_left, n = 0, voiced_s, len(tokens)
     for chunk in chunks:
         left = n - anchor
@@ -318,6 +345,9 @@ def _align_chunks(chunks: Iterable[Chunk], tokens: list[Token], *, voiced_s: flo
             else:
                 phones.extend(result[0])
                 anchor += result[1]
+                stretch = unaligned_voiced(chunk, result[0], threshold_db=threshold_db)
+                if stretch[2] > worst[2]:
+                    worst = stretch
         if progress is not None:
             progress(int(round(chunk.end_s * 1000)), int(round(total_s * 1000)))
     if failed and not phones:
@@ -325,6 +355,12 @@ def _align_chunks(chunks: Iterable[Chunk], tokens: list[Token], *, voiced_s: flo
                              f"to the recording ({len(failed)} chunk(s) failed, none aligned; expected a path "
                              f"scoring at least {settings.min_score_per_frame} per frame)")
     _check_durations(phones, settings)
+    if worst[2] > settings.max_unaligned_voiced_s:
+        message = (f"transcript does not fit the audio: {worst[2]:.2f} s of speech at {worst[0]:.2f}-{worst[1]:.2f} s "
+                   f"lies outside every aligned word (expected at most {settings.max_unaligned_voiced_s} s)")
+        if not allow_partial:
+            raise AlignmentError(message)
+        logger.warning("%s", message)
     if failed:
         spans = "; ".join(f"{c.start_s:.2f}-{c.end_s:.2f} s: {_words_named(tokens[a:b])}" for c, a, b in failed)
         if not allow_partial:
@@ -405,7 +441,7 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
         phones = _recognize_chunks(chunks, total_s=summary.duration_s, settings=settings, progress=progress)
     else:
         phones = _align_chunks(chunks, tokens, voiced_s=summary.voiced_s, total_s=summary.duration_s,
-                               allow_partial=allow_partial, settings=settings, progress=progress)
+                               threshold_db=summary.threshold_db, allow_partial=allow_partial, settings=settings, progress=progress)
     return assemble(phones, duration_s=summary.duration_s, boundary_offset_s=settings.boundary_offset_s)
 
 

@@ -77,6 +77,16 @@ class AlignmentSettings:
     max_long_word_fraction : float
         ... and more than this fraction of the words having such a phone means the
         transcript does not fit (0.5: "most words").
+    max_unaligned_voiced_s : float
+        A transcript does not fit when a stretch between two aligned words (or a word and
+        the chunk's edge) holds more than this many seconds above the speech threshold.
+        2.0 s: right transcripts leave at most 1.00 s in one GRID s1 fitting utterance
+        (median 0.54 over the 200; GRID's closing "silences" hold non-speech sounds as
+        loud as speech), 0.95 s in acoustic_corpus and cold_corpus (pauses within 6 dB of
+        the speech), and 1.43 s between two of 40 fitting utterances played back to back.
+        So only gross misfits fail, such as an utterance's worth of speech with no words:
+        even at 1.1 s only 3.5 %, 35 %, 31 % and 0.5 % of the fitting utterances fail with
+        their last 1, 2, 3 or first word dropped.
     min_score_per_frame : float
         The confidence test: a chunk whose phone-level alignment scores less than this
         per 10 ms frame (PocketSphinx's acoustic score, as ``get_alignment`` reports it)
@@ -119,6 +129,7 @@ class AlignmentSettings:
     min_speech_db: float = -60.0
     max_phone_s: float = 1.0
     max_long_word_fraction: float = 0.5
+    max_unaligned_voiced_s: float = 2.0
     min_score_per_frame: float = -32.0
     chunk_min_s: float = 15.0
     chunk_max_s: float = 40.0
@@ -128,7 +139,7 @@ class AlignmentSettings:
 
     def __post_init__(self) -> None:
         for name in ("beam", "word_beam", "phone_beam", "retry_beam", "silence_prob", "filler_prob", "recognition_beam",
-                     "recognition_lw", "phone_insertion_penalty", "max_phone_s", "chunk_min_s",
+                     "recognition_lw", "phone_insertion_penalty", "max_phone_s", "max_unaligned_voiced_s", "chunk_min_s",
                      "chunk_max_s", "pause_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
