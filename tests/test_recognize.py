@@ -182,10 +182,28 @@ def test_unaligned_voiced_is_the_gap_with_most_speech():
     t = np.arange(4 * rate) / rate
     x = np.where((t % 1.0) < 0.6, 0.3 * np.sin(2 * np.pi * 200 * t), 0.0).astype(np.float32)  # 0.6 s on, 0.4 off
     chunk = recognize.Chunk(10.0, 14.0, 2.4, x, True)
-    word = [Phone("AH", 10.0, 10.6, 0, "a"), Phone("sil", 10.6, 12.0), Phone("AH", 13.0, 13.6, 0, "b")]
+    word = [Phone("AH", 10.0, 10.6, 0, "a"), Phone("sil", 10.6, 12.0), Phone("AH", 13.0, 13.3, 0, "b")]
     start, end, voiced = recognize.unaligned_voiced(chunk, word, threshold_db=-40.0)
-    assert (start, end, voiced) == pytest.approx((11.0, 12.6, 1.2))  # 11.0-11.6 and 12.0-12.6, between the words
+    assert (start, end, voiced) == pytest.approx((11.0, 12.6, 1.2))  # 11.0-11.6 and 12.0-12.6, not 13.3-13.6
     assert recognize.unaligned_voiced(chunk, word[:1], threshold_db=-40.0)[2] == pytest.approx(1.8)  # to the edge
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/audio/bgah1s.flac", "grid_s1/index.csv")
+def test_long_chunks_get_their_phone_pass_in_pieces(monkeypatch):
+    x, sr, ta, tb = two_utterances()  # one 6 s chunk
+    whole = align_recording(x, sample_rate_hz=sr, text=f"{ta} {tb}")
+    spans = []
+    phones = recognize._Aligner._phones
+
+    def spy(self, d, pcm, offset_s):
+        spans.append(len(pcm) / 2 / sr)
+        return phones(self, d, pcm, offset_s)
+
+    monkeypatch.setattr(recognize._Aligner, "_phones", spy)
+    pieces = align_recording(x, sample_rate_hz=sr, text=f"{ta} {tb}", settings=AlignmentSettings(phone_pass_max_s=4.0))
+    assert len(spans) >= 2 and max(spans) < 5.0 and min(spans) >= 2.0, spans  # pieces of at least 2 s, none whole
+    assert [p.word for p in pieces.phones] == [p.word for p in whole.phones]
+    assert np.median(onset_errors(pieces, whole)) < 0.02
 
 
 @needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/audio/bgah1s.flac", "grid_s1/index.csv")

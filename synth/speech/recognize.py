@@ -137,6 +137,13 @@ class _Aligner:
         if segs is None:
             return None
         words = [w for w, _, _ in segs if w.startswith("w")]
+        if len(chunk.samples) > self.settings.phone_pass_max_s * RECOGNITION_RATE_HZ:
+            try:  # the phone pass's memory grows with frames x states: align it in pieces
+                phones, score, frames = self._by_pieces(d, chunk, segs, min_piece_s=self.settings.phone_pass_max_s / 2)
+            except RuntimeError as exc:
+                logger.debug("chunk %.2f-%.2f s: %s", chunk.start_s, chunk.end_s, exc)
+                return None
+            return phones, len(words), score / max(frames, 1)
         try:
             phones, score, frames = self._phones(d, pcm, chunk.start_s)
         except RuntimeError as exc:  # the phone-level pass found no path through the states
@@ -149,19 +156,21 @@ class _Aligner:
                 return None
         return phones, len(words), score / max(frames, 1)
 
-    def _by_pieces(self, d, chunk: Chunk, segs: list) -> tuple[list[Phone], float, int]:
-        """Fallback when the phone pass fails on a chunk: split it at the word pass's
-        silences and align each piece's words alone; a piece that fails again gets its
-        words' phones spread evenly over the word pass's word spans.  RuntimeError if
-        more than half the words had to be spread."""
+    def _by_pieces(self, d, chunk: Chunk, segs: list, *, min_piece_s: float = 0.0) -> tuple[list[Phone], float, int]:
+        """The phone pass piece by piece: split the chunk at the word pass's silences
+        (once a piece holds ``min_piece_s``) and align each piece's words alone; a piece
+        that fails gets its words' phones spread evenly over the word pass's word spans.
+        Used for long chunks, and as the fallback when the whole chunk's phone pass fails.
+        RuntimeError if more than half the words had to be spread."""
         frate = self.settings.frame_rate_hz
+        min_piece = int(round(min_piece_s * frate))
         step = RECOGNITION_RATE_HZ // frate
         pieces: list[list] = [[]]
         cuts = [0]
         for word, a, b in segs:
             if word.startswith("w"):
                 pieces[-1].append((word, a, b))
-            elif word == "<sil>" and b - a >= 4 and pieces[-1]:
+            elif word == "<sil>" and b - a >= 4 and pieces[-1] and (a + b) // 2 - cuts[-1] >= min_piece:
                 cuts.append((a + b) // 2)
                 pieces.append([])
         cuts.append(len(chunk.samples) // step)

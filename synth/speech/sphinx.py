@@ -103,6 +103,12 @@ class AlignmentSettings:
         phone onsets move by a median of 10 ms (tests/test_recognize.py).
     pause_s : float
         Shortest pause at which a chunk is cut, in seconds.
+    phone_pass_max_s : float
+        A chunk longer than this (seconds) gets its phone-level pass in pieces of at
+        least half this, cut at the word pass's pauses: that pass's memory grows with
+        frames times states (23 MB for a 39 s chunk of 78 GRID words in one piece).  30 s:
+        the MFA recordings (26.7 s, 25.7 s) keep their whole-chunk phone pass; pieces from
+        12 s cost 5 points of their onsets within 20 ms.
     window_margin_words : int
         Words beyond 1.3 times a chunk's expected share that its grammar may consume.
     window_wide : bool
@@ -134,13 +140,14 @@ class AlignmentSettings:
     chunk_min_s: float = 15.0
     chunk_max_s: float = 40.0
     pause_s: float = 0.2
+    phone_pass_max_s: float = 30.0
     window_margin_words: int = 12
     window_wide: bool = True
 
     def __post_init__(self) -> None:
         for name in ("beam", "word_beam", "phone_beam", "retry_beam", "silence_prob", "filler_prob", "recognition_beam",
                      "recognition_lw", "phone_insertion_penalty", "max_phone_s", "max_unaligned_voiced_s", "chunk_min_s",
-                     "chunk_max_s", "pause_s"):
+                     "chunk_max_s", "pause_s", "phone_pass_max_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise InputError(f"AlignmentSettings.{name}={value!r}; expected a positive number")
