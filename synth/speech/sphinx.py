@@ -77,6 +77,16 @@ class AlignmentSettings:
     max_long_word_fraction : float
         ... and more than this fraction of the words having such a phone means the
         transcript does not fit (0.5: "most words").
+    max_unaligned_voiced_s : float
+        A transcript does not fit when a stretch between two aligned words (or a word and
+        the chunk's edge) holds more than this many seconds above the speech threshold.
+        2.0 s: right transcripts leave at most 1.00 s in one GRID s1 fitting utterance
+        (median 0.54 over the 200; GRID's closing "silences" hold non-speech sounds as
+        loud as speech), 0.95 s in acoustic_corpus and cold_corpus (pauses within 6 dB of
+        the speech), and 1.43 s between two of 40 fitting utterances played back to back.
+        So only gross misfits fail, such as an utterance's worth of speech with no words:
+        even at 1.1 s only 3.5 %, 35 %, 31 % and 0.5 % of the fitting utterances fail with
+        their last 1, 2, 3 or first word dropped.
     min_score_per_frame : float
         The confidence test: a chunk whose phone-level alignment scores less than this
         per 10 ms frame (PocketSphinx's acoustic score, as ``get_alignment`` reports it)
@@ -93,6 +103,12 @@ class AlignmentSettings:
         phone onsets move by a median of 10 ms (tests/test_recognize.py).
     pause_s : float
         Shortest pause at which a chunk is cut, in seconds.
+    phone_pass_max_s : float
+        A chunk longer than this (seconds) gets its phone-level pass in pieces of at
+        least half this, cut at the word pass's pauses: that pass's memory grows with
+        frames times states (23 MB for a 39 s chunk of 78 GRID words in one piece).  30 s:
+        the MFA recordings (26.7 s, 25.7 s) keep their whole-chunk phone pass; pieces from
+        12 s cost 5 points of their onsets within 20 ms.
     window_margin_words : int
         Words beyond 1.3 times a chunk's expected share that its grammar may consume.
     window_wide : bool
@@ -119,17 +135,19 @@ class AlignmentSettings:
     min_speech_db: float = -60.0
     max_phone_s: float = 1.0
     max_long_word_fraction: float = 0.5
+    max_unaligned_voiced_s: float = 2.0
     min_score_per_frame: float = -32.0
     chunk_min_s: float = 15.0
     chunk_max_s: float = 40.0
     pause_s: float = 0.2
+    phone_pass_max_s: float = 30.0
     window_margin_words: int = 12
     window_wide: bool = True
 
     def __post_init__(self) -> None:
         for name in ("beam", "word_beam", "phone_beam", "retry_beam", "silence_prob", "filler_prob", "recognition_beam",
-                     "recognition_lw", "phone_insertion_penalty", "max_phone_s", "chunk_min_s",
-                     "chunk_max_s", "pause_s"):
+                     "recognition_lw", "phone_insertion_penalty", "max_phone_s", "max_unaligned_voiced_s", "chunk_min_s",
+                     "chunk_max_s", "pause_s", "phone_pass_max_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise InputError(f"AlignmentSettings.{name}={value!r}; expected a positive number")
