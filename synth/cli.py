@@ -315,6 +315,9 @@ def fit_parser() -> argparse.ArgumentParser:
                    help="--identify-dynamics: fitting utterances the search runs on (default 24)")
     p.add_argument("--max-evals", type=_ranged(int, 1, 1000, "max-evals"), default=40,
                    help="--identify-dynamics: objective evaluations of the search (default 40)")
+    p.add_argument("--objective", choices=("lips", "measures"), default="lips",
+                   help="--identify-dynamics: lips (default) = outer aperture and lower lip; measures = the four "
+                   "fidelity measures (width and inner aperture too) plus a closure term for P, B, M")
     p.add_argument("--method", choices=("hmm", "dtw", "proportional"), default="hmm",
                    help="--write-alignments: hmm (default) = the speaker's phone HMMs, trained on the fitting "
                    "set from the dtw alignments; dtw = espeak-ng's rendition warped onto each word; "
@@ -372,7 +375,8 @@ def _fit(args: argparse.Namespace, parser: argparse.ArgumentParser, *, command: 
     elif args.identify_dynamics is not None:
         from synth.fitting.identify import identify_to_file
         result = identify_to_file(args.identify_dynamics, args.out, phones_dir=args.phones, workers=args.workers,
-                                  search_size=args.search_size, max_evals=args.max_evals, command=command)
+                                  search_size=args.search_size, max_evals=args.max_evals, command=command,
+                                  objective=args.objective)
         print(f"{args.out}: dynamics identified; {result.report()}")
     elif args.write_alignments is not None:
         from synth.fitting.grid import write_grid_alignments

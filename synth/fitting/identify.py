@@ -4,8 +4,12 @@ The mechanics and the activation time constants of ``muscle_model.yaml`` were se
 this module measures them on the speaker's trajectories, with the viseme table held fixed
 (the first half of an alternation with the viseme build).  The model is driven as ``say``
 drives it (:func:`synth.fitting.drive.utterance_drive`: the default coarticulation, the
-table's articulatory timing) over fitting utterances, and the objective is the squared error
-of the outer-lip aperture and the lower-lip height per valid 25 fps frame (mm², their mean).
+table's articulatory timing) over fitting utterances, and the objective (:data:`OBJECTIVES`) is
+the squared error per valid 25 fps frame (mm², the mean over residuals) of the outer-lip
+aperture and the lower-lip height (``lips``), or of the four measures the fidelity is scored
+on, width and inner aperture included, plus a closure term (``measures``): per P, B and M, the
+least inner aperture at 100 fps inside it beyond :data:`CLOSED_MM`, weighted by
+:data:`CLOSURE_WEIGHT`.
 
 The knobs (:data:`KNOBS`) are the ``dynamics`` section's keys (:mod:`synth.model.spec`),
 searched in log-parameters by a coordinate search with a small budget on a subset of the
@@ -29,18 +33,21 @@ import numpy as np
 import yaml
 
 from ..articulation import coarticulation
-from ..articulation.visemes import load_visemes
+from ..articulation.visemes import VisemeTable, load_visemes
 from ..core.errors import DataFileError, InputError, OutputError
 from ..core.fileio import atomic_output
-from ..core.landmarks import LOWER_OUTER, UPPER_OUTER, Y
+from ..core.landmarks import inner_aperture_mm, lower_lip_y_mm, outer_aperture_mm, width_mm
+from ..model.dynamics import simulate
 from ..model.geometry import build_network
 from ..model.modes import equilibrium_damping_ratios
 from ..model.spec import (
     DYNAMICS_SCALES, DYNAMICS_TIME_RANGE_S, DYNAMICS_TIMES, DynamicsSpec, ModelSpec, apply_dynamics,
     load_muscle_model,
 )
+from .arms import CLOSED_MM, sample_grid
 from .drive import utterance_drive
-from .split import DEFAULT_PHONES_DIR, grid_ids, read_split, split_ids
+from .fit import network_for_track, rest_offset_mm
+from .split import DEFAULT_PHONES_DIR, grid_ids, load_utterance, read_split, split_ids
 
 log = logging.getLogger(__name__)
 
@@ -69,6 +76,16 @@ def rest_damping_ratio(spec: ModelSpec) -> float:
     """The smallest modal damping ratio of the network built from ``spec``, at rest."""
     net = build_network(spec)
     return float(np.min(equilibrium_damping_ratios(net, net.controls.rest())))
+
+
+def keys_damping_ratio(spec: ModelSpec, vectors) -> float:
+    """The smallest modal damping ratio over the equilibria of the distinct ``vectors`` (each
+    (n_controls,)) on the network built from ``spec`` (inf for none)."""
+    net = build_network(spec)
+    distinct = {np.asarray(v, float).tobytes(): np.asarray(v, float) for v in vectors}
+    return min((float(np.min(equilibrium_damping_ratios(net, u))) for u in distinct.values()), default=math.inf)
+
+
 #: Log-step of the curvature (central differences, a factor 1.28) and the profile's points
 #: (wider ones cost 2 evaluations per knob each).
 CURVATURE_STEP = 0.25
@@ -114,19 +131,58 @@ def _check_knobs(knobs: Sequence[str]) -> None:
         raise InputError(f"dynamics knobs {list(knobs)!r}; expected distinct names among {', '.join(KNOBS)}")
 
 
-def lip_residuals(args) -> np.ndarray:
-    """One utterance's residuals: model - measured outer aperture, then lower-lip height
-    (mm, shape (2 F,)), over its valid frames, the model driven as ``say`` drives it."""
-    grid_dir, phones_dir, uid, names, vectors, shifts_s, params, spec = args
-    track, timeline, drive = utterance_drive(grid_dir, phones_dir, uid, names, vectors, shifts_s, params, spec)
-    model = drive(timeline)
+#: The objectives: ``lips`` sees the outer aperture and the lower-lip height; ``measures`` the
+#: four fidelity measures (outer and inner aperture, width, lower lip) and the closures.
+OBJECTIVES = ("lips", "measures")
+#: The ``measures`` objective's measures, in the order of the residual vector.
+OBJECTIVE_MEASURES = {"lips": {"outer_aperture": outer_aperture_mm, "lower_lip_y": lower_lip_y_mm},
+                      "measures": {"outer_aperture": outer_aperture_mm, "inner_aperture": inner_aperture_mm,
+                                   "width": width_mm, "lower_lip_y": lower_lip_y_mm}}
+#: Weight of a bilabial's squared excess aperture (mm) against one frame-measure's squared
+#: error: set by hand so that one P, B or M left 1 mm open costs about a tenth of a typical
+#: utterance's summed squared error (~75 frames x 4 measures x ~3 mm²).
+CLOSURE_WEIGHT = 100.0
+
+
+def closure_excess(timeline, grid_s: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Per P, B and M of ``timeline`` (with a grid sample inside it): how far (mm, >= 0) its
+    least inner aperture on the grid exceeds :data:`CLOSED_MM`; ``points`` (G, 7, 2) on ``grid_s``."""
+    aperture = inner_aperture_mm(points)
+    out = []
+    for ph in timeline.phones:
+        if ph.phoneme in coarticulation.BILABIALS:
+            inside = (grid_s >= ph.start_s) & (grid_s < ph.end_s)
+            if inside.any():
+                out.append(max(0.0, float(aperture[inside].min()) - CLOSED_MM))
+    return np.array(out)
+
+
+def utterance_residuals(args) -> dict[str, np.ndarray]:
+    """One utterance's residuals, per measure of ``OBJECTIVE_MEASURES[objective]``: model -
+    measured (mm, shape (F,)) over its valid frames, the model driven as ``say`` drives it;
+    for ``measures`` also ``closure``: ``sqrt(CLOSURE_WEIGHT)`` x :func:`closure_excess`."""
+    grid_dir, phones_dir, uid, names, vectors, shifts_s, params, spec, objective = args
+    fns = OBJECTIVE_MEASURES[objective]
+    if objective == "lips":
+        track, timeline, drive = utterance_drive(grid_dir, phones_dir, uid, names, vectors, shifts_s, params, spec)
+        model = drive(timeline)
+    else:
+        track, timeline = load_utterance(grid_dir, phones_dir, uid)
+        net = network_for_track(track.rest_mm, spec=spec)
+        table = VisemeTable(names=tuple(names), vectors=vectors, boundary_shifts_s=shifts_s)
+        grid, frames = sample_grid(timeline.duration_s, track.times_s[track.valid])
+        schedule = coarticulation.control_schedule(timeline, table, params=params)
+        points = net.landmarks(simulate(net, schedule, grid).positions_mm)
+        model = points[frames] + rest_offset_mm(net, track.rest_mm)
     real = track.points_mm[track.valid]
-    aperture = (model[:, UPPER_OUTER, Y] - model[:, LOWER_OUTER, Y]) - (real[:, UPPER_OUTER, Y] - real[:, LOWER_OUTER, Y])
-    return np.concatenate([aperture, model[:, LOWER_OUTER, Y] - real[:, LOWER_OUTER, Y]])
+    out = {name: fn(model) - fn(real) for name, fn in fns.items()}
+    if objective != "lips":
+        out["closure"] = math.sqrt(CLOSURE_WEIGHT) * closure_excess(timeline, grid, points)
+    return out
 
 
 class Objective:
-    """The lips' mean squared error (mm²) of a dynamics section over utterances, cached.
+    """The mean squared error (mm²) of a dynamics section over utterances, cached.
 
     Parameters
     ----------
@@ -142,46 +198,55 @@ class Objective:
         Viseme table (default: the packaged one), held fixed.
     pool : Executor, optional
         Runs the utterances (``map``); None: in this process.
+    objective : str
+        One of :data:`OBJECTIVES`.
+    table : VisemeTable, optional
+        The table held fixed, in place of ``table_path``'s.
     """
 
     def __init__(self, grid_dir, phones_dir, uids: Sequence[str], base: ModelSpec, knobs: Sequence[str], *,
-                 table_path=None, pool=None):
-        self.base, self.knobs, self.pool = base, tuple(knobs), pool
+                 table_path=None, pool=None, objective: str = "lips", table: VisemeTable | None = None):
+        if objective not in OBJECTIVES:
+            raise InputError(f"objective {objective!r}; expected one of {', '.join(OBJECTIVES)}")
+        self.base, self.knobs, self.pool, self.objective = base, tuple(knobs), pool, objective
         self.lo, self.hi = knob_bounds(self.knobs)
-        table = load_visemes(build_network(base).controls, table_path)
+        if table is None:
+            table = load_visemes(build_network(base).controls, table_path)
         vectors = {p: np.array(v) for p, v in table.vectors.items()}
         self._job = (str(grid_dir), str(phones_dir), tuple(table.names), vectors, dict(table.boundary_shifts_s))
         self.uids = tuple(uids)
-        self.cache: dict[tuple, list[np.ndarray]] = {}
+        self.cache: dict[tuple, list[dict]] = {}
 
     def dynamics(self, x: np.ndarray) -> DynamicsSpec:
         """The section of log-parameters ``x`` (clipped to the knobs' ranges)."""
         return with_knobs(self.base.dynamics, self.knobs, np.clip(np.exp(x), self.lo, self.hi))
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
-        """All utterances' :func:`lip_residuals` at log-parameters ``x``, concatenated (mm)."""
-        return np.concatenate(self.parts(x))
+        """All utterances' :func:`utterance_residuals` at log-parameters ``x``, concatenated (mm)."""
+        return np.concatenate([r for part in self.parts(x) for r in part.values()])
 
-    def parts(self, x: np.ndarray) -> list[np.ndarray]:
-        """Each utterance's :func:`lip_residuals` at log-parameters ``x``."""
+    def parts(self, x: np.ndarray) -> list[dict]:
+        """Each utterance's :func:`utterance_residuals` at log-parameters ``x``."""
         key = tuple(np.round(np.asarray(x, float), 6))
         if key not in self.cache:
             dyn = self.dynamics(np.asarray(x, float))
             spec, params = apply_dynamics(self.base, dyn), params_for(dyn)
             g, p, names, vectors, shifts = self._job
-            jobs = [(g, p, uid, names, vectors, shifts, params, spec) for uid in self.uids]
-            parts = list(self.pool.map(lip_residuals, jobs) if self.pool is not None else map(lip_residuals, jobs))
+            jobs = [(g, p, uid, names, vectors, shifts, params, spec, self.objective) for uid in self.uids]
+            fn = utterance_residuals
+            parts = list(self.pool.map(fn, jobs) if self.pool is not None else map(fn, jobs))
             self.cache[key] = parts
             log.info("identify: %s -> %.4f mm²", dict(zip(self.knobs, np.exp(x).round(4))),
-                     float(np.mean(np.concatenate(parts) ** 2)))
+                     float(np.mean(self.residuals(x) ** 2)))
         return self.cache[key]
 
     def feasible(self, x: np.ndarray) -> bool:
-        """Whether the dynamics at log-parameters ``x`` keep every rest mode damped at least
-        :data:`MIN_DAMPING_RATIO`."""
-        ratio = rest_damping_ratio(apply_dynamics(self.base, self.dynamics(np.asarray(x, float))))
+        """Whether the dynamics at log-parameters ``x`` keep every mode damped at least
+        :data:`MIN_DAMPING_RATIO`, at rest and at the equilibrium of every key of the table."""
+        spec = apply_dynamics(self.base, self.dynamics(np.asarray(x, float)))
+        ratio = min(rest_damping_ratio(spec), keys_damping_ratio(spec, self._job[3].values()))
         if ratio < MIN_DAMPING_RATIO:
-            log.info("identify: %s underdamped at rest (ratio %.3f < %g): infeasible",
+            log.info("identify: %s underdamped (ratio %.3f < %g): infeasible",
                      dict(zip(self.knobs, np.exp(x).round(4))), ratio, MIN_DAMPING_RATIO)
         return ratio >= MIN_DAMPING_RATIO
 
@@ -326,7 +391,8 @@ class Identified:
 
 def identify_dynamics(grid_dir, *, phones_dir, spec: ModelSpec | None = None, knobs: Sequence[str] = DEFAULT_KNOBS,
                       search_size: int = 40, max_evals: int = 40, workers: int | None = 2, split_path=None,
-                      table_path=None, with_curvature: bool = True, command: str = "") -> Identified:
+                      table_path=None, with_curvature: bool = True, command: str = "",
+                      objective: str = "lips") -> Identified:
     """Identify the ``knobs`` of the dynamics on the GRID fitting set, the visemes held fixed.
 
     The search runs on every k-th fitting utterance (``search_size`` of them), from ``spec``'s
@@ -351,6 +417,8 @@ def identify_dynamics(grid_dir, *, phones_dir, spec: ModelSpec | None = None, kn
         The split YAML (default: the split of ``grid_dir``'s ids); only its fitting ids are used.
     command : str
         Recorded in the section's provenance.
+    objective : str
+        One of :data:`OBJECTIVES`.
 
     Returns
     -------
@@ -363,41 +431,55 @@ def identify_dynamics(grid_dir, *, phones_dir, spec: ModelSpec | None = None, kn
     every = max(1, len(fitting) // search_size)
     subset = fitting[::every][:search_size]
     with (ProcessPoolExecutor(workers) if workers and workers > 1 else nullcontext()) as pool:
-        search = Objective(grid_dir, phones_dir, subset, base, knobs, table_path=table_path, pool=pool)
+        search = Objective(grid_dir, phones_dir, subset, base, knobs, table_path=table_path, pool=pool,
+                           objective=objective)
         x0 = np.log(knob_values(base.dynamics, knobs))
         x, fx, evals = coordinate_search(search, x0, np.log(search.lo), np.log(search.hi), max_evals=max_evals)
         curv = curvature(search, x) if with_curvature else None
-        full = Objective(grid_dir, phones_dir, fitting, base, knobs, table_path=table_path, pool=pool)
+        full = Objective(grid_dir, phones_dir, fitting, base, knobs, table_path=table_path, pool=pool,
+                         objective=objective)
         before, after = _scores(full, x0), _scores(full, x)
     prov = {"command": command or "synth.fitting.identify.identify_dynamics",
             "data": f"GRID s1 fitting set ({len(fitting)} utterances; search on {len(subset)}), "
                     f"visemes held fixed ({table_path or 'packaged table'})",
-            "objective": "mean squared error (mm^2) of outer aperture and lower-lip height per valid 25 fps "
-                         "frame, the model driven as say drives it",
+            "objective": objective_text(objective),
             "score": round(after["mse_mm2"], 4)}
     log.info("identify: search %.4f -> %.4f mm² in %d evaluations", search(x0), fx, evals)
     return Identified(replace(search.dynamics(x), provenance=prov), tuple(knobs), before, after, tuple(subset),
                       evals, curv)
 
 
+def objective_text(objective: str) -> str:
+    """The provenance's description of objective ``objective`` (:data:`OBJECTIVES`)."""
+    if objective == "lips":
+        return ("mean squared error (mm^2) of outer aperture and lower-lip height per valid 25 fps frame, the "
+                "model driven as say drives it")
+    return ("mean squared error (mm^2) of outer and inner aperture, width and lower-lip height per valid 25 fps "
+            f"frame, plus {CLOSURE_WEIGHT:g} x the squared excess over {CLOSED_MM:g} mm of each P, B, M's least "
+            "inner aperture at 100 fps, the model driven as say drives it")
+
+
 def _scores(objective: Objective, x: np.ndarray) -> dict:
-    """The objective on ``objective``'s utterances (``mse_mm2``) and each measure's RMSE (mm)."""
+    """The objective on ``objective``'s utterances (``mse_mm2``), each measure's RMSE (mm) and,
+    for ``measures``, the bilabials left open (``open_bilabials``, of ``bilabials``)."""
     parts = objective.parts(x)
-    aperture = np.concatenate([p[: p.size // 2] for p in parts])
-    lower = np.concatenate([p[p.size // 2:] for p in parts])
-    return {"mse_mm2": float(np.mean(np.concatenate(parts) ** 2)),
-            "outer_aperture_rmse_mm": float(np.sqrt(np.mean(aperture ** 2))),
-            "lower_lip_rmse_mm": float(np.sqrt(np.mean(lower ** 2)))}
+    out = {"mse_mm2": float(np.mean(objective.residuals(x) ** 2))}
+    for name in OBJECTIVE_MEASURES[objective.objective]:
+        out[f"{name}_rmse_mm"] = float(np.sqrt(np.mean(np.concatenate([p[name] for p in parts]) ** 2)))
+    if "closure" in parts[0]:
+        excess = np.concatenate([p["closure"] for p in parts])
+        out["open_bilabials"], out["bilabials"] = int(np.count_nonzero(excess > 0)), int(excess.size)
+    return out
 
 
 def identify_to_file(grid_dir, out_path, *, phones_dir=None, workers: int | None = 2, search_size: int = 24,
-                     max_evals: int = 40, command: str = "") -> Identified:
+                     max_evals: int = 40, command: str = "", objective: str = "lips") -> Identified:
     """:func:`identify_dynamics` from the model file at ``out_path`` (its other sections and
     its current ``dynamics`` as the start), then :func:`write_dynamics` into it."""
     spec = load_muscle_model(out_path)
     result = identify_dynamics(grid_dir, phones_dir=phones_dir if phones_dir is not None else DEFAULT_PHONES_DIR,
                                spec=spec, workers=workers, search_size=search_size, max_evals=max_evals,
-                               command=command)
+                               command=command, objective=objective)
     write_dynamics(out_path, result.dynamics)
     log.info("identify:\n%s", result.report())
     return result

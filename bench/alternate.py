@@ -1,0 +1,121 @@
+"""The alternation of the dynamics identification and the key fit, cross-validated on the fitting set.
+
+    python bench/alternate.py --workers 2                 # 2 folds of the 200 fitting utterances
+    python bench/alternate.py --subset 20 --rounds 1 --search-size 2 --max-evals 3   # a smoke run
+    python bench/alternate.py --dev                       # also the last round's fold-1 candidate on dev
+
+Round 0 fits each fold's keys through the model file's dynamics; round k identifies the
+dynamics with round k-1's keys held fixed (objective ``--objective``, default the four
+measures and the closures), then refits the keys on them (the ablation's arm-1 budget,
+synth.fitting.alternate).  Printed per round: each fold's knobs and identification objective
+(its search subset), and the pooled held folds' r / RMSE per measure and closures.  Every
+figure before ``--dev``'s is from the fitting set only.  Each round's keys (``.npz``) and
+dynamics (``.yaml``) go to ``--out``.  With ``--dev`` the last round's fold-1 keys and dynamics
+(fitted on that fold's fitting ids), round 0's fold-1 keys and the packaged table are driven
+over the 40 dev utterances: dev figures, not used for any choice of the alternation.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from bench.ablation import GRID, PHONES, SPLIT, header, packaged_keys, row, subset  # noqa: E402
+from synth.core.fileio import atomic_output  # noqa: E402
+from synth.fitting.ablation import FitSet, drive_set  # noqa: E402
+from synth.fitting.alternate import ARM, Round, alternate, fold_fitset  # noqa: E402
+from synth.fitting.arms import save_keys, score  # noqa: E402
+from synth.fitting.identify import DEFAULT_KNOBS, KNOBS, OBJECTIVES, dynamics_yaml  # noqa: E402
+from synth.fitting.split import folds, read_split  # noqa: E402
+from synth.model.spec import load_muscle_model  # noqa: E402
+
+
+def knob_line(dynamics, knobs) -> str:
+    merged = {**dynamics.scales, **dynamics.times_s}
+    return ", ".join(f"{k} {merged[KNOBS[k][0]]:.4g}" for k in knobs)
+
+
+def report_round(r: Round, knobs, out: Path, ids) -> None:
+    print(f"\nround {r.index}", flush=True)
+    for i, f in enumerate(r.folds):
+        obj = "" if f.objective_before is None else \
+            f"; objective {f.objective_before:.4f} -> {f.objective_after:.4f} mm² ({f.evaluations} evaluations)"
+        print(f"  fold {i + 1}: {knob_line(f.dynamics, knobs)}{obj}")
+        save_keys(out / f"round{r.index}_fold{i + 1}.npz", f.keys, ids=ids[i])
+        with atomic_output(out / f"round{r.index}_fold{i + 1}_dynamics.yaml") as tmp:
+            Path(tmp).write_text(dynamics_yaml(f.dynamics), encoding="utf-8")
+        if f.curvature is not None:
+            c = f.curvature
+            print(f"  fold {i + 1} curvature (f0 {c.f0:.4f}; knob: d2f, 1 % alone, 1 % marginal, f(-h) f(+h) - f0):")
+            for j, k in enumerate(c.knobs):
+                prof = " ".join(f"{v - c.f0:+.4f}" for _, v in c.profiles[k])
+                print(f"    {k:22s} {c.diagonal[j]:8.4f} {c.spread[k]['alone']:7.3f} {c.spread[k]['marginal']:7.3f}  {prof}")
+            print("    eigenvalues " + " ".join(f"{w:.3g}" for w in c.eigenvalues) + f"; condition {c.condition:.3g}")
+    print("  CV (pooled held folds): " + header())
+    print("  " + row(f"round {r.index}", r.cv), flush=True)
+    summary = out / "rounds.yaml"
+    done = yaml.safe_load(summary.read_text()) if summary.is_file() and r.index else []
+    done.append({"round": r.index, "cv": {k: list(v) for k, v in r.cv.items()},
+                 "folds": [{"knobs": {k: float({**f.dynamics.scales, **f.dynamics.times_s}[KNOBS[k][0]])
+                                      for k in knobs},
+                            "objective_before": f.objective_before, "objective_after": f.objective_after}
+                           for f in r.folds]})
+    with atomic_output(summary) as tmp:
+        Path(tmp).write_text(yaml.safe_dump(done, sort_keys=False), encoding="utf-8")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--subset", type=int, default=None, help="fitting utterances used (default: all 200)")
+    ap.add_argument("--folds", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--search-size", type=int, default=6)
+    ap.add_argument("--max-evals", type=int, default=14)
+    ap.add_argument("--objective", choices=OBJECTIVES, default="measures")
+    ap.add_argument("--knobs", nargs="+", default=list(DEFAULT_KNOBS), choices=list(KNOBS))
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--dev", action="store_true", help="drive the last round's fold-1 candidate over dev")
+    ap.add_argument("--out", type=Path, default=REPO / "build" / "alternate")
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s",
+                        filename=str(args.out / "log.txt"))
+    logging.getLogger("synth.model.equilibrium").setLevel(logging.ERROR)
+    split = read_split(SPLIT)
+    fitting = subset(split.fitting, args.subset)
+    _, shifts = packaged_keys()
+    base = load_muscle_model()
+    fs = FitSet(grid_dir=str(GRID), phones_dir=str(PHONES), uids=fitting, shifts_s=shifts, workers=args.workers)
+    fold_ids = folds(fitting, args.folds)
+    t0 = time.perf_counter()
+
+    def stage(name):
+        print(f"[{time.perf_counter() - t0:6.0f} s] {name}", flush=True)
+
+    print(f"fitting utterances {len(fitting)}, {args.folds} folds; objective {args.objective}; "
+          f"search {args.search_size} utterances x {args.max_evals} evaluations", flush=True)
+    history = alternate(fs, fold_ids, base, rounds=args.rounds, knobs=args.knobs, search_size=args.search_size,
+                        max_evals=args.max_evals, objective=args.objective, stage=stage,
+                        finished=lambda r: report_round(r, args.knobs, args.out, [f for f, _ in fold_ids]))
+    if args.dev:
+        dev = split.heldout
+        print(f"\ndev ({len(dev)} utterances): " + header())
+        packaged, _ = packaged_keys()
+        for label, dyn, keys in (("packaged table", base.dynamics, packaged),
+                                 ("round 0 fold 1", history[0].folds[0].dynamics, history[0].folds[0].keys),
+                                 (f"round {history[-1].index} fold 1", history[-1].folds[0].dynamics,
+                                  history[-1].folds[0].keys)):
+            stage(f"dev: {label}")
+            print("  " + row(label, score(drive_set(fold_fitset(fs, base, dyn), ARM, keys, dev))), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
