@@ -216,6 +216,7 @@ class Objective:
         self._job = (str(grid_dir), str(phones_dir), tuple(table.names), vectors, dict(table.boundary_shifts_s))
         self.uids = tuple(uids)
         self.cache: dict[tuple, list[dict]] = {}
+        self._ratios: dict[tuple, float] = {}
 
     def dynamics(self, x: np.ndarray) -> DynamicsSpec:
         """The section of log-parameters ``x`` (clipped to the knobs' ranges)."""
@@ -243,8 +244,11 @@ class Objective:
     def feasible(self, x: np.ndarray) -> bool:
         """Whether the dynamics at log-parameters ``x`` keep every mode damped at least
         :data:`MIN_DAMPING_RATIO`, at rest and at the equilibrium of every key of the table."""
-        spec = apply_dynamics(self.base, self.dynamics(np.asarray(x, float)))
-        ratio = min(rest_damping_ratio(spec), keys_damping_ratio(spec, self._job[3].values()))
+        key = tuple(np.round(np.asarray(x, float), 6))
+        if key not in self._ratios:
+            spec = apply_dynamics(self.base, self.dynamics(np.asarray(x, float)))
+            self._ratios[key] = min(rest_damping_ratio(spec), keys_damping_ratio(spec, self._job[3].values()))
+        ratio = self._ratios[key]
         if ratio < MIN_DAMPING_RATIO:
             log.info("identify: %s underdamped (ratio %.3f < %g): infeasible",
                      dict(zip(self.knobs, np.exp(x).round(4))), ratio, MIN_DAMPING_RATIO)
