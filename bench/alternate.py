@@ -31,10 +31,10 @@ from bench.ablation import GRID, PHONES, SPLIT, header, packaged_keys, row, subs
 from synth.core.fileio import atomic_output  # noqa: E402
 from synth.fitting.ablation import FitSet, drive_set  # noqa: E402
 from synth.fitting.alternate import ARM, Round, alternate, fold_fitset  # noqa: E402
-from synth.fitting.arms import save_keys, score  # noqa: E402
+from synth.fitting.arms import load_keys, save_keys, score  # noqa: E402
 from synth.fitting.identify import DEFAULT_KNOBS, KNOBS, OBJECTIVES, dynamics_yaml  # noqa: E402
 from synth.fitting.split import folds, read_split  # noqa: E402
-from synth.model.spec import load_muscle_model  # noqa: E402
+from synth.model.spec import DYNAMICS_SCALES, DYNAMICS_TIMES, DynamicsSpec, load_muscle_model  # noqa: E402
 
 
 def knob_line(dynamics, knobs) -> str:
@@ -71,6 +71,27 @@ def report_round(r: Round, knobs, out: Path, ids) -> None:
         Path(tmp).write_text(yaml.safe_dump(done, sort_keys=False), encoding="utf-8")
 
 
+def saved_round(out: Path, k: int, ids) -> tuple:
+    """Round ``k``'s fold-1 dynamics and keys as :func:`report_round` wrote them."""
+    body = yaml.safe_load((out / f"round{k}_fold1_dynamics.yaml").read_text())["dynamics"]
+    dyn = DynamicsSpec(scales={n: float(body[n]) for n in DYNAMICS_SCALES},
+                       times_s={n: float(body[n]) for n in DYNAMICS_TIMES}, provenance=body["provenance"])
+    keys = load_keys(out / f"round{k}_fold1.npz", ids=ids)
+    if keys is None:
+        raise SystemExit(f"{out}: round {k}'s fold-1 keys are missing or were fitted on other ids")
+    return dyn, keys
+
+
+def dev_rows(fs, base, dev, rounds, stage) -> None:
+    """The packaged table and each ``(k, (dynamics, keys))`` of ``rounds`` driven over ``dev``."""
+    print(f"\ndev ({len(dev)} utterances): " + header())
+    packaged, _ = packaged_keys()
+    for label, (dyn, keys) in [("packaged table", (base.dynamics, packaged))] + \
+            [(f"round {k} fold 1", dk) for k, dk in rounds]:
+        stage(f"dev: {label}")
+        print("  " + row(label, score(drive_set(fold_fitset(fs, base, dyn), ARM, keys, dev))), flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--subset", type=int, default=None, help="fitting utterances used (default: all 200)")
@@ -83,6 +104,8 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dev", action="store_true", help="drive the last round's fold-1 candidate over dev")
     ap.add_argument("--out", type=Path, default=REPO / "build" / "alternate")
+    ap.add_argument("--dev-only", type=int, default=None, metavar="ROUND",
+                    help="only --dev, from the keys and dynamics --out holds for ROUND (and round 0)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s",
@@ -99,21 +122,19 @@ def main() -> int:
     def stage(name):
         print(f"[{time.perf_counter() - t0:6.0f} s] {name}", flush=True)
 
+    if args.dev_only is not None:
+        rounds = [(k, saved_round(args.out, k, fold_ids[0][0])) for k in (0, args.dev_only)]
+        dev_rows(fs, base, split.heldout, rounds, stage)
+        return 0
+
     print(f"fitting utterances {len(fitting)}, {args.folds} folds; objective {args.objective}; "
           f"search {args.search_size} utterances x {args.max_evals} evaluations", flush=True)
     history = alternate(fs, fold_ids, base, rounds=args.rounds, knobs=args.knobs, search_size=args.search_size,
                         max_evals=args.max_evals, objective=args.objective, stage=stage,
                         finished=lambda r: report_round(r, args.knobs, args.out, [f for f, _ in fold_ids]))
     if args.dev:
-        dev = split.heldout
-        print(f"\ndev ({len(dev)} utterances): " + header())
-        packaged, _ = packaged_keys()
-        for label, dyn, keys in (("packaged table", base.dynamics, packaged),
-                                 ("round 0 fold 1", history[0].folds[0].dynamics, history[0].folds[0].keys),
-                                 (f"round {history[-1].index} fold 1", history[-1].folds[0].dynamics,
-                                  history[-1].folds[0].keys)):
-            stage(f"dev: {label}")
-            print("  " + row(label, score(drive_set(fold_fitset(fs, base, dyn), ARM, keys, dev))), flush=True)
+        dev_rows(fs, base, split.heldout, [(r.index, (r.folds[0].dynamics, r.folds[0].keys))
+                                           for r in (history[0], history[-1])], stage)
     return 0
 
 
