@@ -82,12 +82,12 @@ def saved_round(out: Path, k: int, ids) -> tuple:
     return dyn, keys
 
 
-def dev_rows(fs, base, dev, rounds, stage) -> None:
-    """The packaged table and each ``(k, (dynamics, keys))`` of ``rounds`` driven over ``dev``."""
+def dev_rows(fs, base, dev, rounds, stage, *, packaged: bool = True) -> None:
+    """The packaged table (if ``packaged``) and each ``(k, (dynamics, keys))`` of ``rounds``
+    driven over ``dev``."""
     print(f"\ndev ({len(dev)} utterances): " + header())
-    packaged, _ = packaged_keys()
-    for label, (dyn, keys) in [("packaged table", (base.dynamics, packaged))] + \
-            [(f"round {k} fold 1", dk) for k, dk in rounds]:
+    rows = [("packaged table", (base.dynamics, packaged_keys()[0]))] if packaged else []
+    for label, (dyn, keys) in rows + [(f"round {k} fold 1", dk) for k, dk in rounds]:
         stage(f"dev: {label}")
         print("  " + row(label, score(drive_set(fold_fitset(fs, base, dyn), ARM, keys, dev))), flush=True)
 
@@ -104,8 +104,9 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dev", action="store_true", help="drive the last round's fold-1 candidate over dev")
     ap.add_argument("--out", type=Path, default=REPO / "build" / "alternate")
-    ap.add_argument("--dev-only", type=int, default=None, metavar="ROUND",
-                    help="only --dev, from the keys and dynamics --out holds for ROUND (and round 0)")
+    ap.add_argument("--dev-only", type=int, nargs="+", default=None, metavar="ROUND",
+                    help="only the dev rows of these finished rounds' fold-1 candidates, from the keys and dynamics "
+                    "--out holds (with --dev: the packaged table's row too)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s",
@@ -123,8 +124,8 @@ def main() -> int:
         print(f"[{time.perf_counter() - t0:6.0f} s] {name}", flush=True)
 
     if args.dev_only is not None:
-        rounds = [(k, saved_round(args.out, k, fold_ids[0][0])) for k in (0, args.dev_only)]
-        dev_rows(fs, base, split.heldout, rounds, stage)
+        rounds = [(k, saved_round(args.out, k, fold_ids[0][0])) for k in args.dev_only]
+        dev_rows(fs, base, split.heldout, rounds, stage, packaged=args.dev)
         return 0
 
     print(f"fitting utterances {len(fitting)}, {args.folds} folds; objective {args.objective}; "

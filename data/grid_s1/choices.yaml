@@ -669,3 +669,38 @@ choices:
   figure: not chosen by a figure; cut for compute
   set: fitting-subset
   where: synth.fitting.identify; docs/fitting.md#dynamics-identified-from-motion
+- id: identify-objective
+  choice: The dynamics identification's objective in the alternation
+  value: "measures: squared error of outer and inner aperture, width and lower-lip height per valid frame,
+    plus 100 x each P, B, M's squared excess of its least inner aperture (100 fps) over 0.3 mm
+    (synth.fitting.identify.CLOSURE_WEIGHT)"
+  alternatives:
+  - "lips: outer aperture and lower lip only (the command's default)"
+  - all seven points
+  figure: "not chosen by a figure of its own: the lips objective's identified point cost width r
+    0.516 to 0.493 and 6 of 54 closures on dev (see mechanics); the weight is set by hand so that one
+    bilabial 1 mm open costs about a tenth of an utterance's squared error"
+  set: dev
+  where: synth.fitting.identify (OBJECTIVES, CLOSURE_WEIGHT); docs/fitting.md#dynamics-identified-from-motion
+  note: The motive is a dev observation; the search itself runs on fitting utterances only.
+- id: identify-feasibility
+  choice: Which candidates of the identification are feasible
+  value: every mode's damping ratio >= 1 at rest and at the equilibrium of every key of the table held fixed
+  alternatives:
+  - at rest only (write_dynamics' check)
+  figure: "none: the model's rule (docs/model.md); with the packaged table the smallest key ratio is
+    within 0.3 % of the rest ratio (1.100 against 1.103)"
+  set: hand-set
+  where: synth.fitting.identify.Objective.feasible, keys_damping_ratio
+- id: alternation-budget
+  choice: The alternation's per-round fits and cross-validation
+  value: "2 folds of the 200 fitting utterances (split.folds); per round and fold the identification
+    on 6 of the fold's 100 fitting utterances, 12 evaluations (curvature on fold 1), then the keys by the
+    ablation's arm-1 budget (ridge LSQ, static vectors, one correction round through the round's
+    dynamics), not the full build"
+  alternatives:
+  - 5 folds
+  - the full viseme build and refinement per round (15-21 min + 7-9 min per fold)
+  figure: not chosen by a figure; cut for compute (about 30 min per round on the shared machine)
+  set: hand-set
+  where: synth.fitting.alternate; bench/alternate.py
