@@ -20,6 +20,7 @@ import argparse
 import logging
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import yaml
@@ -30,7 +31,8 @@ sys.path.insert(0, str(REPO))
 from bench.ablation import GRID, PHONES, SPLIT, header, packaged_keys, row, subset  # noqa: E402
 from synth.core.fileio import atomic_output  # noqa: E402
 from synth.fitting.ablation import FitSet, drive_set  # noqa: E402
-from synth.fitting.alternate import ARM, Round, alternate, fold_fitset  # noqa: E402
+from synth.fitting.ablation import initial_keys, read_fit_data  # noqa: E402
+from synth.fitting.alternate import ARM, Round, FoldData, alternate, fold_fitset, refit_keys  # noqa: E402
 from synth.fitting.arms import load_keys, save_keys, score  # noqa: E402
 from synth.fitting.identify import DEFAULT_KNOBS, KNOBS, OBJECTIVES, dynamics_yaml  # noqa: E402
 from synth.fitting.split import folds, read_split  # noqa: E402
@@ -92,6 +94,32 @@ def dev_rows(fs, base, dev, rounds, stage, *, packaged: bool = True) -> None:
         print("  " + row(label, score(drive_set(fold_fitset(fs, base, dyn), ARM, keys, dev))), flush=True)
 
 
+def fold1_rounds(fs, base, fold, dev, out: Path, dyn_path: Path, stage) -> None:
+    """Fold 1 alone (a round whose other fold did not finish): round 0's keys under the model
+    file's dynamics and under ``dyn_path``'s, then keys refitted on the latter; each row on the
+    held fold (fitting set) and on dev."""
+    body = yaml.safe_load(dyn_path.read_text())["dynamics"]
+    dyn = DynamicsSpec(scales={n: float(body[n]) for n in DYNAMICS_SCALES},
+                       times_s={n: float(body[n]) for n in DYNAMICS_TIMES}, provenance=body["provenance"])
+    _, keys0 = saved_round(out, 0, fold[0])
+    print("fold 1 held (fitting set) and dev: " + header())
+
+    def rows(label, d, keys):
+        for name, ids in (("held", fold[1]), ("dev", dev)):
+            stage(f"{label}: {name}")
+            print("  " + row(f"{label}, {name}", score(drive_set(fold_fitset(fs, base, d), ARM, keys, ids))),
+                  flush=True)
+
+    rows("round 0", base.dynamics, keys0)
+    rows("identified, round-0 keys", dyn, keys0)
+    stage("fold 1: first keys, then refit on the identified dynamics")
+    sub = fold_fitset(replace(fs, uids=tuple(fold[0])), base, base.dynamics)
+    net, k0, fits0 = initial_keys(sub, read_fit_data(sub), ARM)
+    keys1 = refit_keys(FoldData(fs=sub, held=tuple(fold[1]), net=net, keys0=k0, fits0=fits0), base, dyn)
+    save_keys(out / "fold1_refit.npz", keys1, ids=fold[0])
+    rows("identified, refitted keys", dyn, keys1)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--subset", type=int, default=None, help="fitting utterances used (default: all 200)")
@@ -107,6 +135,9 @@ def main() -> int:
     ap.add_argument("--dev-only", type=int, nargs="+", default=None, metavar="ROUND",
                     help="only the dev rows of these finished rounds' fold-1 candidates, from the keys and dynamics "
                     "--out holds (with --dev: the packaged table's row too)")
+    ap.add_argument("--fold1-dynamics", type=Path, default=None, metavar="YAML",
+                    help="score fold 1 only: its held fold and dev driven by round 0's fold-1 keys under the model "
+                    "file's dynamics and under this dynamics section, then by keys refitted on it")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s",
@@ -123,6 +154,9 @@ def main() -> int:
     def stage(name):
         print(f"[{time.perf_counter() - t0:6.0f} s] {name}", flush=True)
 
+    if args.fold1_dynamics is not None:
+        fold1_rounds(fs, base, fold_ids[0], split.heldout, args.out, args.fold1_dynamics, stage)
+        return 0
     if args.dev_only is not None:
         rounds = [(k, saved_round(args.out, k, fold_ids[0][0])) for k in args.dev_only]
         dev_rows(fs, base, split.heldout, rounds, stage, packaged=args.dev)

@@ -72,7 +72,10 @@ class Round:
 
 
 @dataclass
-class _Fold:
+class FoldData:
+    """One fold: its :class:`FitSet` (the fitting ids), held ids, and the first keys (the
+    network they were fitted on, the keys, the vector fits), made once."""
+
     fs: FitSet
     held: tuple[str, ...]
     net: object
@@ -85,7 +88,7 @@ def fold_fitset(fs: FitSet, base: ModelSpec, dynamics: DynamicsSpec) -> FitSet:
     return replace(fs, spec=apply_dynamics(base, dynamics), params=params_for(dynamics, fs.params))
 
 
-def refit_keys(fold: _Fold, base: ModelSpec, dynamics: DynamicsSpec) -> ArmKeys:
+def refit_keys(fold: FoldData, base: ModelSpec, dynamics: DynamicsSpec) -> ArmKeys:
     """The fold's keys through ``dynamics``: its first keys driven over its fitting ids, one
     correction round (:func:`synth.fitting.build.corrected_key_fits`), the vectors refitted."""
     fs = fold_fitset(fold.fs, base, dynamics)
@@ -103,7 +106,7 @@ def search_subset(uids: Sequence[str], size: int) -> tuple[str, ...]:
     return tuple(list(uids)[:: max(1, len(uids) // size)][:size])
 
 
-def identify_on_keys(fold: _Fold, base: ModelSpec, start: DynamicsSpec, keys: ArmKeys, *, knobs: Sequence[str],
+def identify_on_keys(fold: FoldData, base: ModelSpec, start: DynamicsSpec, keys: ArmKeys, *, knobs: Sequence[str],
                      search_size: int, max_evals: int, objective: str, with_curvature: bool,
                      pool=None) -> FoldRound:
     """The dynamics identified on ``search_size`` of the fold's fitting ids from ``start``,
@@ -119,7 +122,7 @@ def identify_on_keys(fold: _Fold, base: ModelSpec, start: DynamicsSpec, keys: Ar
                      evaluations=evals, curvature=curv)
 
 
-def held_drives(folds: Sequence[_Fold], base: ModelSpec, results: Sequence[FoldRound]) -> list[Drive]:
+def held_drives(folds: Sequence[FoldData], base: ModelSpec, results: Sequence[FoldRound]) -> list[Drive]:
     """Each fold's held ids driven by its own keys and dynamics, pooled."""
     out: list[Drive] = []
     for fold, res in zip(folds, results):
@@ -167,7 +170,7 @@ def alternate(fs: FitSet, fold_ids: Sequence[tuple], base: ModelSpec, *, rounds:
         sub = fold_fitset(replace(fs, uids=tuple(fit_ids)), base, base.dynamics)
         say(f"fold {i + 1}: first keys (equilibrium) on {len(fit_ids)} utterances")
         net, keys0, fits0 = initial_keys(sub, read_fit_data(sub), ARM)
-        folds.append(_Fold(fs=sub, held=tuple(held), net=net, keys0=keys0, fits0=fits0))
+        folds.append(FoldData(fs=sub, held=tuple(held), net=net, keys0=keys0, fits0=fits0))
     results = []
     for i, fold in enumerate(folds):
         say(f"round 0, fold {i + 1}: keys through the model file's dynamics")
