@@ -68,10 +68,12 @@ def test_the_objective_names_a_bad_objective():
 
 def test_a_key_equilibrium_underdamped_makes_a_candidate_infeasible(monkeypatch):
     """Feasibility takes every key's equilibrium as well as the rest shape."""
-    obj = Objective("unused", "unused", (), load_muscle_model(), ("mass_scale",))
-    assert obj.feasible(np.log([1.0]))
+    def objective():
+        return Objective("unused", "unused", (), load_muscle_model(), ("mass_scale",))
+
+    assert objective().feasible(np.log([1.0]))
     monkeypatch.setattr(identify, "keys_damping_ratio", lambda spec, vectors: 0.9)
-    assert not obj.feasible(np.log([1.0]))
+    assert not objective().feasible(np.log([1.0]))
 
 
 def _fake_alternation(monkeypatch, cv_outer):
