@@ -704,3 +704,14 @@ choices:
   figure: not chosen by a figure; cut for compute (about 30 min per round on the shared machine)
   set: hand-set
   where: synth.fitting.alternate; bench/alternate.py
+- id: alternation-result
+  choice: Whether the dynamics identified by the alternation replace the hand-set ones
+  value: not adopted; the model file keeps the hand-set dynamics
+  alternatives:
+  - "round 1 (both folds): activation rise 60 ms, jaw rise 5 ms (fold 1 also activation fall 15 ms)"
+  figure: "2-fold CV over the 200 fitting utterances, arm-1 keys refitted per round: outer / lower lip / width
+    r 0.860 / 0.860 / 0.513, 264/264 closed (round 0) against 0.861 / 0.861 / 0.521, 242/264 (round 1);
+    the round moved outer r by 0.001 < 0.002, so the alternation stopped"
+  set: cv
+  where: synth.fitting.alternate; bench/alternate.py; docs/fitting.md#dynamics-identified-from-motion
+  note: Rejected for the 22 closures lost (a goal); the dev rows of bench/alternate.py --dev were only reported.
