@@ -39,7 +39,7 @@ def test_the_packaged_record_loads_and_names_the_dev_choices():
     assert dev.count("\n") == sum(c.set == "dev" for c in choices) + 2 and "| hand-set |" not in dev
     summary = choices_by_set(choices)
     n_dev = sum(c.set == "dev" for c in choices)
-    assert f"| dev | {n_dev} | " in summary and "| cv | 0 | - |" in summary
+    assert f"| dev | {n_dev} | " in summary and "| cv | 1 | alternation-result |" in summary
 
 
 def test_a_good_entry_loads(tmp_path):
