@@ -73,11 +73,16 @@ def report_round(r: Round, knobs, out: Path, ids) -> None:
         Path(tmp).write_text(yaml.safe_dump(done, sort_keys=False), encoding="utf-8")
 
 
+def read_dynamics(path: Path) -> DynamicsSpec:
+    """A ``dynamics`` section as :func:`report_round` wrote it (synth.fitting.identify.dynamics_yaml)."""
+    body = yaml.safe_load(path.read_text())["dynamics"]
+    return DynamicsSpec(scales={n: float(body[n]) for n in DYNAMICS_SCALES},
+                        times_s={n: float(body[n]) for n in DYNAMICS_TIMES}, provenance=body["provenance"])
+
+
 def saved_round(out: Path, k: int, ids) -> tuple:
     """Round ``k``'s fold-1 dynamics and keys as :func:`report_round` wrote them."""
-    body = yaml.safe_load((out / f"round{k}_fold1_dynamics.yaml").read_text())["dynamics"]
-    dyn = DynamicsSpec(scales={n: float(body[n]) for n in DYNAMICS_SCALES},
-                       times_s={n: float(body[n]) for n in DYNAMICS_TIMES}, provenance=body["provenance"])
+    dyn = read_dynamics(out / f"round{k}_fold1_dynamics.yaml")
     keys = load_keys(out / f"round{k}_fold1.npz", ids=ids)
     if keys is None:
         raise SystemExit(f"{out}: round {k}'s fold-1 keys are missing or were fitted on other ids")
@@ -98,9 +103,7 @@ def fold1_rounds(fs, base, fold, dev, out: Path, dyn_path: Path, stage) -> None:
     """Fold 1 alone (a round whose other fold did not finish): round 0's keys under the model
     file's dynamics and under ``dyn_path``'s, then keys refitted on the latter; each row on the
     held fold (fitting set) and on dev."""
-    body = yaml.safe_load(dyn_path.read_text())["dynamics"]
-    dyn = DynamicsSpec(scales={n: float(body[n]) for n in DYNAMICS_SCALES},
-                       times_s={n: float(body[n]) for n in DYNAMICS_TIMES}, provenance=body["provenance"])
+    dyn = read_dynamics(dyn_path)
     _, keys0 = saved_round(out, 0, fold[0])
     print("fold 1 held (fitting set) and dev: " + header())
 
