@@ -1,10 +1,8 @@
 """Command-line entry points: ``say``, ``say-align``, ``say-fit``, ``say-plot`` and ``say-stimuli``.
 
-Thin by design: parse the arguments, make one library call, report, and exit with a
-meaningful code (0 success, 2 bad input or unwritable output, 130 interrupted).  Every command
-runs through :func:`_run`, which holds the error handling once; ``*_main(argv)`` returns the
-exit code (for tests), and the console scripts at the end of this module exit with it.  The
-progress bar is drawn here only: the library reports progress through a callback.
+Thin by design: parse the arguments, make one library call, report, and exit with a meaningful code
+(0 success, 2 bad input or unwritable output, 130 interrupted), every command through :func:`_run`;
+``*_main(argv)`` returns the code (for tests).  The progress bar is drawn here only (library: a callback).
 """
 from __future__ import annotations
 
@@ -305,14 +303,14 @@ def _say(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     output = args.output
     if output is None and args.file not in (None, "-"):
         output = Path(args.file).stem + ".mp4"
-    options = Options(voice=args.voice or "en-us",
-                      rate_wpm=float(espeak.RATE_NORMAL_WPM) if args.rate is None else args.rate, fps=args.fps, size=args.size, quality=args.quality,
-                      face_image=args.face, face_points=args.face_points, audio=not args.no_audio, wav=args.wav,
-                      frames_dir=args.frames, track=args.track, integrator=args.integrator,
-                      segments=args.segments, visemes=args.visemes, export_timeline=args.export_timeline,
-                      export_cues=args.export_cues, export_visemes=args.export_visemes,
-                      dat_preston_blair=args.dat_preston_blair, force=args.force, coarticulation=args.coarticulation,
-                      expression=expression)
+    rate_wpm = float(espeak.RATE_NORMAL_WPM) if args.rate is None else args.rate
+    options = Options(
+        voice=args.voice or "en-us", rate_wpm=rate_wpm, fps=args.fps, size=args.size, quality=args.quality,
+        face_image=args.face, face_points=args.face_points, audio=not args.no_audio, wav=args.wav,
+        frames_dir=args.frames, track=args.track, integrator=args.integrator, segments=args.segments,
+        visemes=args.visemes, export_timeline=args.export_timeline, export_cues=args.export_cues,
+        export_visemes=args.export_visemes, dat_preston_blair=args.dat_preston_blair, force=args.force,
+        coarticulation=args.coarticulation, expression=expression)
     progress = _ProgressBar(not args.quiet)
     if args.timing is not None:
         result = say_timing(args.timing, text=text, output=output, fmt=args.timing_format,
@@ -383,8 +381,7 @@ def fit_parser() -> argparse.ArgumentParser:
                    help="refine a built viseme table in control space through the model over the fitting set "
                    "(one damped Gauss-Newton step, held to the built vectors; --out: where to write it; the "
                    "packaged table was built, then refined so; see docs/fitting.md)")
-    p.add_argument("--grid", help="--refine-visemes: GRID s1 folder (default: shared/data/grid_s1 next to the "
-                   "repository)")
+    p.add_argument("--grid", help="--refine-visemes: GRID s1 folder (default: shared/data/grid_s1 beside the repo)")
     p.add_argument("--write-alignments", metavar="GRID_DIR", help="write <id>.lab phone alignments of GRID")
     p.add_argument("--identify-dynamics", metavar="GRID_DIR",
                    help="identify the model's dynamics (mass, damping, activation rise and fall, jaw) on GRID "
