@@ -109,3 +109,43 @@ def test_recording_items_are_animated_with_their_own_audio(tmp_path):
     duration_s = audio_info(take).n_samples / audio_info(take).sample_rate_hz
     for r in rows:
         assert abs(float(r["duration_s"]) - duration_s) < 1e-3, r  # as long as the take
+
+
+@needs_shared(f"grid_s1/audio/{UTTERANCE}.flac")
+def test_cache_key_follows_the_aligner_settings_and_version(tmp_path, monkeypatch):
+    import dataclasses
+    import importlib.metadata
+    from synth.speech import sphinx
+    from synth.stimuli import spec as spec_mod
+    _take(tmp_path)
+    item = parse_spec(_spec(f'- {{id: x, recording: take.flac, text: "{TRANSCRIPT}"}}'),
+                      base_dir=tmp_path).items["x"]
+
+    def key() -> str:
+        spec_mod._aligner_key.cache_clear()
+        return speech_key(item, voice="en-us", rate_wpm=175.0)
+
+    k = key()
+    real_version = importlib.metadata.version
+    monkeypatch.setattr(importlib.metadata, "version",
+                        lambda name: "0.0.1" if name == "pocketsphinx" else real_version(name))
+    assert key() != k  # another PocketSphinx
+    monkeypatch.undo()
+    assert key() == k
+    wider = dataclasses.make_dataclass("AlignmentSettings", [("beam", float, 1e-60)],
+                                       bases=(sphinx.AlignmentSettings,), frozen=True)
+    monkeypatch.setattr(sphinx, "AlignmentSettings", wider)
+    assert key() != k  # another beam
+    monkeypatch.undo()
+    spec_mod._aligner_key.cache_clear()
+
+
+def test_file_sha_reads_in_blocks(tmp_path, monkeypatch):
+    import hashlib
+    from synth.stimuli.spec import _file_sha
+    f = tmp_path / "take.wav"
+    f.write_bytes(bytes(range(256)) * 4099)
+    digest = hashlib.sha256(f.read_bytes()).hexdigest()
+    monkeypatch.setattr(Path, "read_bytes", lambda self: pytest.fail("read the whole file into memory"))
+    assert _file_sha(str(f)) == digest
+    assert _file_sha(None) is None

@@ -5,6 +5,8 @@ the YAML file, line and key; nothing is generated from a spec that does not vali
 """
 from __future__ import annotations
 
+import dataclasses
+import functools
 import hashlib
 import itertools
 import json
@@ -260,13 +262,33 @@ def _parse_variant(c: Checker, path: tuple, base_dir: Path, index: int) -> Varia
 
 
 def _file_sha(path: str | None) -> str | None:
-    return None if path is None else hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    """SHA-256 of a file's bytes, read in blocks (a recording may be an hour long)."""
+    if path is None:
+        return None
+    with open(path, "rb") as fh:
+        return hashlib.file_digest(fh, "sha256").hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def _aligner_key() -> str:
+    """The aligner's settings and PocketSphinx's version, as they enter a recording's cache key.
+
+    The version comes from the package metadata, so validating a spec never imports PocketSphinx.
+    """
+    from importlib.metadata import PackageNotFoundError, version
+    from ..speech.sphinx import AlignmentSettings
+    try:
+        sphinx_version = version("pocketsphinx")
+    except PackageNotFoundError:
+        sphinx_version = None
+    return json.dumps([dataclasses.asdict(AlignmentSettings()), sphinx_version], sort_keys=True)
 
 
 def speech_key(item: Item, *, voice: str, rate_wpm: float) -> str:
-    """Cache key of an item's synthesized speech (a recording's: its bytes and its transcript)."""
+    """Cache key of an item's synthesized speech (a recording's: its bytes, its transcript, the
+    aligner's settings and PocketSphinx's version)."""
     if item.recording is not None:
-        blob = json.dumps([GENERATOR_VERSION, "recording", item.recording_sha256, item.text])
+        blob = json.dumps([GENERATOR_VERSION, "recording", item.recording_sha256, item.text, _aligner_key()])
     else:
         blob = json.dumps([GENERATOR_VERSION, item.text, item.phonemes, voice, float(rate_wpm)])
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
