@@ -53,6 +53,9 @@ def recorded_speech(recording: str | Path, *, text: str | None) -> Timeline:
     The audio is mixed to mono and resampled to the synthesizer's rate, so that recorded and
     synthesized items share one clock in babble and speech-shaped noise.
 
+    The whole recording is read into memory (the alignment itself streams): stimuli are short,
+    seconds to a minute (an hour would hold about 320 MB: float32 at 22050 Hz).
+
     Raises
     ------
     InputError
