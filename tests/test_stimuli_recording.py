@@ -4,6 +4,7 @@ call as ``say --audio``."""
 from __future__ import annotations
 
 import csv
+import json
 import shutil
 import textwrap
 from pathlib import Path
@@ -105,7 +106,10 @@ def test_recording_items_are_animated_with_their_own_audio(tmp_path):
     assert {w.lower() for w in words} == set(TRANSCRIPT.split())
     with open(tmp_path / "out" / "manifest.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert sorted(r["text"] for r in rows) == sorted([TRANSCRIPT, "take.flac"])
+    # the transcript, or "" when the phones were recognised; the recording as the spec wrote it
+    assert sorted((r["text"], r["recording"]) for r in rows) == [("", "take.flac"), (TRANSCRIPT, "take.flac")]
+    json_rows = json.loads((tmp_path / "out" / "manifest.json").read_text())["stimuli"]
+    assert sorted((r["text"], r["recording"]) for r in json_rows) == [("", "take.flac"), (TRANSCRIPT, "take.flac")]
     duration_s = audio_info(take).n_samples / audio_info(take).sample_rate_hz
     for r in rows:
         assert abs(float(r["duration_s"]) - duration_s) < 1e-3, r  # as long as the take

@@ -22,7 +22,7 @@ from .lists import latin_square_lists, order_without_repeats
 log = logging.getLogger(__name__)
 
 MANIFEST_FIELDS = (
-    "id", "item", "audio_item", "video_item", "text", "block", "modality", "a_video", "noise", "snr_db",
+    "id", "item", "audio_item", "video_item", "text", "recording", "block", "modality", "a_video", "noise", "snr_db",
     "babble_talkers", "babble_items", "variant", "coarticulation", "rate_wpm", "expression", "face_image",
     "segments", "repetition", "fps", "width", "height", "quality", "video", "wav", "duration_s", "n_frames",
     "speech_onset_s", "speech_offset_s", "speech_rms_dbfs", "rms_dbfs", "peak_dbfs", "gain_db",

@@ -232,7 +232,8 @@ def _config(spec: Spec, out_dir: Path) -> dict:
     return {"out_dir": str(out_dir), "fps": spec.fps, "size": spec.size, "quality": spec.quality,
             "a_video": spec.a_video, "speech_dbfs": spec.speech_dbfs, "ramp_s": spec.ramp_s,
             "peak_dbfs": spec.peak_dbfs, "video_dir": spec.video_dir, "wav_dir": spec.wav_dir,
-            "items": {k: (v.text or v.phonemes or Path(v.recording).name) for k, v in spec.items.items()},
+            "items": {k: (v.text or v.phonemes or "") for k, v in spec.items.items()},
+            "recordings": {k: v.recording_given or "" for k, v in spec.items.items()},
             # the first word of each item's target (phoneme items: none), to find its release
             "targets": {k: (v.target.split()[0] if v.text else None) for k, v in spec.items.items()}}
 

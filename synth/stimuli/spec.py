@@ -51,7 +51,8 @@ LIST_KEYS = ("design", "participants", "seed")
 @dataclass(frozen=True)
 class Item:
     """One speech item: ``text`` (with its carrier already applied), ARPAbet ``phonemes``, or a
-    ``recording`` (an absolute path) with its optional transcript ``text``."""
+    ``recording`` (an absolute path; ``recording_given``: as the spec wrote it) with its optional
+    transcript ``text``."""
 
     id: str
     text: str | None
@@ -59,6 +60,7 @@ class Item:
     target: str  # the word/syllable itself, without the carrier ("" for a recording without text)
     recording: str | None = None
     recording_sha256: str | None = None
+    recording_given: str | None = None
 
 
 @dataclass(frozen=True)
@@ -229,7 +231,8 @@ def _recording_item(c: Checker, p: tuple, iid: str, base_dir: Path) -> Item:
         text = c.string(p + ("text",))
         if not text.strip():
             raise c.doc.error(p + ("text",), "expected non-blank text (or no 'text' to recognise the phones)")
-    return Item(iid, text, None, text or "", recording=str(path.resolve()), recording_sha256=_file_sha(str(path)))
+    return Item(iid, text, None, text or "", recording=str(path.resolve()), recording_sha256=_file_sha(str(path)),
+                recording_given=value)
 
 
 def _parse_variant(c: Checker, path: tuple, base_dir: Path, index: int) -> Variant:

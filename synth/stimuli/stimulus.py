@@ -213,10 +213,14 @@ def _manifest_row(st: Stimulus, cfg: dict, sound: _Sound, *, video_rel: str, n_f
     p, var = st.params, st.variant
     fps, size = cfg["fps"], cfg["size"]
     item = cfg["items"]
-    text_a = item[st.audio_item]
+
+    def both(values: dict) -> str:  # the audio item's value, or "audio | video" for a McGurk pair
+        a, v = values[st.audio_item], values[st.video_item]
+        return a if st.audio_item == st.video_item or not (a or v) else f"{a} | {v}"
+
     return {
         "id": st.id, "item": st.item, "audio_item": st.audio_item, "video_item": st.video_item,
-        "text": text_a if st.audio_item == st.video_item else f"{text_a} | {item[st.video_item]}",
+        "text": both(item), "recording": both(cfg["recordings"]),
         "block": st.block, "modality": st.modality, "a_video": cfg["a_video"] if st.modality == "a" else "",
         "noise": st.noise, "snr_db": "" if st.snr_db is None else st.snr_db,
         "babble_talkers": st.babble_talkers or "", "babble_items": " ".join(p["babble_items"]),
