@@ -138,6 +138,15 @@ def test_unreadable_audio_is_an_input_error_naming_the_file(tmp_path, name, cont
             call()
 
 
+def test_unreadable_audio_says_why_once_without_ffmpegs_errno(tmp_path):
+    path = tmp_path / "take.wav"
+    path.write_bytes(b"garbage" * 50)
+    with pytest.raises(InputError) as err:
+        audio_info(path)
+    assert str(err.value) == (f"cannot read audio {str(path)!r}: Invalid data found when processing input; "
+                              "expected an audio file (WAV, FLAC, MP3, M4A, Ogg, ...)")
+
+
 @pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "1"])
 def test_iter_audio_refuses_a_bad_block_length(recordings, bad):
     with pytest.raises(InputError, match="block_s"):

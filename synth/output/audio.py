@@ -495,12 +495,19 @@ def _open_with_av(source: Path) -> _Opened:
     except InputError:
         raise
     except (av.error.FFmpegError, OSError, ValueError) as exc:
-        raise InputError(f"cannot read audio {str(source)!r}: {exc}") from exc
+        raise _unreadable(source, exc) from exc
     if first is None:
         raise InputError(f"cannot read audio {str(source)!r}: its audio stream decodes to no samples")
     layout = first.layout.name
     return _Opened(source, int(first.sample_rate), len(first.layout.channels), layout, None,
                    functools.partial(_av_blocks, source, int(first.sample_rate), layout))
+
+
+def _unreadable(source: Path, exc: Exception) -> InputError:
+    """The error for a file FFmpeg cannot read: its reason without FFmpeg's errno and the path again."""
+    reason = getattr(exc, "strerror", None) or str(exc)
+    return InputError(f"cannot read audio {str(source)!r}: {reason}; "
+                      "expected an audio file (WAV, FLAC, MP3, M4A, Ogg, ...)")
 
 
 def _av_blocks(source: Path, rate: int, layout: str) -> Iterator[np.ndarray]:
@@ -521,7 +528,7 @@ def _av_blocks(source: Path, rate: int, layout: str) -> Iterator[np.ndarray]:
     except InputError:
         raise
     except (av.error.FFmpegError, OSError, ValueError) as exc:
-        raise InputError(f"cannot read audio {str(source)!r}: {exc}") from exc
+        raise _unreadable(source, exc) from exc
 
 
 def _trim_padding(blocks: Iterator[np.ndarray], expected: int | None) -> Iterator[np.ndarray]:
