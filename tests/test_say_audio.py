@@ -347,3 +347,10 @@ def test_say_audio_hands_the_aligner_the_recording_at_16k_mono_and_allow_partial
     for samples in seen["passes"]:
         np.testing.assert_array_equal(samples, want)
     assert abs(audio_stream(tmp_path / "o.mp4")["video_s"] - seen["duration_s"]) <= 1 / 25
+
+
+def test_one_table_of_channel_layouts_serves_reading_and_the_aac_track():
+    from synth.output import aac, audio, video
+    assert aac.CHANNEL_LAYOUTS is audio.CHANNEL_LAYOUTS is video.CHANNEL_LAYOUTS
+    assert not hasattr(aac, "AAC_LAYOUTS")
+    assert audio.CHANNEL_LAYOUTS[aac.AAC_MAX_CHANNELS] == "7.1"

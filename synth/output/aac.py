@@ -16,9 +16,9 @@ import av
 import numpy as np
 
 from ..core.errors import InputError
-from .audio import _as_mono_audio, _as_sample_rate, _file_soundtrack, _Soundtrack, audio_info
+from .audio import CHANNEL_LAYOUTS, _as_mono_audio, _as_sample_rate, _file_soundtrack, _Soundtrack, audio_info
 
-__all__ = ["AAC_FRAME_SAMPLES", "AAC_LAYOUTS", "AAC_MAX_CHANNELS", "AAC_RATES_HZ", "AUDIO_RATE_HZ", "AudioFeeder",
+__all__ = ["AAC_FRAME_SAMPLES", "AAC_MAX_CHANNELS", "AAC_RATES_HZ", "AUDIO_RATE_HZ", "AudioFeeder",
            "aac_sample_rate_hz", "samples_at_frame", "soundtrack_of"]
 
 #: Sample rate of the AAC track of an array soundtrack.  48 kHz rather than the TTS rate
@@ -32,8 +32,6 @@ AAC_FRAME_SAMPLES = 1024
 AAC_RATES_HZ = (96000, 88200, 64000, 48000, 44100, 32000, 24000, 22050, 16000, 12000, 11025, 8000, 7350)
 #: The most channels FFmpeg's AAC encoder takes (7.1).
 AAC_MAX_CHANNELS = 8
-#: A channel count -> the AAC track's layout (FFmpeg's default layout of that many channels).
-AAC_LAYOUTS = {1: "mono", 2: "stereo", 3: "3.0", 4: "4.0", 5: "5.0", 6: "5.1", 7: "6.1", 8: "7.1"}
 
 
 def aac_sample_rate_hz(sample_rate_hz: int) -> int:
@@ -77,7 +75,7 @@ class AudioFeeder:
         self.container = container
         self.stream = stream
         self.soundtrack = soundtrack
-        self.layout = AAC_LAYOUTS[soundtrack.channels]
+        self.layout = CHANNEL_LAYOUTS[soundtrack.channels]
         self.written = 0
 
     def _chunk(self, n: int) -> np.ndarray:

@@ -43,7 +43,7 @@ from scipy.signal import resample_poly
 from ..core.errors import InputError, OutputError
 from ..core.fileio import atomic_output
 
-__all__ = ["AudioInfo", "audio_info", "iter_audio", "read_audio", "resample_audio", "write_wav"]
+__all__ = ["CHANNEL_LAYOUTS", "AudioInfo", "audio_info", "iter_audio", "read_audio", "resample_audio", "write_wav"]
 
 logger = logging.getLogger(__name__)
 
@@ -458,8 +458,9 @@ def _existing(path: str | os.PathLike) -> Path:
     return source
 
 
-#: soundfile's channel count -> FFmpeg's default layout of that many channels
-_LAYOUTS = {1: "mono", 2: "stereo", 3: "3.0", 4: "4.0", 5: "5.0", 6: "5.1", 7: "6.1", 8: "7.1"}
+#: A channel count -> FFmpeg's default layout of that many channels (of a file soundfile
+#: reads, and of the AAC track, :mod:`synth.output.aac`).
+CHANNEL_LAYOUTS = {1: "mono", 2: "stereo", 3: "3.0", 4: "4.0", 5: "5.0", 6: "5.1", 7: "6.1", 8: "7.1"}
 
 
 def _open(source: Path) -> _Opened:
@@ -472,7 +473,7 @@ def _open(source: Path) -> _Opened:
             # A .wav holding e.g. MP3 data, which libsndfile refuses: try FFmpeg.
             logger.debug("soundfile cannot read %s (%s); trying PyAV", source, exc)
         else:
-            return _Opened(source, rate, channels, _LAYOUTS.get(channels, f"{channels} channels"), frames,
+            return _Opened(source, rate, channels, CHANNEL_LAYOUTS.get(channels, f"{channels} channels"), frames,
                            functools.partial(_soundfile_blocks, source))
     return _open_with_av(source)
 

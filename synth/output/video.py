@@ -66,9 +66,9 @@ from av.video.reformatter import ColorPrimaries, ColorRange, Colorspace, ColorTr
 
 from ..core.errors import InputError, OutputError
 from ..core.fileio import atomic_output
-from .aac import (AAC_FRAME_SAMPLES, AAC_LAYOUTS, AAC_MAX_CHANNELS, AAC_RATES_HZ, AUDIO_RATE_HZ, AudioFeeder,
+from .aac import (AAC_FRAME_SAMPLES, AAC_MAX_CHANNELS, AAC_RATES_HZ, AUDIO_RATE_HZ, AudioFeeder,
                   aac_sample_rate_hz, samples_at_frame, soundtrack_of)
-from .audio import _Soundtrack
+from .audio import CHANNEL_LAYOUTS, _Soundtrack
 
 __all__ = [
     "AUDIO_RATE_HZ",
@@ -388,7 +388,7 @@ def _add_streams(
         feeder = None
         if soundtrack is not None:
             audio_stream = container.add_stream("aac", rate=soundtrack.rate_hz)
-            audio_stream.layout = AAC_LAYOUTS[soundtrack.channels]
+            audio_stream.layout = CHANNEL_LAYOUTS[soundtrack.channels]
             audio_stream.format = "fltp"
             feeder = AudioFeeder(container, audio_stream, soundtrack)
     except (av.error.FFmpegError, OSError, ValueError) as exc:
