@@ -138,6 +138,15 @@ def test_unreadable_audio_is_an_input_error_naming_the_file(tmp_path, name, cont
             call()
 
 
+def test_unreadable_audio_says_why_once_without_ffmpegs_errno(tmp_path):
+    path = tmp_path / "take.wav"
+    path.write_bytes(b"garbage" * 50)
+    with pytest.raises(InputError) as err:
+        audio_info(path)
+    assert str(err.value) == (f"cannot read audio {str(path)!r}: Invalid data found when processing input; "
+                              "expected an audio file (WAV, FLAC, MP3, M4A, Ogg, ...)")
+
+
 @pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "1"])
 def test_iter_audio_refuses_a_bad_block_length(recordings, bad):
     with pytest.raises(InputError, match="block_s"):
@@ -338,3 +347,10 @@ def test_say_audio_hands_the_aligner_the_recording_at_16k_mono_and_allow_partial
     for samples in seen["passes"]:
         np.testing.assert_array_equal(samples, want)
     assert abs(audio_stream(tmp_path / "o.mp4")["video_s"] - seen["duration_s"]) <= 1 / 25
+
+
+def test_one_table_of_channel_layouts_serves_reading_and_the_aac_track():
+    from synth.output import aac, audio, video
+    assert aac.CHANNEL_LAYOUTS is audio.CHANNEL_LAYOUTS is video.CHANNEL_LAYOUTS
+    assert not hasattr(aac, "AAC_LAYOUTS")
+    assert audio.CHANNEL_LAYOUTS[aac.AAC_MAX_CHANNELS] == "7.1"

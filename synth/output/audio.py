@@ -43,7 +43,7 @@ from scipy.signal import resample_poly
 from ..core.errors import InputError, OutputError
 from ..core.fileio import atomic_output
 
-__all__ = ["AudioInfo", "audio_info", "iter_audio", "read_audio", "resample_audio", "write_wav"]
+__all__ = ["CHANNEL_LAYOUTS", "AudioInfo", "audio_info", "iter_audio", "read_audio", "resample_audio", "write_wav"]
 
 logger = logging.getLogger(__name__)
 
@@ -458,8 +458,9 @@ def _existing(path: str | os.PathLike) -> Path:
     return source
 
 
-#: soundfile's channel count -> FFmpeg's default layout of that many channels
-_LAYOUTS = {1: "mono", 2: "stereo", 3: "3.0", 4: "4.0", 5: "5.0", 6: "5.1", 7: "6.1", 8: "7.1"}
+#: A channel count -> FFmpeg's default layout of that many channels (of a file soundfile
+#: reads, and of the AAC track, :mod:`synth.output.aac`).
+CHANNEL_LAYOUTS = {1: "mono", 2: "stereo", 3: "3.0", 4: "4.0", 5: "5.0", 6: "5.1", 7: "6.1", 8: "7.1"}
 
 
 def _open(source: Path) -> _Opened:
@@ -472,7 +473,7 @@ def _open(source: Path) -> _Opened:
             # A .wav holding e.g. MP3 data, which libsndfile refuses: try FFmpeg.
             logger.debug("soundfile cannot read %s (%s); trying PyAV", source, exc)
         else:
-            return _Opened(source, rate, channels, _LAYOUTS.get(channels, f"{channels} channels"), frames,
+            return _Opened(source, rate, channels, CHANNEL_LAYOUTS.get(channels, f"{channels} channels"), frames,
                            functools.partial(_soundfile_blocks, source))
     return _open_with_av(source)
 
@@ -495,12 +496,19 @@ def _open_with_av(source: Path) -> _Opened:
     except InputError:
         raise
     except (av.error.FFmpegError, OSError, ValueError) as exc:
-        raise InputError(f"cannot read audio {str(source)!r}: {exc}") from exc
+        raise _unreadable(source, exc) from exc
     if first is None:
         raise InputError(f"cannot read audio {str(source)!r}: its audio stream decodes to no samples")
     layout = first.layout.name
     return _Opened(source, int(first.sample_rate), len(first.layout.channels), layout, None,
                    functools.partial(_av_blocks, source, int(first.sample_rate), layout))
+
+
+def _unreadable(source: Path, exc: Exception) -> InputError:
+    """The error for a file FFmpeg cannot read: its reason without FFmpeg's errno and the path again."""
+    reason = getattr(exc, "strerror", None) or str(exc)
+    return InputError(f"cannot read audio {str(source)!r}: {reason}; "
+                      "expected an audio file (WAV, FLAC, MP3, M4A, Ogg, ...)")
 
 
 def _av_blocks(source: Path, rate: int, layout: str) -> Iterator[np.ndarray]:
@@ -521,7 +529,7 @@ def _av_blocks(source: Path, rate: int, layout: str) -> Iterator[np.ndarray]:
     except InputError:
         raise
     except (av.error.FFmpegError, OSError, ValueError) as exc:
-        raise InputError(f"cannot read audio {str(source)!r}: {exc}") from exc
+        raise _unreadable(source, exc) from exc
 
 
 def _trim_padding(blocks: Iterator[np.ndarray], expected: int | None) -> Iterator[np.ndarray]:

@@ -5,6 +5,8 @@ the YAML file, line and key; nothing is generated from a spec that does not vali
 """
 from __future__ import annotations
 
+import dataclasses
+import functools
 import hashlib
 import itertools
 import json
@@ -49,7 +51,8 @@ LIST_KEYS = ("design", "participants", "seed")
 @dataclass(frozen=True)
 class Item:
     """One speech item: ``text`` (with its carrier already applied), ARPAbet ``phonemes``, or a
-    ``recording`` (an absolute path) with its optional transcript ``text``."""
+    ``recording`` (an absolute path; ``recording_given``: as the spec wrote it) with its optional
+    transcript ``text``."""
 
     id: str
     text: str | None
@@ -57,6 +60,7 @@ class Item:
     target: str  # the word/syllable itself, without the carrier ("" for a recording without text)
     recording: str | None = None
     recording_sha256: str | None = None
+    recording_given: str | None = None
 
 
 @dataclass(frozen=True)
@@ -227,7 +231,8 @@ def _recording_item(c: Checker, p: tuple, iid: str, base_dir: Path) -> Item:
         text = c.string(p + ("text",))
         if not text.strip():
             raise c.doc.error(p + ("text",), "expected non-blank text (or no 'text' to recognise the phones)")
-    return Item(iid, text, None, text or "", recording=str(path.resolve()), recording_sha256=_file_sha(str(path)))
+    return Item(iid, text, None, text or "", recording=str(path.resolve()), recording_sha256=_file_sha(str(path)),
+                recording_given=value)
 
 
 def _parse_variant(c: Checker, path: tuple, base_dir: Path, index: int) -> Variant:
@@ -260,13 +265,33 @@ def _parse_variant(c: Checker, path: tuple, base_dir: Path, index: int) -> Varia
 
 
 def _file_sha(path: str | None) -> str | None:
-    return None if path is None else hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    """SHA-256 of a file's bytes, read in blocks (a recording may be an hour long)."""
+    if path is None:
+        return None
+    with open(path, "rb") as fh:
+        return hashlib.file_digest(fh, "sha256").hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def _aligner_key() -> str:
+    """The aligner's settings and PocketSphinx's version, as they enter a recording's cache key.
+
+    The version comes from the package metadata, so validating a spec never imports PocketSphinx.
+    """
+    from importlib.metadata import PackageNotFoundError, version
+    from ..speech.sphinx import AlignmentSettings
+    try:
+        sphinx_version = version("pocketsphinx")
+    except PackageNotFoundError:
+        sphinx_version = None
+    return json.dumps([dataclasses.asdict(AlignmentSettings()), sphinx_version], sort_keys=True)
 
 
 def speech_key(item: Item, *, voice: str, rate_wpm: float) -> str:
-    """Cache key of an item's synthesized speech (a recording's: its bytes and its transcript)."""
+    """Cache key of an item's synthesized speech (a recording's: its bytes, its transcript, the
+    aligner's settings and PocketSphinx's version)."""
     if item.recording is not None:
-        blob = json.dumps([GENERATOR_VERSION, "recording", item.recording_sha256, item.text])
+        blob = json.dumps([GENERATOR_VERSION, "recording", item.recording_sha256, item.text, _aligner_key()])
     else:
         blob = json.dumps([GENERATOR_VERSION, item.text, item.phonemes, voice, float(rate_wpm)])
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
