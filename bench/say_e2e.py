@@ -15,7 +15,6 @@ Prints, for a text of about 30 s of speech:
 from __future__ import annotations
 
 import argparse
-import itertools
 import subprocess
 import sys
 import tempfile
@@ -39,13 +38,41 @@ def text_for(seconds: float) -> str:
     return " ".join(words[: max(8, round(len(PARAGRAPH.split()) * seconds / 21.0))])
 
 
+def measure(fn):
+    """One run of ``fn()``: (wall s, CPU s: user + system of this process, all its threads, output)."""
+    w, c = time.perf_counter(), time.process_time()
+    out = fn()
+    return time.perf_counter() - w, time.process_time() - c, out
+
+
 def best_of(n, fn):
+    """The best wall time of ``n`` runs of ``fn()``, and the last output."""
     times = []
     for _ in range(n):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
+        t, _, out = measure(fn)
+        times.append(t)
     return min(times), out
+
+
+def rendered(scene, timeline, options, duration_s: float):
+    """The frames `say` renders for ``timeline`` over ``duration_s``, held in memory (for the
+    baseline only), with the wall times of the dynamics and of the renderer."""
+    from synth import pipeline
+    schedule = pipeline.control_schedule(scene, timeline, options)
+    times = pipeline.frame_times(duration_s, fps=options.fps)
+    t_dyn, states = best_of(1, lambda: [X.copy() for _, _, X in pipeline.postures(scene.net, schedule, times)])
+    t_ren, frames = best_of(1, lambda: [pipeline.render_posture(scene, X) for X in states])
+    return frames, t_dyn, t_ren
+
+
+def encode(path, frames, options, **audio):
+    """PyAV-encode ``frames`` as `say` does (``options``' fps, size and quality), with ``audio``
+    (write_video's audio=/sample_rate_hz= or audio_file=)."""
+    from synth import pipeline
+    from synth.output import video
+    preset, crf = pipeline.parse_quality(options.quality)
+    return video.write_video(path, iter(frames), fps=options.fps, n_frames=len(frames), size=options.size,
+                             preset=preset, crf=crf, **audio)
 
 
 def peak_rss_mb(seconds: float) -> float:
@@ -69,7 +96,6 @@ def main() -> None:
     ap.add_argument("--no-memory", action="store_true")
     args = ap.parse_args()
 
-    from synth.output import video
     from synth import pipeline
     from synth.speech import tts
     
@@ -84,19 +110,13 @@ def main() -> None:
     speech_s = result.duration_s
 
     t_tts, timeline = best_of(args.repeat, lambda: tts.synthesize(text))
-    schedule = pipeline.control_schedule(scene, timeline, options)
-    times = pipeline.frame_times(timeline.duration_s, fps=options.fps)
-    t_dyn, states = best_of(1, lambda: [X.copy() for _, _, X in pipeline.postures(scene.net, schedule, times)])
-    t_ren, frames = best_of(1, lambda: [pipeline.render_posture(scene, X) for X in states])
     # the encoder's cost depends on the picture: the baseline encodes the very frames `say`
-    # renders (held in memory here, for the baseline only), not a still face
-    t_enc, _ = best_of(args.repeat, lambda: video.write_video(
-        tmp / "base.mp4", iter(frames), fps=options.fps, n_frames=len(frames), audio=timeline.audio,
-        sample_rate_hz=timeline.sample_rate_hz, preset="veryfast", crf=20))
+    # renders, not a still face
+    frames, t_dyn, t_ren = rendered(scene, timeline, options, timeline.duration_s)
+    sound = dict(audio=timeline.audio, sample_rate_hz=timeline.sample_rate_hz)
+    t_enc, _ = best_of(args.repeat, lambda: encode(tmp / "base.mp4", frames, options, **sound))
     still = scene.renderer.render(*_rest_render_args(scene))
-    t_still, _ = best_of(1, lambda: video.write_video(
-        tmp / "still.mp4", itertools.repeat(still, n), fps=options.fps, n_frames=n, audio=timeline.audio,
-        sample_rate_hz=timeline.sample_rate_hz, preset="veryfast", crf=20))
+    t_still, _ = best_of(1, lambda: encode(tmp / "still.mp4", [still] * n, options, **sound))
     baseline = t_tts + t_enc
 
     print(f"text: {len(text.split())} words, {speech_s:.1f} s of speech, {n} frames at {options.fps:g} fps, "
