@@ -235,6 +235,24 @@ def test_rerun_with_a_manifest_row_missing_a_field_is_one_line_exit_2(tiny, tmp_
     assert _snapshot(tmp_path) == before
 
 
+def _drop_recording(d):
+    for row in d["stimuli"]:
+        del row["recording"]
+
+
+def test_a_manifest_from_before_the_recording_column_still_reruns(tiny, tmp_path, capsys):
+    # a row written before a field was added reads with the value it meant then
+    out = tmp_path / "out"
+    shutil.copytree(tiny / "whole", out, symlinks=True)
+    _edit(out / "manifest.json", _drop_recording)
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(TINY)
+    assert cli.stimuli_main([str(spec), "-o", str(out), "-q"]) == 0
+    from synth.stimuli.manifest import read_manifest
+    _, rows = read_manifest(out / "manifest.json", out)
+    assert rows and all(row["recording"] == "" for row in rows.values())
+
+
 def test_untouched_folders_still_rerun_and_merge(tiny, tmp_path, capsys):
     # the checks refuse only what leads out: a folder as written reruns and merges
     out = tmp_path / "out"

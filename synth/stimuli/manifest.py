@@ -82,6 +82,11 @@ def _read_json(path: Path) -> dict:
     return data
 
 
+#: Fields added to :data:`MANIFEST_FIELDS` after manifests were first written, with the value a
+#: row written before them means (no recording item existed then), so that an old run resumes.
+LATER_FIELDS = {"recording": ""}
+
+
 def read_manifest(path: Path, root: Path) -> tuple[str | None, dict[str, dict]]:
     """The spec hash and the rows by id of a manifest (or a shard's); ``(None, {})`` if there is none.
 
@@ -100,6 +105,7 @@ def read_manifest(path: Path, root: Path) -> tuple[str | None, dict[str, dict]]:
             raise OutputError(f"{str(path)!r} row {k}: not a stimulus (no id); expected the JSON this "
                               "program writes")
         where = f"{str(path)!r} row {k} (id {row['id']!r})"
+        row = {**LATER_FIELDS, **row}
         missing = [f for f in MANIFEST_FIELDS if f not in row]
         if missing:
             raise OutputError(f"{where} has no field {missing[0]!r}; expected every field this program "
