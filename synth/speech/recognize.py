@@ -235,10 +235,6 @@ def assemble(phones: Iterable[Phone], *, duration_s: float, boundary_offset_s: f
         Time-ordered phones (absolute times), possibly with gaps or overlaps.
     duration_s : float
         End of the recording.
-    pronunciation_variants : bool
-        Let the aligner choose CMUdict's other pronunciations of a word besides the
-        project's (the phones then come from the variant chosen).  True: without them no
-        beam up to 1e-100 aligned cold_corpus.wav to its transcript; with them 1e-80 does.
     boundary_offset_s : float
         Added to every boundary between two phones (not to 0 or the end).
     """
