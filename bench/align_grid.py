@@ -51,8 +51,6 @@ def align_one(task):
         tl = align_recording(audio, sample_rate_hz=sr, text=text)
     except AlignmentError as exc:
         return uid, f"AlignmentError: {exc}", time.process_time() - t0
-    except RuntimeError as exc:  # PocketSphinx's own, escaping recognize.py: a bug to report
-        return uid, f"RuntimeError (escaped recognize.py): {exc}", time.process_time() - t0
     return uid, tl, time.process_time() - t0
 
 

@@ -61,7 +61,7 @@ def timeline_of(job: tuple[str, str, str | None]):
     t0 = time.process_time()
     try:
         tl = align_recording(audio, sample_rate_hz=rate, text=text if mode == "b" else None)
-    except (InputError, RuntimeError) as exc:  # AlignmentError, or the decoder's own: reported, left out
+    except InputError as exc:  # AlignmentError (the decoder's own errors included): reported, left out
         return uid, None, f"{type(exc).__name__}: {exc}", time.process_time() - t0, audio.size / rate
     return uid, tl, None, time.process_time() - t0, audio.size / rate
 

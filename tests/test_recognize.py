@@ -367,3 +367,41 @@ def test_any_rate_and_channel_count_is_resampled_for_recognition_only():
     assert np.median(err) <= 0.01
     with pytest.raises(InputError, match="sample_rate_hz"):
         align_recording(x, sample_rate_hz=0, text=text)
+
+
+def _failing_decoder(monkeypatch, method: str):
+    """pocketsphinx.Decoder with ``method`` raising PocketSphinx's RuntimeError."""
+    import pocketsphinx
+
+    def fail(self, *args, **kwargs):
+        raise RuntimeError(f"{method} failed")
+
+    monkeypatch.setattr(pocketsphinx, "Decoder", type("Failing", (pocketsphinx.Decoder,), {method: fail}))
+
+
+def _tone_burst(seconds: float = 2.0) -> np.ndarray:
+    t = np.arange(int(seconds * 16000)) / 16000
+    x = 0.3 * np.sin(2 * np.pi * 150 * t) * (np.sin(2 * np.pi * 2 * t) > 0)
+    return x.astype(np.float32)
+
+
+@pytest.mark.parametrize("method, text", [("decode", None), ("seg", None), ("add_word", "hello world")])
+def test_decoder_runtime_errors_are_alignment_errors(monkeypatch, method, text):
+    if method == "decode":
+        monkeypatch.setattr(recognize, "decode", lambda d, pcm: (_ for _ in ()).throw(RuntimeError("no path")))
+    else:
+        _failing_decoder(monkeypatch, method)
+    with pytest.raises(AlignmentError, match=r"0\.00-2\.00 s") as info:
+        align_recording(_tone_burst(), sample_rate_hz=16000, text=text)
+    assert isinstance(info.value.__cause__, RuntimeError)
+
+
+@pytest.mark.parametrize("method, span", [("process_raw", r"block 0\.00-0\.10 s"), ("end_utt", r"0\.00-0\.10 s"),
+                                          ("add_word", "set up")])
+def test_live_runtime_errors_are_alignment_errors(monkeypatch, method, span):
+    _failing_decoder(monkeypatch, method)
+    with pytest.raises(AlignmentError, match=span) as info:
+        rec = recognize.LiveRecognizer(text="hello world")
+        rec.feed(_tone_burst(0.1))
+        rec.finish()
+    assert isinstance(info.value.__cause__, RuntimeError)

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from synth.core.errors import InputError
+from synth.core.errors import AlignmentError, InputError
 from synth.core.timeline import SILENCE, VOWELS, Phone
 from .sphinx import ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, decoder_config, pcm16, transcript_words
 
@@ -57,11 +57,15 @@ class LiveRecognizer:
         self.settings, self.final_margin_s = settings, float(final_margin_s)
         cfg = decoder_config(settings, phone_loop=text is None)
         cfg["cmn"] = "live"
-        self._decoder = Decoder(cfg)
         self._labels: dict[str, tuple[str, int | None, str]] = {}
-        if text is not None:
-            self._grammar(text)
-        self._decoder.start_utt()
+        try:
+            self._decoder = Decoder(cfg)
+            if text is not None:
+                self._grammar(text)
+            self._decoder.start_utt()
+        except RuntimeError as exc:
+            raise AlignmentError(f"the live decoder could not be set up: {exc}; expected PocketSphinx to "
+                                 "accept the stock model" + ("" if text is None else " and the text's phones")) from exc
         self._samples = 0
         self._until = 0.0  # end of the last final phone (s)
         self._done = False
@@ -112,20 +116,32 @@ class LiveRecognizer:
             raise InputError(f"audio block has shape {x.shape}; expected mono (n,) at {RECOGNITION_RATE_HZ} Hz")
         if not len(x):
             return []
-        self._decoder.process_raw(pcm16(x), full_utt=False)
-        self._samples += len(x)
-        if self._decoder.hyp() is None:
+        start_s = self._samples / RECOGNITION_RATE_HZ
+        try:
+            self._decoder.process_raw(pcm16(x), full_utt=False)
+            self._samples += len(x)
+            segs = [] if self._decoder.hyp() is None else list(self._decoder.seg())
+        except RuntimeError as exc:
+            raise AlignmentError(f"live decoding failed on the block {start_s:.2f}-"
+                                 f"{start_s + len(x) / RECOGNITION_RATE_HZ:.2f} s: {exc}; expected PocketSphinx "
+                                 "to decode it") from exc
+        if not segs:
             return []
-        return self._take(self._samples / RECOGNITION_RATE_HZ - self.final_margin_s, self._decoder.seg())
+        return self._take(self._samples / RECOGNITION_RATE_HZ - self.final_margin_s, segs)
 
     def finish(self) -> list[Phone]:
         """End the utterance: every phone not yet final, then silence to the end of the audio."""
         if self._done:
             return []
         self._done = True
-        self._decoder.end_utt()
         end_s = self._samples / RECOGNITION_RATE_HZ
-        out = self._take(math.inf, self._decoder.seg()) if self._decoder.hyp() is not None else []
+        try:
+            self._decoder.end_utt()
+            segs = [] if self._decoder.hyp() is None else list(self._decoder.seg())
+        except RuntimeError as exc:
+            raise AlignmentError(f"live decoding failed at the end of the utterance 0.00-{end_s:.2f} s: {exc}; "
+                                 "expected PocketSphinx to finish it") from exc
+        out = self._take(math.inf, segs)
         if out and out[-1].end_s > end_s:  # the last frame may overhang the samples fed
             last = out[-1]
             out[-1] = Phone(last.phoneme, last.start_s, max(end_s, last.start_s), last.stress, last.word)

@@ -206,7 +206,13 @@ class _Aligner:
         """
         pcm = pcm16(chunk.samples)
         for wide in ((True,) if not to_end and self.settings.window_wide else (False, True)):
-            result = self._try(self._decoder(wide), chunk, pcm, first, stop, to_end)
+            try:
+                d = self._decoder(wide)
+            except RuntimeError as exc:
+                raise AlignmentError(f"the decoder could not be set up for the chunk {chunk.start_s:.2f}-"
+                                     f"{chunk.end_s:.2f} s: {exc}; expected PocketSphinx to accept the "
+                                     "transcript's pronunciations") from exc
+            result = self._try(d, chunk, pcm, first, stop, to_end)
             if result is not None:
                 return result
             logger.debug("chunk %.2f-%.2f s found no path with the %s beams", chunk.start_s, chunk.end_s,
@@ -216,9 +222,14 @@ class _Aligner:
 
 def _recognized(decoder, chunk: Chunk, frate: int) -> list[Phone]:
     """Phones of an all-phone decode of a chunk (fillers and silence -> 'sil')."""
-    decode(decoder, pcm16(chunk.samples))
+    try:
+        decode(decoder, pcm16(chunk.samples))
+        segs = list(decoder.seg())
+    except RuntimeError as exc:
+        raise AlignmentError(f"phone recognition failed on the chunk {chunk.start_s:.2f}-{chunk.end_s:.2f} s: "
+                             f"{exc}; expected the phone loop to decode it") from exc
     out = []
-    for seg in decoder.seg():
+    for seg in segs:
         a = chunk.start_s + seg.start_frame / frate
         b = chunk.start_s + (seg.end_frame + 1) / frate
         name = seg.word.upper()
@@ -382,7 +393,11 @@ def _recognize_chunks(chunks: Iterable[Chunk], *, total_s: float, settings: Alig
                       progress: Callable[[int, int], None] | None) -> list[Phone]:
     from pocketsphinx import Decoder
 
-    decoder = Decoder(decoder_config(settings, phone_loop=True))
+    try:
+        decoder = Decoder(decoder_config(settings, phone_loop=True))
+    except RuntimeError as exc:
+        raise AlignmentError(f"the phone-loop decoder could not be set up: {exc}; expected the stock "
+                             "en-us model and phone language model") from exc
     phones: list[Phone] = []
     for chunk in chunks:
         phones.extend(_recognized(decoder, chunk, settings.frame_rate_hz))
