@@ -405,3 +405,29 @@ def test_live_runtime_errors_are_alignment_errors(monkeypatch, method, span):
         rec.feed(_tone_burst(0.1))
         rec.finish()
     assert isinstance(info.value.__cause__, RuntimeError)
+
+
+def _padded(x: np.ndarray) -> np.ndarray:
+    """``x`` between 0.5 s of silence (so the energy pass finds it louder than the floor)."""
+    z = np.zeros(8000, np.float32)
+    return np.concatenate([z, x.astype(np.float32), z])
+
+
+@pytest.mark.parametrize("name", ["square", "noise burst", "tone"])
+def test_recognition_of_a_non_speech_sound_is_no_speech(name):
+    rng = np.random.default_rng(0)
+    t = np.arange(16000) / 16000
+    x = {"square": 0.3 * np.sign(np.sin(2 * np.pi * 100 * t)), "noise burst": 0.3 * rng.standard_normal(8000),
+         "tone": 0.3 * np.sin(2 * np.pi * 440 * t)}[name]
+    with pytest.raises(AlignmentError, match="no speech.*phone loop recognised"):
+        align_recording(_padded(x), sample_rate_hz=16000)
+
+
+def test_too_little_recognised_speech_is_no_speech():
+    from synth.speech.sphinx import check_recognized_speech
+
+    quick = [Phone(p, 0.05 * k, 0.05 * (k + 1)) for k, p in enumerate(("B", "AA", "T", "S"))]  # 20 per s, 0.2 s
+    with pytest.raises(AlignmentError, match=r"recognised 0\.20 s of phones.*at least 0\.3 s"):
+        check_recognized_speech(len(quick), 0.2, total_s=1.0, settings=AlignmentSettings())
+    check_recognized_speech(2 * len(quick), 0.4, total_s=1.0, settings=AlignmentSettings(min_voiced_s=0.35))
+

@@ -12,7 +12,9 @@ phone maps back to its word and stress.  Without text, the stock phone language 
 A recording is processed as a stream (:func:`align_stream`):
 
 1. an energy pass (:func:`synth.speech.chunking.energy_summary`) finds the speech threshold
-   and the seconds of speech; less than ``min_voiced_s`` is "no speech";
+   and the seconds of speech; less than ``min_voiced_s`` is "no speech" (without text,
+   so is less than ``min_voiced_s`` of recognised phones, or fewer than
+   ``min_phone_rate_hz`` of them per second they cover: a tone, a buzz, a noise burst);
 2. a second pass splits the stream at pauses into chunks of ``chunk_min_s``..
    ``chunk_max_s`` (:func:`synth.speech.chunking.iter_chunks`) and aligns each with its
    share of the words: the words left, in proportion to the chunk's share of the speech
@@ -44,8 +46,8 @@ from synth.core.errors import AlignmentError, InputError
 from synth.core.timeline import SILENCE, VOWELS, Phone, Timeline
 from .chunking import FRAME_S, Chunk, energy_summary, frame_levels_db, iter_chunks
 from .live import LiveRecognizer
-from .sphinx import (ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, Token, decode, decoder_config, pcm16,
-                     phone_names, transcript_words)
+from .sphinx import (ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, Token, check_recognized_speech, decode,
+                     decoder_config, pcm16, phone_names, transcript_words)
 
 logger = logging.getLogger(__name__)
 
@@ -403,6 +405,8 @@ def _recognize_chunks(chunks: Iterable[Chunk], *, total_s: float, settings: Alig
         phones.extend(_recognized(decoder, chunk, settings.frame_rate_hz))
         if progress is not None:
             progress(int(round(chunk.end_s * 1000)), int(round(total_s * 1000)))
+    speech = [p for p in phones if p.phoneme != SILENCE]
+    check_recognized_speech(len(speech), sum(p.duration_s for p in speech), total_s=total_s, settings=settings)
     return phones
 
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from synth.core.errors import InputError
+from synth.core.errors import AlignmentError, InputError
 from synth.core.timeline import ARPABET
 from .lexicon import cmudict_lookup, cmudict_pronunciations, curated_lexicon, pronounce, split_stress
 from .text import Word, normalize_text
@@ -63,6 +63,14 @@ class AlignmentSettings:
         "no speech".  0.3 s, about one short word: the 200 GRID s1 fitting utterances
         have 1.89..2.9 s above the threshold (median 2.16), acoustic_corpus 16.4 s,
         cold_corpus 15.3 s; digital silence, dither and steady white noise have 0.
+        Without text, the phones the phone loop recognises (non-silence) must also
+        cover this much.
+    min_phone_rate_hz : float
+        Without text, recognised phones per second of recognised (non-silence) phones
+        below this is "no speech": the phone loop covers a tone, a buzz or a noise burst
+        with a few long phones.  5.0: 9.1..14.5 on every 5th GRID s1 fitting utterance
+        (40) and the MFA recordings' first 30 s; a 1 s 100 Hz square wave and a 0.5 s
+        white-noise burst (in 0.5 s of silence each side) 2.2 and 2.1.
     floor_percentile, voice_margin_db, min_speech_db : float
         The speech threshold: the ``floor_percentile`` percentile of frame levels (the
         noise floor) plus ``voice_margin_db``, never below ``min_speech_db`` dBFS.
@@ -130,6 +138,7 @@ class AlignmentSettings:
     pronunciation_variants: bool = True
     boundary_offset_s: float = 0.0
     min_voiced_s: float = 0.3
+    min_phone_rate_hz: float = 5.0
     floor_percentile: float = 10.0
     voice_margin_db: float = 6.0
     min_speech_db: float = -60.0
@@ -147,7 +156,7 @@ class AlignmentSettings:
     def __post_init__(self) -> None:
         for name in ("beam", "word_beam", "phone_beam", "retry_beam", "silence_prob", "filler_prob", "recognition_beam",
                      "recognition_lw", "phone_insertion_penalty", "max_phone_s", "max_unaligned_voiced_s", "chunk_min_s",
-                     "chunk_max_s", "pause_s", "phone_pass_max_s"):
+                     "chunk_max_s", "pause_s", "phone_pass_max_s", "min_phone_rate_hz"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise InputError(f"AlignmentSettings.{name}={value!r}; expected a positive number")
@@ -159,6 +168,21 @@ class AlignmentSettings:
         if not 0 < self.max_long_word_fraction <= 1:
             raise InputError(f"AlignmentSettings.max_long_word_fraction={self.max_long_word_fraction!r}; "
                              "expected a fraction in (0, 1]")
+
+
+def check_recognized_speech(n_phones: int, voiced_s: float, *, total_s: float, settings: AlignmentSettings,
+                            rate: bool = True) -> None:
+    """AlignmentError ("no speech") if the recognised non-silence phones (``n_phones``
+    covering ``voiced_s`` seconds of ``total_s``) cover less than ``min_voiced_s``, or
+    (with ``rate``) come slower than ``min_phone_rate_hz`` per second they cover."""
+    if voiced_s < settings.min_voiced_s:
+        raise AlignmentError(f"no speech in the recording: the phone loop recognised {voiced_s:.2f} s of phones "
+                             f"in {total_s:.2f} s; expected at least {settings.min_voiced_s} s")
+    per_s = n_phones / voiced_s if voiced_s > 0 else 0.0
+    if rate and per_s < settings.min_phone_rate_hz:
+        raise AlignmentError(f"no speech in the recording: the phone loop recognised {n_phones} phones over "
+                             f"{voiced_s:.2f} s ({per_s:.1f} per second); expected speech's at least "
+                             f"{settings.min_phone_rate_hz} per second")
 
 
 @dataclass(frozen=True)
