@@ -431,3 +431,11 @@ def test_too_little_recognised_speech_is_no_speech():
         check_recognized_speech(len(quick), 0.2, total_s=1.0, settings=AlignmentSettings())
     check_recognized_speech(2 * len(quick), 0.4, total_s=1.0, settings=AlignmentSettings(min_voiced_s=0.35))
 
+
+@pytest.mark.parametrize("text", [None, "hello world"])
+def test_live_recognition_of_silence_is_no_speech(text):
+    rec = recognize.LiveRecognizer(text=text)
+    for _ in range(30):
+        rec.feed(np.zeros(1600, np.float32))
+    with pytest.raises(AlignmentError, match=r"no speech.*expected at least 0\.3 s"):
+        rec.finish()

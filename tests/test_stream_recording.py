@@ -94,3 +94,11 @@ def test_the_recording_example_reports_an_unreadable_file(example, tmp_path, cap
     assert example.main([str(bad), "--fast"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("stream_recording: error:") and "take.wav" in err, err
+
+
+def test_the_recording_example_reports_no_speech(example, tmp_path, capsys):
+    silent = tmp_path / "silent.wav"
+    sf.write(str(silent), np.zeros(3 * 16000, np.float32), 16000)
+    assert example.main([str(silent), "--fast"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("stream_recording: error: no speech") and err.count("\n") == 1, err

@@ -25,7 +25,8 @@ import numpy as np
 
 from synth.core.errors import AlignmentError, InputError
 from synth.core.timeline import SILENCE, VOWELS, Phone
-from .sphinx import ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, decoder_config, pcm16, transcript_words
+from .sphinx import (ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, check_recognized_speech, decoder_config,
+                     pcm16, transcript_words)
 
 
 class LiveRecognizer:
@@ -69,6 +70,8 @@ class LiveRecognizer:
         self._samples = 0
         self._until = 0.0  # end of the last final phone (s)
         self._done = False
+        self._text = text is not None
+        self._speech = (0, 0.0)  # non-silence phones returned so far: count, seconds
 
     def _grammar(self, text: str) -> None:
         """The transcript's phones as one-phone words ``p<k>`` in a linear grammar."""
@@ -127,10 +130,19 @@ class LiveRecognizer:
                                  "to decode it") from exc
         if not segs:
             return []
-        return self._take(self._samples / RECOGNITION_RATE_HZ - self.final_margin_s, segs)
+        return self._count(self._take(self._samples / RECOGNITION_RATE_HZ - self.final_margin_s, segs))
+
+    def _count(self, phones: list[Phone]) -> list[Phone]:
+        speech = [p for p in phones if p.phoneme != SILENCE]
+        self._speech = (self._speech[0] + len(speech), self._speech[1] + sum(p.duration_s for p in speech))
+        return phones
 
     def finish(self) -> list[Phone]:
-        """End the utterance: every phone not yet final, then silence to the end of the audio."""
+        """End the utterance: every phone not yet final, then silence to the end of the audio.
+
+        AlignmentError ("no speech") if all the phones returned cover less than
+        ``settings.min_voiced_s`` (or, without text, come slower than
+        ``settings.min_phone_rate_hz``), as :func:`synth.speech.recognize.align_stream`."""
         if self._done:
             return []
         self._done = True
@@ -150,4 +162,6 @@ class LiveRecognizer:
             out[-1] = Phone(SILENCE, out[-1].start_s, end_s)
         elif end_s > self._until + 1e-9:
             out.append(Phone(SILENCE, self._until, end_s))
+        self._count(out)
+        check_recognized_speech(*self._speech, total_s=end_s, settings=self.settings, rate=not self._text)
         return out
