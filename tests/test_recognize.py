@@ -439,3 +439,26 @@ def test_live_recognition_of_silence_is_no_speech(text):
         rec.feed(np.zeros(1600, np.float32))
     with pytest.raises(AlignmentError, match=r"no speech.*expected at least 0\.3 s"):
         rec.finish()
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/index.csv")
+def test_progress_covers_the_energy_pass_and_reaches_the_total():
+    x, sr, _ = grid("bbal6n")
+    x = recognize.to_recognition_audio(x, sr)
+    block = 4000
+    reads, done = [], []
+
+    def blocks():
+        def gen():
+            for i in range(0, len(x), block):
+                reads.append(len(done))  # reports seen before this block was read
+                yield x[i:i + block]
+        return gen()
+
+    align_stream(blocks, duration_s=len(x) / 16000, progress=lambda d, t: done.append((d, t)))
+    total = int(round(len(x) / 16000 * 1000))
+    assert {t for _, t in done} == {total} and done[-1][0] == total
+    assert all(a <= b for (a, _), (b, _) in zip(done, done[1:]))
+    n = -(-len(x) // block)
+    energy = done[:reads[n]]  # the reports made while the energy pass read its blocks
+    assert len(energy) >= n and 0 < energy[-1][0] == round(recognize.ENERGY_PROGRESS_SHARE * total)

@@ -410,6 +410,35 @@ def _recognize_chunks(chunks: Iterable[Chunk], *, total_s: float, settings: Alig
     return phones
 
 
+#: Share of the progress bar given to the energy pass (it decodes the audio once more, but
+#: does no recognition: about a tenth of the work on the MFA recordings).
+ENERGY_PROGRESS_SHARE = 0.1
+
+
+class _Progress:
+    """``progress(done_ms, total_ms)`` from fractions of the work: monotone, ends at total."""
+
+    def __init__(self, callback: Callable[[int, int], None] | None, total_s: float | None) -> None:
+        self.callback, self.done = callback, 0
+        self.total = None if total_s is None else max(int(round(total_s * 1000)), 1)
+
+    def __call__(self, fraction: float) -> None:
+        if self.callback is None or self.total is None:
+            return
+        done = max(self.done, min(int(round(fraction * self.total)), self.total))
+        self.done = done
+        self.callback(done, self.total)
+
+    def read(self, blocks: Iterable[np.ndarray], rate_hz: int) -> Iterable[np.ndarray]:
+        """``blocks`` passed through, reporting the energy pass's share as they are read."""
+        read = 0
+        for block in blocks:
+            yield block
+            read += len(block)
+            if self.total is not None:
+                self(ENERGY_PROGRESS_SHARE * min(read / rate_hz * 1000 / self.total, 1.0))
+
+
 def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: float | None = None,
                  text: str | None = None, allow_partial: bool = False,
                  settings: AlignmentSettings = AlignmentSettings(),
@@ -432,7 +461,11 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
     settings : AlignmentSettings
         Decoder options and thresholds.
     progress : callable, optional
-        ``progress(done_ms, total_ms)`` after each chunk, in milliseconds of audio.
+        ``progress(done, total)``: ``total`` is the recording's length in ms (``duration_s``
+        if given, else the stream's, known after the energy pass); the energy pass fills
+        the first :data:`ENERGY_PROGRESS_SHARE` of it as blocks are read (only when
+        ``duration_s`` is given), each decoded chunk the rest in proportion to its audio.
+        ``done`` never decreases and ends at ``total``.
 
     Returns
     -------
@@ -450,7 +483,8 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
     """
     rate = RECOGNITION_RATE_HZ
     tokens = transcript_words(text, variants=settings.pronunciation_variants) if text is not None else None
-    summary = energy_summary(blocks(), rate_hz=rate, floor_percentile=settings.floor_percentile,
+    bar = _Progress(progress, duration_s)
+    summary = energy_summary(bar.read(blocks(), rate), rate_hz=rate, floor_percentile=settings.floor_percentile,
                              margin_db=settings.voice_margin_db, min_threshold_db=settings.min_speech_db)
     if duration_s is not None and abs(duration_s - summary.duration_s) > 0.05:
         logger.warning("stream lasts %.3f s, not the %.3f s announced", summary.duration_s, duration_s)
@@ -458,14 +492,20 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
         raise AlignmentError(
             f"no speech in the recording: {summary.voiced_s:.2f} s of {summary.duration_s:.2f} s above the speech "
             f"threshold ({summary.threshold_db:.0f} dBFS); expected at least {settings.min_voiced_s} s")
+    if bar.total is None:
+        bar.total = max(int(round(summary.duration_s * 1000)), 1)
+    bar(ENERGY_PROGRESS_SHARE)
+    chunk_progress = None if progress is None else (
+        lambda done_ms, total_ms: bar(ENERGY_PROGRESS_SHARE + (1 - ENERGY_PROGRESS_SHARE) * done_ms / max(total_ms, 1)))
     chunks = iter_chunks(blocks(), rate_hz=rate, threshold_db=summary.threshold_db, min_s=settings.chunk_min_s,
                          max_s=settings.chunk_max_s, min_pause_s=settings.pause_s,
                          min_tail_voiced_s=settings.min_voiced_s)
     if tokens is None:
-        phones = _recognize_chunks(chunks, total_s=summary.duration_s, settings=settings, progress=progress)
+        phones = _recognize_chunks(chunks, total_s=summary.duration_s, settings=settings, progress=chunk_progress)
     else:
         phones = _align_chunks(chunks, tokens, voiced_s=summary.voiced_s, total_s=summary.duration_s,
-                               threshold_db=summary.threshold_db, allow_partial=allow_partial, settings=settings, progress=progress)
+                               threshold_db=summary.threshold_db, allow_partial=allow_partial, settings=settings, progress=chunk_progress)
+    bar(1.0)
     return assemble(phones, duration_s=summary.duration_s, boundary_offset_s=settings.boundary_offset_s)
 
 
