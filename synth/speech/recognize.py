@@ -410,8 +410,8 @@ def _recognize_chunks(chunks: Iterable[Chunk], *, total_s: float, settings: Alig
     return phones
 
 
-#: Share of the progress bar given to the energy pass (it decodes the audio once more, but
-#: does no recognition: about a tenth of the work on the MFA recordings).
+#: Share of the progress bar given to the energy pass: it decodes the audio once more but
+#: runs no search, so a small share (a stated choice, not a measured cost ratio).
 ENERGY_PROGRESS_SHARE = 0.1
 
 

@@ -68,9 +68,9 @@ class AlignmentSettings:
     min_phone_rate_hz : float
         Without text, recognised phones per second of recognised (non-silence) phones
         below this is "no speech": the phone loop covers a tone, a buzz or a noise burst
-        with a few long phones.  5.0: 9.1..14.5 on every 5th GRID s1 fitting utterance
-        (40) and the MFA recordings' first 30 s; a 1 s 100 Hz square wave and a 0.5 s
-        white-noise burst (in 0.5 s of silence each side) 2.2 and 2.1.
+        with a few long phones.  5.0: 8.4..14.9 (median 11.3) on the 200 GRID s1
+        fitting utterances, 8.9 acoustic_corpus, 9.2 cold_corpus; a 1 s 100 Hz square wave
+        and a 0.5 s white-noise burst (in 0.5 s of silence each side) 2.2 and 2.1.
     floor_percentile, voice_margin_db, min_speech_db : float
         The speech threshold: the ``floor_percentile`` percentile of frame levels (the
         noise floor) plus ``voice_margin_db``, never below ``min_speech_db`` dBFS.
