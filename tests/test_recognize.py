@@ -367,3 +367,98 @@ def test_any_rate_and_channel_count_is_resampled_for_recognition_only():
     assert np.median(err) <= 0.01
     with pytest.raises(InputError, match="sample_rate_hz"):
         align_recording(x, sample_rate_hz=0, text=text)
+
+
+def _failing_decoder(monkeypatch, method: str):
+    """pocketsphinx.Decoder with ``method`` raising PocketSphinx's RuntimeError."""
+    import pocketsphinx
+
+    def fail(self, *args, **kwargs):
+        raise RuntimeError(f"{method} failed")
+
+    monkeypatch.setattr(pocketsphinx, "Decoder", type("Failing", (pocketsphinx.Decoder,), {method: fail}))
+
+
+def _tone_burst(seconds: float = 2.0) -> np.ndarray:
+    t = np.arange(int(seconds * 16000)) / 16000
+    x = 0.3 * np.sin(2 * np.pi * 150 * t) * (np.sin(2 * np.pi * 2 * t) > 0)
+    return x.astype(np.float32)
+
+
+@pytest.mark.parametrize("method, text", [("decode", None), ("seg", None), ("add_word", "hello world")])
+def test_decoder_runtime_errors_are_alignment_errors(monkeypatch, method, text):
+    if method == "decode":
+        monkeypatch.setattr(recognize, "decode", lambda d, pcm: (_ for _ in ()).throw(RuntimeError("no path")))
+    else:
+        _failing_decoder(monkeypatch, method)
+    with pytest.raises(AlignmentError, match=r"0\.00-2\.00 s") as info:
+        align_recording(_tone_burst(), sample_rate_hz=16000, text=text)
+    assert isinstance(info.value.__cause__, RuntimeError)
+
+
+@pytest.mark.parametrize("method, span", [("process_raw", r"block 0\.00-0\.10 s"), ("end_utt", r"0\.00-0\.10 s"),
+                                          ("add_word", "set up")])
+def test_live_runtime_errors_are_alignment_errors(monkeypatch, method, span):
+    _failing_decoder(monkeypatch, method)
+    with pytest.raises(AlignmentError, match=span) as info:
+        rec = recognize.LiveRecognizer(text="hello world")
+        rec.feed(_tone_burst(0.1))
+        rec.finish()
+    assert isinstance(info.value.__cause__, RuntimeError)
+
+
+def _padded(x: np.ndarray) -> np.ndarray:
+    """``x`` between 0.5 s of silence (so the energy pass finds it louder than the floor)."""
+    z = np.zeros(8000, np.float32)
+    return np.concatenate([z, x.astype(np.float32), z])
+
+
+@pytest.mark.parametrize("name", ["square", "noise burst", "tone"])
+def test_recognition_of_a_non_speech_sound_is_no_speech(name):
+    rng = np.random.default_rng(0)
+    t = np.arange(16000) / 16000
+    x = {"square": 0.3 * np.sign(np.sin(2 * np.pi * 100 * t)), "noise burst": 0.3 * rng.standard_normal(8000),
+         "tone": 0.3 * np.sin(2 * np.pi * 440 * t)}[name]
+    with pytest.raises(AlignmentError, match="no speech.*phone loop recognised"):
+        align_recording(_padded(x), sample_rate_hz=16000)
+
+
+def test_too_little_recognised_speech_is_no_speech():
+    from synth.speech.sphinx import check_recognized_speech
+
+    quick = [Phone(p, 0.05 * k, 0.05 * (k + 1)) for k, p in enumerate(("B", "AA", "T", "S"))]  # 20 per s, 0.2 s
+    with pytest.raises(AlignmentError, match=r"recognised 0\.20 s of phones.*at least 0\.3 s"):
+        check_recognized_speech(len(quick), 0.2, total_s=1.0, settings=AlignmentSettings())
+    check_recognized_speech(2 * len(quick), 0.4, total_s=1.0, settings=AlignmentSettings(min_voiced_s=0.35))
+
+
+@pytest.mark.parametrize("text", [None, "hello world"])
+def test_live_recognition_of_silence_is_no_speech(text):
+    rec = recognize.LiveRecognizer(text=text)
+    for _ in range(30):
+        rec.feed(np.zeros(1600, np.float32))
+    with pytest.raises(AlignmentError, match=r"no speech.*expected at least 0\.3 s"):
+        rec.finish()
+
+
+@needs_shared("grid_s1/audio/bbal6n.flac", "grid_s1/index.csv")
+def test_progress_covers_the_energy_pass_and_reaches_the_total():
+    x, sr, _ = grid("bbal6n")
+    x = recognize.to_recognition_audio(x, sr)
+    block = 4000
+    reads, done = [], []
+
+    def blocks():
+        def gen():
+            for i in range(0, len(x), block):
+                reads.append(len(done))  # reports seen before this block was read
+                yield x[i:i + block]
+        return gen()
+
+    align_stream(blocks, duration_s=len(x) / 16000, progress=lambda d, t: done.append((d, t)))
+    total = int(round(len(x) / 16000 * 1000))
+    assert {t for _, t in done} == {total} and done[-1][0] == total
+    assert all(a <= b for (a, _), (b, _) in zip(done, done[1:]))
+    n = -(-len(x) // block)
+    energy = done[:reads[n]]  # the reports made while the energy pass read its blocks
+    assert len(energy) >= n and 0 < energy[-1][0] == round(recognize.ENERGY_PROGRESS_SHARE * total)

@@ -12,7 +12,9 @@ phone maps back to its word and stress.  Without text, the stock phone language 
 A recording is processed as a stream (:func:`align_stream`):
 
 1. an energy pass (:func:`synth.speech.chunking.energy_summary`) finds the speech threshold
-   and the seconds of speech; less than ``min_voiced_s`` is "no speech";
+   and the seconds of speech; less than ``min_voiced_s`` is "no speech" (without text,
+   so is less than ``min_voiced_s`` of recognised phones, or fewer than
+   ``min_phone_rate_hz`` of them per second they cover: a tone, a buzz, a noise burst);
 2. a second pass splits the stream at pauses into chunks of ``chunk_min_s``..
    ``chunk_max_s`` (:func:`synth.speech.chunking.iter_chunks`) and aligns each with its
    share of the words: the words left, in proportion to the chunk's share of the speech
@@ -44,8 +46,8 @@ from synth.core.errors import AlignmentError, InputError
 from synth.core.timeline import SILENCE, VOWELS, Phone, Timeline
 from .chunking import FRAME_S, Chunk, energy_summary, frame_levels_db, iter_chunks
 from .live import LiveRecognizer
-from .sphinx import (ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, Token, decode, decoder_config, pcm16,
-                     phone_names, transcript_words)
+from .sphinx import (ARPABET_SET, RECOGNITION_RATE_HZ, AlignmentSettings, Token, check_recognized_speech, decode,
+                     decoder_config, pcm16, phone_names, transcript_words)
 
 logger = logging.getLogger(__name__)
 
@@ -206,7 +208,13 @@ class _Aligner:
         """
         pcm = pcm16(chunk.samples)
         for wide in ((True,) if not to_end and self.settings.window_wide else (False, True)):
-            result = self._try(self._decoder(wide), chunk, pcm, first, stop, to_end)
+            try:
+                d = self._decoder(wide)
+            except RuntimeError as exc:
+                raise AlignmentError(f"the decoder could not be set up for the chunk {chunk.start_s:.2f}-"
+                                     f"{chunk.end_s:.2f} s: {exc}; expected PocketSphinx to accept the "
+                                     "transcript's pronunciations") from exc
+            result = self._try(d, chunk, pcm, first, stop, to_end)
             if result is not None:
                 return result
             logger.debug("chunk %.2f-%.2f s found no path with the %s beams", chunk.start_s, chunk.end_s,
@@ -216,9 +224,14 @@ class _Aligner:
 
 def _recognized(decoder, chunk: Chunk, frate: int) -> list[Phone]:
     """Phones of an all-phone decode of a chunk (fillers and silence -> 'sil')."""
-    decode(decoder, pcm16(chunk.samples))
+    try:
+        decode(decoder, pcm16(chunk.samples))
+        segs = list(decoder.seg())
+    except RuntimeError as exc:
+        raise AlignmentError(f"phone recognition failed on the chunk {chunk.start_s:.2f}-{chunk.end_s:.2f} s: "
+                             f"{exc}; expected the phone loop to decode it") from exc
     out = []
-    for seg in decoder.seg():
+    for seg in segs:
         a = chunk.start_s + seg.start_frame / frate
         b = chunk.start_s + (seg.end_frame + 1) / frate
         name = seg.word.upper()
@@ -235,10 +248,6 @@ def assemble(phones: Iterable[Phone], *, duration_s: float, boundary_offset_s: f
         Time-ordered phones (absolute times), possibly with gaps or overlaps.
     duration_s : float
         End of the recording.
-    pronunciation_variants : bool
-        Let the aligner choose CMUdict's other pronunciations of a word besides the
-        project's (the phones then come from the variant chosen).  True: without them no
-        beam up to 1e-100 aligned cold_corpus.wav to its transcript; with them 1e-80 does.
     boundary_offset_s : float
         Added to every boundary between two phones (not to 0 or the end).
     """
@@ -386,13 +395,48 @@ def _recognize_chunks(chunks: Iterable[Chunk], *, total_s: float, settings: Alig
                       progress: Callable[[int, int], None] | None) -> list[Phone]:
     from pocketsphinx import Decoder
 
-    decoder = Decoder(decoder_config(settings, phone_loop=True))
+    try:
+        decoder = Decoder(decoder_config(settings, phone_loop=True))
+    except RuntimeError as exc:
+        raise AlignmentError(f"the phone-loop decoder could not be set up: {exc}; expected the stock "
+                             "en-us model and phone language model") from exc
     phones: list[Phone] = []
     for chunk in chunks:
         phones.extend(_recognized(decoder, chunk, settings.frame_rate_hz))
         if progress is not None:
             progress(int(round(chunk.end_s * 1000)), int(round(total_s * 1000)))
+    speech = [p for p in phones if p.phoneme != SILENCE]
+    check_recognized_speech(len(speech), sum(p.duration_s for p in speech), total_s=total_s, settings=settings)
     return phones
+
+
+#: Share of the progress bar given to the energy pass: it decodes the audio once more but
+#: runs no search, so a small share (a stated choice, not a measured cost ratio).
+ENERGY_PROGRESS_SHARE = 0.1
+
+
+class _Progress:
+    """``progress(done_ms, total_ms)`` from fractions of the work: monotone, ends at total."""
+
+    def __init__(self, callback: Callable[[int, int], None] | None, total_s: float | None) -> None:
+        self.callback, self.done = callback, 0
+        self.total = None if total_s is None else max(int(round(total_s * 1000)), 1)
+
+    def __call__(self, fraction: float) -> None:
+        if self.callback is None or self.total is None:
+            return
+        done = max(self.done, min(int(round(fraction * self.total)), self.total))
+        self.done = done
+        self.callback(done, self.total)
+
+    def read(self, blocks: Iterable[np.ndarray], rate_hz: int) -> Iterable[np.ndarray]:
+        """``blocks`` passed through, reporting the energy pass's share as they are read."""
+        read = 0
+        for block in blocks:
+            yield block
+            read += len(block)
+            if self.total is not None:
+                self(ENERGY_PROGRESS_SHARE * min(read / rate_hz * 1000 / self.total, 1.0))
 
 
 def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: float | None = None,
@@ -417,7 +461,11 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
     settings : AlignmentSettings
         Decoder options and thresholds.
     progress : callable, optional
-        ``progress(done_ms, total_ms)`` after each chunk, in milliseconds of audio.
+        ``progress(done, total)``: ``total`` is the recording's length in ms (``duration_s``
+        if given, else the stream's, known after the energy pass); the energy pass fills
+        the first :data:`ENERGY_PROGRESS_SHARE` of it as blocks are read (only when
+        ``duration_s`` is given), each decoded chunk the rest in proportion to its audio.
+        ``done`` never decreases and ends at ``total``.
 
     Returns
     -------
@@ -435,7 +483,8 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
     """
     rate = RECOGNITION_RATE_HZ
     tokens = transcript_words(text, variants=settings.pronunciation_variants) if text is not None else None
-    summary = energy_summary(blocks(), rate_hz=rate, floor_percentile=settings.floor_percentile,
+    bar = _Progress(progress, duration_s)
+    summary = energy_summary(bar.read(blocks(), rate), rate_hz=rate, floor_percentile=settings.floor_percentile,
                              margin_db=settings.voice_margin_db, min_threshold_db=settings.min_speech_db)
     if duration_s is not None and abs(duration_s - summary.duration_s) > 0.05:
         logger.warning("stream lasts %.3f s, not the %.3f s announced", summary.duration_s, duration_s)
@@ -443,14 +492,20 @@ def align_stream(blocks: Callable[[], Iterable[np.ndarray]], *, duration_s: floa
         raise AlignmentError(
             f"no speech in the recording: {summary.voiced_s:.2f} s of {summary.duration_s:.2f} s above the speech "
             f"threshold ({summary.threshold_db:.0f} dBFS); expected at least {settings.min_voiced_s} s")
+    if bar.total is None:
+        bar.total = max(int(round(summary.duration_s * 1000)), 1)
+    bar(ENERGY_PROGRESS_SHARE)
+    chunk_progress = None if progress is None else (
+        lambda done_ms, total_ms: bar(ENERGY_PROGRESS_SHARE + (1 - ENERGY_PROGRESS_SHARE) * done_ms / max(total_ms, 1)))
     chunks = iter_chunks(blocks(), rate_hz=rate, threshold_db=summary.threshold_db, min_s=settings.chunk_min_s,
                          max_s=settings.chunk_max_s, min_pause_s=settings.pause_s,
                          min_tail_voiced_s=settings.min_voiced_s)
     if tokens is None:
-        phones = _recognize_chunks(chunks, total_s=summary.duration_s, settings=settings, progress=progress)
+        phones = _recognize_chunks(chunks, total_s=summary.duration_s, settings=settings, progress=chunk_progress)
     else:
         phones = _align_chunks(chunks, tokens, voiced_s=summary.voiced_s, total_s=summary.duration_s,
-                               threshold_db=summary.threshold_db, allow_partial=allow_partial, settings=settings, progress=progress)
+                               threshold_db=summary.threshold_db, allow_partial=allow_partial, settings=settings, progress=chunk_progress)
+    bar(1.0)
     return assemble(phones, duration_s=summary.duration_s, boundary_offset_s=settings.boundary_offset_s)
 
 
