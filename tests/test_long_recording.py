@@ -1,22 +1,19 @@
 """bench/long_recording.py builds its long recording from GRID s1, in the folder it is given."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import soundfile as sf
 
+from tests.scripts import load_script
 from tests.shared_data import GRID_DIR, needs_shared
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def _bench():
-    spec = importlib.util.spec_from_file_location("long_recording", REPO / "bench" / "long_recording.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script(REPO / "bench" / "long_recording.py")
 
 
 @needs_shared("grid_s1/index.csv", "grid_s1/audio")

@@ -1,7 +1,6 @@
 """The streaming face: postures on an external clock, phonemes as they arrive (synth.stream)."""
 from __future__ import annotations
 
-import importlib.util
 import io
 import json
 import logging
@@ -21,6 +20,7 @@ from hypothesis import strategies as st
 
 from synth.output import video
 from synth import pipeline
+from tests.scripts import load_script
 from synth.stream import schedule as schedule_module
 from synth.articulation.coarticulation import target_vectors
 from synth.core.controls import ControlSchedule
@@ -641,10 +641,7 @@ def test_the_stdin_example_speaks_through_an_expression(scene, timeline):
 
 @pytest.fixture(scope="module")
 def example():
-    spec = importlib.util.spec_from_file_location("stream_stdin", EXAMPLE)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script(EXAMPLE)
 
 
 @pytest.mark.parametrize("line, argv, match", [

@@ -2,7 +2,6 @@
 Animator, postures printed as examples/stream_stdin.py prints them."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -17,6 +16,7 @@ from synth.core.landmarks import POINT_NAMES
 from synth.core.timeline import Timeline
 from synth.output import video
 from synth.stream.animator import Animator
+from tests.scripts import load_script
 from tests.shared_data import GRID_DIR, needs_shared
 
 REPO = Path(__file__).resolve().parents[1]
@@ -28,10 +28,7 @@ FPS = 25
 
 @pytest.fixture(scope="module")
 def example():
-    spec = importlib.util.spec_from_file_location("stream_recording", EXAMPLE)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script(EXAMPLE)
 
 
 @pytest.fixture(scope="module")
